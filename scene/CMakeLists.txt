@@ -3,5 +3,6 @@ add_library(scene STATIC
   lights.cpp
   materials.cpp
   embree_scene.cpp
+  skin_surface.cpp
 )
-target_link_libraries(scene PUBLIC skel embree)
+target_link_libraries(scene PUBLIC skel embree TBB::tbb)

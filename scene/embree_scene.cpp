@@ -1,6 +1,7 @@
 #include "scene/embree_scene.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 
 #include <glm/geometric.hpp>
@@ -194,18 +195,32 @@ std::string build_scene(const EmbreeDevice& device, const skel::Skeleton& skelet
   out.time_steps = int(world.size());
   out.face_normals.assign(skeleton.joints.size(), {});
   out.bounds = skel::skeleton_bounds(skeleton, world[0]);
+  out.has_boxes = options.boxes;
 
-  for (size_t i = 0; i < skeleton.joints.size(); ++i) {
+  for (size_t i = 0; i < skeleton.joints.size() && options.boxes; ++i) {
     const skel::Joint& j = skeleton.joints[i];
     const int flat_axis = flat_axis_of(j);
     if (flat_axis == -2) continue;  // a line or a point: nothing to see
     RTCGeometry inst = rtcNewGeometry(dev, RTC_GEOMETRY_TYPE_INSTANCE);
     rtcSetGeometryInstancedScene(inst, out.prototypes[flat_axis + 1].get());
     rtcSetGeometryTimeStepCount(inst, unsigned(out.time_steps));
+    rtcSetGeometryMask(inst, kMaskBoxes);
     place_instance(inst, j, world, i, flat_axis, out.face_normals[i]);
     rtcCommitGeometry(inst);
     rtcAttachGeometryByID(root, inst, static_cast<unsigned>(i));
     rtcReleaseGeometry(inst);
+  }
+  if (options.skin) {
+    using Clock = std::chrono::steady_clock;
+    const auto t0 = Clock::now();
+    out.skin = std::make_unique<SkinSurface>(*options.skin, out.time_steps);
+    out.skin->skin(world);
+    out.skin_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+    RTCGeometry mesh = out.skin->make_geometry(dev, options.dynamic);
+    rtcSetGeometryMask(mesh, kMaskSkin);
+    rtcCommitGeometry(mesh);
+    rtcAttachGeometryByID(root, mesh, out.skin_geom_id());
+    rtcReleaseGeometry(mesh);
   }
 
   const skel::Bounds fit = options.fit_bounds ? *options.fit_bounds : out.bounds;
@@ -221,10 +236,14 @@ std::string build_scene(const EmbreeDevice& device, const skel::Skeleton& skelet
     const float cx = float(c.x), cz = float(c.z);
     std::vector<glm::vec3> v = {{cx - r, y, cz - r}, {cx - r, y, cz + r}, {cx + r, y, cz + r}, {cx + r, y, cz - r}};
     RTCGeometry ground = new_quads(dev, v, {{0, 1, 2, 3}});
-    rtcAttachGeometryByID(root, ground, static_cast<unsigned>(out.joint_count));
+    rtcSetGeometryMask(ground, kMaskGround);
+    rtcCommitGeometry(ground);
+    rtcAttachGeometryByID(root, ground, out.ground_geom_id());
     rtcReleaseGeometry(ground);
   }
+  const auto c0 = std::chrono::steady_clock::now();
   rtcCommitScene(root);
+  out.commit_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - c0).count();
   return device.error();
 }
 
@@ -232,15 +251,27 @@ std::string update_scene(const EmbreeDevice& device, const skel::Skeleton& skele
                          SkeletonScene& scene) {
   if (int(world.size()) != scene.time_steps) return "internal: wrong number of pose steps";
   RTCScene root = scene.root.get();
-  for (size_t i = 0; i < skeleton.joints.size(); ++i) {
+  for (size_t i = 0; i < skeleton.joints.size() && scene.has_boxes; ++i) {
     const int flat_axis = flat_axis_of(skeleton.joints[i]);
     if (flat_axis == -2) continue;
     RTCGeometry inst = rtcGetGeometry(root, unsigned(i));
     place_instance(inst, skeleton.joints[i], world, i, flat_axis, scene.face_normals[i]);
     rtcCommitGeometry(inst);
   }
+  using Clock = std::chrono::steady_clock;
+  scene.commit_seconds = 0;
+  if (scene.skin) {
+    const auto t0 = Clock::now();
+    scene.skin->skin(world);
+    const auto t1 = Clock::now();
+    scene.skin->update_geometry(rtcGetGeometry(root, scene.skin_geom_id()));
+    scene.skin_seconds = std::chrono::duration<double>(t1 - t0).count();
+    scene.commit_seconds = std::chrono::duration<double>(Clock::now() - t1).count();
+  }
   scene.bounds = skel::skeleton_bounds(skeleton, world[0]);
+  const auto c0 = Clock::now();
   rtcCommitScene(root);
+  scene.commit_seconds += std::chrono::duration<double>(Clock::now() - c0).count();
   return device.error();
 }
 

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <array>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -10,6 +11,7 @@
 #include <glm/mat4x4.hpp>
 #include <glm/vec3.hpp>
 
+#include "scene/skin_surface.h"
 #include "skel/forward_kinematics.h"
 
 namespace scene {
@@ -50,6 +52,12 @@ class SceneHandle {
   RTCScene scene_ = nullptr;
 };
 
+// Geometry masks: which rays see which surfaces (Embree ray masks).
+constexpr unsigned kMaskBoxes = 1;
+constexpr unsigned kMaskGround = 2;
+constexpr unsigned kMaskSkin = 4;
+constexpr unsigned kMaskAll = 0xFFFFFFFFu;
+
 // Options of build_scene.
 struct SceneOptions {
   bool ground = true;   // a large ground plane just below the skeleton
@@ -59,11 +67,17 @@ struct SceneOptions {
   // the skeleton's own. A sequence passes the bounds over all its frames so
   // the ground stays put.
   std::optional<skel::Bounds> fit_bounds = std::nullopt;
+  // A skinned mesh riding on the skeleton (must outlive the scene), and
+  // whether the joint boxes are drawn as well.
+  const skel::SkinMesh* skin = nullptr;
+  bool boxes = true;
 };
 
 // The committed scene. Geometry ID i of the root scene is joint i's instance,
 // so a hit's instID[0] is the joint index; the ground, if any, is geometry
-// `joint_count` of the root scene (instID[0] invalid on a ground hit).
+// `joint_count` of the root scene and the skinned mesh, if any, geometry
+// `joint_count + 1` (instID[0] invalid on both). Boxes, ground and mesh
+// carry the masks kMaskBoxes, kMaskGround and kMaskSkin.
 struct SkeletonScene {
   SceneHandle root;
   std::array<SceneHandle, 4> prototypes;  // unit box; flat squares normal to x, y, z
@@ -76,6 +90,14 @@ struct SkeletonScene {
   // World-space unit normal of each face of each joint's box (primID order
   // -x, +x, -y, +y, -z, +z), or of its one face if the box is flat.
   std::vector<std::array<glm::vec3, 6>> face_normals;
+  bool has_boxes = true;
+  std::unique_ptr<SkinSurface> skin;  // null without a mesh
+  // Seconds the last build or update spent skinning, and in Embree's commits.
+  double skin_seconds = 0;
+  double commit_seconds = 0;
+
+  unsigned ground_geom_id() const { return unsigned(joint_count); }
+  unsigned skin_geom_id() const { return unsigned(joint_count) + 1; }
 
   // The world normal of a hit on the instance `inst_id` (a joint), primitive `prim_id`.
   glm::vec3 joint_normal(unsigned inst_id, unsigned prim_id) const { return face_normals[inst_id][prim_id]; }
@@ -103,8 +125,8 @@ std::string build_scene(const EmbreeDevice& device, const skel::Skeleton& skelet
                         const std::vector<glm::dmat4>& world, const SceneOptions& options, SkeletonScene& out);
 
 // Moves every instance to a new pose (as many steps as the scene was built
-// with) and re-commits the top-level scene; prototypes, geometry and the
-// ground stay. Returns an empty string or Embree's error.
+// with), re-skins the mesh into its shared vertex buffers and refits it, and
+// re-commits the top-level scene; prototypes, indices and the ground stay. Returns an empty string or Embree's error.
 std::string update_scene(const EmbreeDevice& device, const skel::Skeleton& skeleton, const PoseSteps& world,
                          SkeletonScene& scene);
 

@@ -430,12 +430,7 @@ std::optional<Animation> parse_anim(std::string_view text, const std::string& pa
 }
 
 std::optional<Animation> load_animation(const std::string& path, const LoadOptions& options, Diagnostics& diag) {
-  std::string text;
-  std::optional<Animation> anim;
-  if (read_text_file(path, text, diag)) anim = parse_anim(text, path, diag);
-  if (options.strict && !diag.warnings.empty()) diag.promote_warnings();
-  if (!diag.ok()) return std::nullopt;
-  return anim;
+  return load_text_file(path, options.strict, diag, parse_anim);
 }
 
 double evaluate_channel(const Channel& channel, double t) {

@@ -24,4 +24,18 @@ std::optional<SkelFile> parse_skel_file(const std::string& path, Diagnostics& di
 bool read_text_file(const std::string& path, std::string& out, Diagnostics& diag,
                     size_t max_bytes = size_t{1} << 30);
 
+// The shape every text loader shares: reads `path`, parses the text with
+// `parse(text, path, diag)` (which returns a std::optional), turns warnings
+// into errors when `strict`, and returns nothing if any error was reported.
+template <typename Parse>
+auto load_text_file(const std::string& path, bool strict, Diagnostics& diag, Parse parse)
+    -> decltype(parse(std::string_view{}, path, diag)) {
+  std::string text;
+  decltype(parse(std::string_view{}, path, diag)) result;
+  if (read_text_file(path, text, diag)) result = parse(text, path, diag);
+  if (strict && !diag.warnings.empty()) diag.promote_warnings();
+  if (!diag.ok()) return std::nullopt;
+  return result;
+}
+
 }  // namespace skel

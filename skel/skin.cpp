@@ -77,6 +77,7 @@ class Parser {
       if (!ok) return std::nullopt;
     }
     if (!check_whole_file(mesh)) return std::nullopt;
+    mesh.bindings_loc = bindings_.loc;
     return mesh;
   }
 
@@ -397,6 +398,7 @@ class Parser {
     if (!texture.empty()) {
       const std::filesystem::path file(texture);
       mesh.texture = file.is_absolute() ? file.string() : (std::filesystem::path(path_).parent_path() / file).string();
+      mesh.texture_loc = texture_loc;
     }
     return true;
   }
@@ -460,12 +462,7 @@ std::optional<SkinMesh> parse_skin(std::string_view text, const std::string& pat
 }
 
 std::optional<SkinMesh> load_skin(const std::string& path, const LoadOptions& options, Diagnostics& diag) {
-  std::string text;
-  std::optional<SkinMesh> mesh;
-  if (read_text_file(path, text, diag)) mesh = parse_skin(text, path, diag);
-  if (options.strict && !diag.warnings.empty()) diag.promote_warnings();
-  if (!diag.ok()) return std::nullopt;
-  return mesh;
+  return load_text_file(path, options.strict, diag, parse_skin);
 }
 
 std::string check_skin(const SkinMesh& mesh, const Skeleton& skeleton) {
@@ -473,8 +470,8 @@ std::string check_skin(const SkinMesh& mesh, const Skeleton& skeleton) {
   const size_t n = mesh.positions.size();
   const std::string skel_name = "skeleton '" + skeleton.source + "'";
   if (mesh.bindings.size() != joints) {
-    return "skin '" + mesh.path + "' has " + count_of(mesh.bindings.size(), "binding", "bindings") + ", " + skel_name +
-           " has " + count_of(joints, "joint", "joints");
+    return "expected one binding per joint of " + skel_name + " (" + count_of(joints, "joint", "joints") +
+           "), found " + count_of(mesh.bindings.size(), "binding", "bindings") + " in skin '" + mesh.path + "'";
   }
   if (mesh.normals.size() != n) {
     return "skin '" + mesh.path + "' has " + count_of(n, "vertex", "vertices") + " but " +
@@ -516,36 +513,24 @@ std::string check_skin(const SkinMesh& mesh, const Skeleton& skeleton) {
   return {};
 }
 
-void skin_vertices(const SkinMesh& mesh, const std::vector<glm::dmat4>& world, std::vector<glm::vec3>& positions_out,
-                   std::vector<glm::vec3>& normals_out) {
-  // The per-joint matrices, once per call: W·B⁻¹ for points and its
-  // inverse transpose (of the 3×3 part; translation does not move directions)
-  // for normals. On the stack for ordinary skeletons.
+void skin_matrices(const SkinMesh& mesh, const std::vector<glm::dmat4>& world, SkinMatrices& out) {
   const size_t joints = std::min(world.size(), mesh.bindings.size());
-  std::array<glm::dmat4, kInlineSkinJoints> inline_point;
-  std::array<glm::dmat3, kInlineSkinJoints> inline_normal;
-  std::vector<glm::dmat4> heap_point;
-  std::vector<glm::dmat3> heap_normal;
-  glm::dmat4* point_from_bind = inline_point.data();
-  glm::dmat3* normal_from_bind = inline_normal.data();
-  if (joints > kInlineSkinJoints) {
-    heap_point.resize(joints);
-    heap_normal.resize(joints);
-    point_from_bind = heap_point.data();
-    normal_from_bind = heap_normal.data();
-  }
+  out.point_from_bind.resize(joints);
+  out.normal_from_bind.resize(joints);
   for (size_t j = 0; j < joints; ++j) {
-    point_from_bind[j] = world[j] * glm::inverse(mesh.bindings[j]);
-    normal_from_bind[j] = glm::inverseTranspose(glm::dmat3(point_from_bind[j]));
+    out.point_from_bind[j] = world[j] * glm::inverse(mesh.bindings[j]);
+    // Translation does not move directions: the 3×3 part is enough.
+    out.normal_from_bind[j] = glm::inverseTranspose(glm::dmat3(out.point_from_bind[j]));
   }
+}
 
-  // Each vertex reads only the mesh and the tables and writes only its own
-  // outputs, so this loop can be split across threads as it stands.
+void skin_range(const SkinMesh& mesh, const SkinMatrices& m, size_t begin, size_t end, glm::vec3* positions,
+                glm::vec3* normals) {
   const size_t n = mesh.positions.size();
-  positions_out.resize(n);
-  normals_out.resize(n);
+  const size_t joints = m.point_from_bind.size();
   const bool has_table = mesh.influence_begin.size() == n + 1;
-  for (size_t v = 0; v < n; ++v) {
+  end = std::min(end, n);
+  for (size_t v = begin; v < end; ++v) {
     const glm::dvec4 p(mesh.positions[v], 1.0);
     const glm::dvec3 nrm = v < mesh.normals.size() ? mesh.normals[v] : glm::dvec3(0.0);
     glm::dvec3 p_sum(0.0), n_sum(0.0);
@@ -555,8 +540,9 @@ void skin_vertices(const SkinMesh& mesh, const std::vector<glm::dmat4>& world, s
         const SkinInfluence& inf = mesh.influences[static_cast<size_t>(i)];
         if (inf.joint < 0 || static_cast<size_t>(inf.joint) >= joints) continue;
         const double w = inf.weight;
-        p_sum += w * glm::dvec3(point_from_bind[inf.joint] * p);
-        n_sum += w * (normal_from_bind[inf.joint] * nrm);
+        const glm::dmat4& a = m.point_from_bind[size_t(inf.joint)];
+        p_sum += w * (glm::dvec3(a[0]) * p.x + glm::dvec3(a[1]) * p.y + glm::dvec3(a[2]) * p.z + glm::dvec3(a[3]));
+        if (normals) n_sum += w * (m.normal_from_bind[size_t(inf.joint)] * nrm);
         used += w;
       }
     }
@@ -564,10 +550,21 @@ void skin_vertices(const SkinMesh& mesh, const std::vector<glm::dmat4>& world, s
       p_sum = mesh.positions[v];
       n_sum = nrm;
     }
-    const double len = glm::length(n_sum);
-    positions_out[v] = glm::vec3(p_sum);
-    normals_out[v] = len > 0 ? glm::vec3(n_sum / len) : glm::vec3(0.0f);
+    positions[v] = glm::vec3(p_sum);
+    if (normals) {
+      const double len = glm::length(n_sum);
+      normals[v] = len > 0 ? glm::vec3(n_sum / len) : glm::vec3(0.0f);
+    }
   }
+}
+
+void skin_vertices(const SkinMesh& mesh, const std::vector<glm::dmat4>& world, std::vector<glm::vec3>& positions_out,
+                   std::vector<glm::vec3>& normals_out) {
+  SkinMatrices m;
+  skin_matrices(mesh, world, m);
+  positions_out.resize(mesh.positions.size());
+  normals_out.resize(mesh.positions.size());
+  skin_range(mesh, m, 0, mesh.positions.size(), positions_out.data(), normals_out.data());
 }
 
 }  // namespace skel

@@ -34,8 +34,10 @@ struct SkinMesh {
   std::vector<SkinInfluence> influences = {};
   std::vector<std::array<int, 3>> triangles = {};  // counter-clockwise from outside
   std::vector<glm::dmat4> bindings = {};   // B_j: joint j's world matrix in the bind pose
+  SourceLoc bindings_loc = {};             // the 'bindings' keyword (check_skin's errors point at it)
   std::string material_name = {};          // empty if there is no material block
   std::string texture = {};                // resolved against the .skin file's folder; empty if none
+  SourceLoc texture_loc = {};              // where the texture was named
 };
 
 // Parses .skin text (SKIN_FORMAT.md) without recursion; blocks in any order,
@@ -61,18 +63,30 @@ std::optional<SkinMesh> load_skin(const std::string& path, const LoadOptions& op
 // influence table, a triangle index out of range.
 std::string check_skin(const SkinMesh& mesh, const Skeleton& skeleton);
 
-// Joints whose skinning matrices skin_vertices keeps on the stack.
-constexpr size_t kInlineSkinJoints = 64;
+// The per-joint matrices of one pose: W_j·B_j⁻¹ for points and the inverse
+// transpose of its 3×3 part for normals. Joints beyond `world` or the
+// bindings have none (their influences are left out).
+struct SkinMatrices {
+  std::vector<glm::dmat4> point_from_bind;
+  std::vector<glm::dmat3> normal_from_bind;
+};
 
-// Linear blend skinning (SKIN_FORMAT.md) for joint world matrices `world`:
-// v' = sum w (W B^-1) v and n' = normalize(sum w (W B^-1)^-T n). The
-// per-joint matrices are computed once per call; then one independent pass
-// over the vertices, with no shared mutable state. Outputs are resized to
-// the vertex count; with up to kInlineSkinJoints joints and outputs already
-// that size, it allocates nothing. `mesh` should pass check_skin for the
-// skeleton that gave `world`; an influence on a joint with no world or
-// binding matrix is left out (a vertex left with none keeps its bind
-// position and normal), and a normal that blends to zero stays zero.
+// The matrices for joint world matrices `world`, computed once per pose.
+// Reuses `out`'s storage, so per-frame calls do not allocate.
+void skin_matrices(const SkinMesh& mesh, const std::vector<glm::dmat4>& world, SkinMatrices& out);
+
+// Linear blend skinning (SKIN_FORMAT.md) of vertices [begin, end):
+// v' = sum w (W B^-1) v and n' = normalize(sum w (W B^-1)^-T n), written to
+// positions[v] and, unless `normals` is null, normals[v] (arrays indexed by
+// vertex, at least `end` long). Each vertex reads only the mesh and the
+// matrices and writes only its own outputs, so disjoint ranges can run on
+// different threads. `mesh` should pass check_skin for the skeleton; a vertex
+// left with no usable influence keeps its bind position and normal, and a
+// normal that blends to zero stays zero.
+void skin_range(const SkinMesh& mesh, const SkinMatrices& m, size_t begin, size_t end, glm::vec3* positions,
+                glm::vec3* normals);
+
+// All vertices, on one thread: outputs resized to the vertex count.
 void skin_vertices(const SkinMesh& mesh, const std::vector<glm::dmat4>& world, std::vector<glm::vec3>& positions_out,
                    std::vector<glm::vec3>& normals_out);
 

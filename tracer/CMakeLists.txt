@@ -9,6 +9,7 @@ add_library(tracer STATIC
   contact_sheet.cpp
   render.cpp
   image_output.cpp
+  texture.cpp
   exr_layers.cpp
   exr_camera.cpp
   progress.cpp

@@ -7,7 +7,9 @@
 
 #include <glm/vec3.hpp>
 
+#include "skel/animation.h"
 #include "skel/skeleton.h"
+#include "skel/skin.h"
 
 namespace tracer {
 
@@ -21,6 +23,18 @@ constexpr int kExitInterrupted = 130;  // Ctrl-C (128 + SIGINT), only whole fram
 // whose parse would need more than `max_memory` (about 48 bytes per byte of
 // text: the text, its tokens, the tree) is refused before it is read.
 std::optional<skel::Skeleton> load_or_report(const std::string& path, bool strict, uint64_t max_memory = ~uint64_t{0});
+
+// Prints a load's warnings (and how many were dropped) and its first error to stderr.
+void report_diagnostics(const skel::Diagnostics& diag, const std::string& path);
+
+// Loads a .anim file and checks it against `skeleton`, printing what goes wrong.
+std::optional<skel::Animation> load_animation_or_report(const std::string& path, bool strict,
+                                                        const skel::Skeleton& skeleton);
+
+// Loads a .skin file and checks it fits `skeleton`, printing what goes wrong.
+// A file whose parse would need more than `max_memory` is refused unread.
+std::optional<skel::SkinMesh> load_skin_or_report(const std::string& path, bool strict, const skel::Skeleton& skeleton,
+                                                  uint64_t max_memory = ~uint64_t{0});
 
 // The default --max-memory: three quarters of the physical memory.
 uint64_t default_max_memory();
@@ -37,6 +51,7 @@ struct InfoOptions {
   bool strict = false;
   std::string anim = {};  // pose the skeleton with this animation...
   double time = 0;        // ...at this time (seconds)
+  std::string skin = {};  // and skin this mesh on it (the JSON gets its vertices)
 };
 
 // `skelray info`: the joint tree, or its JSON form, on stdout.
@@ -86,6 +101,8 @@ struct RenderOptions {
   double sun_angle = 3.0;
   std::string colors = "joint";
   std::string color = {};
+  std::string skin = {};  // a .skin mesh to render on the skeleton
+  bool boxes = false;     // with --skin: the joint boxes too, seen through the skin
 };
 
 // `skelray render`: ray-traces the skeleton to an image file.

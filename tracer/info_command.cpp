@@ -30,7 +30,28 @@ std::string json_matrix(const glm::dmat4& m) {
   return out;
 }
 
-void print_json(const skel::Skeleton& s, const std::vector<glm::dmat4>& world) {
+// The "skin" member: the mesh's file, counts and skinned vertices (posed
+// positions and normals, in vertex order).
+void append_skin_json(const skel::SkinMesh& mesh, const std::vector<glm::dmat4>& world, std::string& out) {
+  std::vector<glm::vec3> p, n;
+  skel::skin_vertices(mesh, world, p, n);
+  out += ",\n  \"skin\": {\"file\": " + json_string(mesh.path) + ", \"vertex_count\": " + std::to_string(p.size()) +
+         ", \"triangle_count\": " + std::to_string(mesh.triangles.size());
+  if (!mesh.texture.empty()) out += ", \"texture\": " + json_string(mesh.texture);
+  for (const auto* field : {&p, &n}) {
+    out += field == &p ? ",\n    \"vertices\": [" : "],\n    \"normals\": [";
+    for (size_t v = 0; v < field->size(); ++v) {
+      out += (v ? ", " : "") + json_vec(glm::dvec3((*field)[v]));
+      if (out.size() > (1u << 20)) {
+        std::fwrite(out.data(), 1, out.size(), stdout);
+        out.clear();
+      }
+    }
+  }
+  out += "]}";
+}
+
+void print_json(const skel::Skeleton& s, const std::vector<glm::dmat4>& world, const skel::SkinMesh* skin) {
   const skel::Bounds b = skel::skeleton_bounds(s, world);
   std::string out = "{\n  \"file\": " + json_string(s.source) + ",\n  \"joints\": [";
   for (size_t i = 0; i < s.joints.size(); ++i) {
@@ -49,7 +70,9 @@ void print_json(const skel::Skeleton& s, const std::vector<glm::dmat4>& world) {
       out.clear();
     }
   }
-  out += "\n  ],\n  \"bounds\": {\"min\": " + json_vec(b.min) + ", \"max\": " + json_vec(b.max) + "}\n}\n";
+  out += "\n  ],\n  \"bounds\": {\"min\": " + json_vec(b.min) + ", \"max\": " + json_vec(b.max) + "}";
+  if (skin) append_skin_json(*skin, world, out);
+  out += "\n}\n";
   std::fwrite(out.data(), 1, out.size(), stdout);
 }
 
@@ -98,30 +121,42 @@ void print_tree(const skel::Skeleton& s, const std::vector<glm::dmat4>& world) {
   }
 }
 
+void print_skin_summary(const skel::SkinMesh& mesh, const std::vector<glm::dmat4>& world) {
+  std::vector<glm::vec3> p, n;
+  skel::skin_vertices(mesh, world, p, n);
+  skel::Bounds b;
+  for (const glm::vec3& v : p) b.extend(glm::dvec3(v));
+  std::printf("%s: %zu vertices, %zu triangles%s%s, posed bounds %s to %s\n", mesh.path.c_str(), p.size(),
+              mesh.triangles.size(), mesh.texture.empty() ? "" : ", texture ", mesh.texture.c_str(),
+              json_vec(b.min).c_str(), json_vec(b.max).c_str());
+}
+
 }  // namespace
 
 int run_info(const InfoOptions& o) {
   std::optional<skel::Skeleton> s = load_or_report(o.file, o.strict);
   if (!s) return kExitBadInput;
   if (!o.anim.empty()) {
-    skel::Diagnostics diag;
-    std::optional<skel::Animation> anim = skel::load_animation(o.anim, {o.strict}, diag);
-    for (const skel::Diagnostic& d : diag.warnings) std::fprintf(stderr, "%s\n", skel::format_diagnostic(d).c_str());
-    if (!diag.errors.empty()) std::fprintf(stderr, "%s\n", skel::format_diagnostic(diag.errors.front()).c_str());
+    std::optional<skel::Animation> anim = load_animation_or_report(o.anim, o.strict, *s);
     if (!anim) return kExitBadInput;
-    if (std::string err = skel::check_animation(*anim, *s); !err.empty()) {
-      std::fprintf(stderr, "%s:1:1: error: %s\n", o.anim.c_str(), err.c_str());
-      return kExitBadInput;
-    }
     if (!std::isfinite(o.time)) {
       std::fprintf(stderr, "skelray info: error: --time must be a finite number of seconds\n");
       return kExitBadInput;
     }
     skel::apply_animation(*anim, o.time, *s);
   }
+  std::optional<skel::SkinMesh> skin;
+  if (!o.skin.empty()) {
+    skin = load_skin_or_report(o.skin, o.strict, *s);
+    if (!skin) return kExitBadInput;
+  }
   const std::vector<glm::dmat4> world = skel::world_from_joints(*s);
-  if (o.json) print_json(*s, world);
-  else print_tree(*s, world);
+  if (o.json) {
+    print_json(*s, world, skin ? &*skin : nullptr);
+  } else {
+    print_tree(*s, world);
+    if (skin) print_skin_summary(*skin, world);
+  }
   return kExitOk;
 }
 

@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
   info_cmd->add_flag("--strict", info.strict, "Treat warnings as errors");
   info_cmd->add_option("--anim", info.anim, "Pose the skeleton with a .anim file");
   info_cmd->add_option("--time", info.time, "Time in seconds at which --anim poses it")->capture_default_str();
+  info_cmd->add_option("--skin", info.skin, "Skin a .skin mesh on the posed skeleton (--json lists its vertices)");
 
   tracer::RenderOptions r;
   CLI::App* render_cmd = app.add_subcommand("render", "Ray-trace a .skel file to an image");
@@ -76,7 +77,9 @@ int main(int argc, char** argv) {
   render_cmd->add_option("--sun-angle", r.sun_angle, "Apparent diameter of the sun in degrees (0: hard shadows)")
       ->capture_default_str();
   render_cmd->add_option("--colors", r.colors, "Joint colours: joint|depth|single")->capture_default_str();
-  render_cmd->add_option("--color", r.color, "One colour R,G,B (linear, 0..1) for every joint");
+  render_cmd->add_option("--color", r.color, "One colour R,G,B (linear, 0..1) for every joint (and the skin)");
+  render_cmd->add_option("--skin", r.skin, "Render this .skin mesh riding on the skeleton (instead of the boxes)");
+  render_cmd->add_flag("--boxes", r.boxes, "With --skin: draw the joint boxes too, seen through a ghosted skin");
 
   tracer::BenchOptions b;
   b.file = std::string(SKELRAY_DATA_DIR) + "/dragon.skel";

@@ -49,7 +49,17 @@ struct Context {
   float sun_cos_max;
   float eps;
   int tiles_x;
+  bool ghost;  // skin drawn over the boxes: camera rays trace both, and pick one
 };
+
+// With the boxes drawn over the skin: where the skin covers a box, the
+// fraction of samples that show the skin; where a box is in front, the
+// fraction that show the box.
+constexpr float kGhostSkinOpacity = 0.45f;
+constexpr float kGhostBoxOpacity = 0.5f;
+
+// What a camera ray hit.
+enum HitKind : int { kMiss = 0, kBox = 1, kGround = 2, kSkin = 3 };
 
 struct TileCounts {
   uint64_t camera = 0, shadow = 0, sky = 0, nonfinite = 0;
@@ -68,8 +78,18 @@ struct TileBounds {
 // and, from its hits, the sun shadow and sky packets.
 struct Packet {
   RTCRayHit16 primary;
+  RTCRayHit16 boxes;  // ghost mode: the same camera rays against the boxes alone
   RTCRay16 shadow;
   RTCRay16 sky;
+  // Per lane, from the camera hit (resolve_hits): what was hit, the shading
+  // normal turned to face the ray, where light rays start, the albedo, the
+  // joint (-1 for none) and the surfaces the light rays may hit.
+  int kind[kPacket];
+  float nx[kPacket], ny[kPacket], nz[kPacket];
+  float ox[kPacket], oy[kPacket], oz[kPacket];
+  float ar[kPacket], ag[kPacket], ab[kPacket];
+  int joint[kPacket];
+  unsigned light_mask[kPacket];
   int valid[kPacket];
   int shadow_valid[kPacket];
   int sky_valid[kPacket];  // set exactly where the camera ray hit
@@ -132,29 +152,147 @@ void make_camera_rays(const Context& c, const TileBounds& b, const TileScrambles
     r.tnear[k] = 0.0f;
     r.tfar[k] = pk.valid[k] ? INFINITY : -1.0f;
     r.time[k] = ut[k];
-    r.mask[k] = 0xFFFFFFFFu;
+    r.mask[k] = c.ghost ? (scene::kMaskSkin | scene::kMaskGround) : scene::kMaskAll;
     r.id[k] = unsigned(k);
     r.flags[k] = 0;
     pk.primary.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
     pk.primary.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
   }
+  if (c.ghost) {
+    pk.boxes = pk.primary;
+    for (int k = 0; k < kPacket; ++k) pk.boxes.ray.mask[k] = scene::kMaskBoxes;
+  }
+}
+
+// Ghost mode: per lane, keeps the skin's (or ground's) hit or takes the
+// box's. Boxes are a translucent overlay: one in front of whatever else
+// the ray meets shows in kGhostBoxOpacity of the samples, one inside the
+// skin in 1 - kGhostSkinOpacity of them. With `centre` (the data layers)
+// boxes are never taken: the layers describe the character.
+void pick_layers(const TileBounds& b, const TileScrambles& ts, Packet& pk, const SobolTable& table, bool centre) {
+  RTCHit16& h = pk.primary.hit;
+  const RTCHit16& bh = pk.boxes.hit;
+  for (int k = 0; k < kPacket; ++k) {
+    if (centre || !pk.valid[k] || bh.geomID[k] == RTC_INVALID_GEOMETRY_ID) continue;
+    const bool nearer = h.geomID[k] == RTC_INVALID_GEOMETRY_ID || pk.boxes.ray.tfar[k] < pk.primary.ray.tfar[k];
+    if (!nearer && pk.kind[k] != kSkin) continue;  // a box under the ground
+    const float u = sample_2d(table, ts.dim[kDimLayer][tile_index(b, pk.bx, pk.by, k)], pk.sample).x;
+    const bool take = nearer ? u < kGhostBoxOpacity : u >= kGhostSkinOpacity;
+    if (!take) continue;
+    pk.primary.ray.tfar[k] = pk.boxes.ray.tfar[k];
+    h.Ng_x[k] = bh.Ng_x[k];
+    h.Ng_y[k] = bh.Ng_y[k];
+    h.Ng_z[k] = bh.Ng_z[k];
+    h.u[k] = bh.u[k];
+    h.v[k] = bh.v[k];
+    h.primID[k] = bh.primID[k];
+    h.geomID[k] = bh.geomID[k];
+    h.instID[0][k] = bh.instID[0][k];
+    pk.kind[k] = kBox;
+  }
+}
+
+// Interprets the camera hits of a traced packet (see Packet). Boxes and the
+// ground have flat normals from tables; the skin's shading normal is its
+// vertex normals interpolated, and its light rays start from the
+// shading-normal-curved surface (Hanika 2021, "Hacking the shadow
+// terminator") so that smooth shading shows no faceted shadow line.
+void resolve_hits(const Context& c, const TileBounds& b, const TileScrambles& ts, Packet& pk, bool centre) {
+  const SceneView& view = *c.view;
+  const scene::SkeletonScene& sc = *view.scene;
+  const unsigned skin_id = sc.skin_geom_id();
+  RTCHit16& h = pk.primary.hit;
+  for (int k = 0; k < kPacket; ++k) {
+    const unsigned geom = h.geomID[k], inst = h.instID[0][k];
+    pk.kind[k] = !pk.valid[k] || geom == RTC_INVALID_GEOMETRY_ID ? kMiss
+                 : inst != RTC_INVALID_GEOMETRY_ID                ? kBox
+                 : geom == skin_id && sc.skin                     ? kSkin
+                                                                  : kGround;
+  }
+  if (c.ghost) pick_layers(b, ts, pk, *c.table, centre);
+  bool any_skin = false;
+  for (int k = 0; k < kPacket; ++k) {  // gathers by kind
+    glm::vec3 n(0, 1, 0), a(view.ground_albedo);
+    int joint = -1;
+    const unsigned inst = h.instID[0][k];
+    if (pk.kind[k] == kBox) {
+      n = sc.joint_normal(inst, h.primID[k]);
+      a = view.joint_albedo[inst];
+      joint = int(inst);
+    }
+    any_skin |= pk.kind[k] == kSkin;
+    pk.nx[k] = n.x;
+    pk.ny[k] = n.y;
+    pk.nz[k] = n.z;
+    pk.ar[k] = a.r;
+    pk.ag[k] = a.g;
+    pk.ab[k] = a.b;
+    pk.joint[k] = joint;
+    pk.light_mask[k] = !c.ghost ? scene::kMaskAll
+                       : pk.kind[k] == kBox ? (scene::kMaskBoxes | scene::kMaskGround)
+                                            : (scene::kMaskSkin | scene::kMaskGround);
+  }
+  const RTCRay16& r = pk.primary.ray;
+  for (int k = 0; k < kPacket; ++k) {
+    // Face the ray: flat boxes and the ground are two-sided.
+    const float facing = (pk.nx[k] * r.dir_x[k] + pk.ny[k] * r.dir_y[k] + pk.nz[k] * r.dir_z[k]) > 0 ? -1.0f : 1.0f;
+    pk.nx[k] *= facing;
+    pk.ny[k] *= facing;
+    pk.nz[k] *= facing;
+    const float tfar = r.tfar[k];  // loaded unconditionally, so the select below needs no branch
+    const float t = pk.kind[k] != kMiss ? tfar : 0.0f;
+    pk.ox[k] = r.org_x[k] + r.dir_x[k] * t + pk.nx[k] * c.eps;
+    pk.oy[k] = r.org_y[k] + r.dir_y[k] * t + pk.ny[k] * c.eps;
+    pk.oz[k] = r.org_z[k] + r.dir_z[k] * t + pk.nz[k] * c.eps;
+  }
+  if (!any_skin) return;
+  const scene::SkinSurface& skin = *sc.skin;
+  for (int k = 0; k < kPacket; ++k) {
+    if (pk.kind[k] != kSkin) continue;
+    const glm::vec3 d(r.dir_x[k], r.dir_y[k], r.dir_z[k]);
+    glm::vec3 ng(h.Ng_x[k], h.Ng_y[k], h.Ng_z[k]);
+    const float len = glm::length(ng);
+    ng = len > 0 ? ng / len : -d;
+    const float facing = glm::dot(ng, d) > 0 ? -1.0f : 1.0f;
+    ng *= facing;
+    const float u = h.u[k], v = h.v[k];
+    glm::vec3 p[3], vn[3];
+    skin.triangle_at(h.primID[k], r.time[k], p, vn);
+    glm::vec3 ns = vn[0] * (1.0f - u - v) + vn[1] * u + vn[2] * v;
+    const float ns_len = glm::length(ns);
+    ns = ns_len > 1e-12f ? ns * (facing / ns_len) : ng;
+    // The hit point pushed out to the surface the vertex normals describe:
+    // P' = P - sum_i b_i min(0, (P - p_i)·n_i) n_i.
+    const glm::vec3 hit = glm::vec3(r.org_x[k], r.org_y[k], r.org_z[k]) + d * r.tfar[k];
+    const float bary[3] = {1.0f - u - v, u, v};
+    glm::vec3 lifted = hit;
+    for (int i = 0; i < 3; ++i) {
+      const glm::vec3 ni = vn[i] * facing;
+      lifted -= bary[i] * std::min(0.0f, glm::dot(hit - p[i], ni)) * ni;
+    }
+    const glm::vec3 o = lifted + ng * c.eps;
+    pk.nx[k] = ns.x;
+    pk.ny[k] = ns.y;
+    pk.nz[k] = ns.z;
+    pk.ox[k] = o.x;
+    pk.oy[k] = o.y;
+    pk.oz[k] = o.z;
+    const glm::vec3 a = view.skin_texture ? view.skin_texture->sample(skin.texcoord_at(h.primID[k], u, v))
+                                          : view.skin_albedo;
+    pk.ar[k] = a.r;
+    pk.ag[k] = a.g;
+    pk.ab[k] = a.b;
+    pk.joint[k] = skin.dominant_joint(h.primID[k], u, v).joint;
+  }
 }
 
 
-// Shadow and sky rays from the camera packet's hits.
+// Shadow and sky rays from the camera packet's hits (after resolve_hits).
 void make_light_rays(const Context& c, const TileBounds& b, const TileScrambles& ts, Packet& pk, TileCounts& n) {
-  const scene::SkeletonScene& sc = *c.view->scene;
-  float nx[kPacket], ny[kPacket], nz[kPacket], sun_u[kPacket], sun_v[kPacket], sky_u[kPacket], sky_v[kPacket];
+  float sun_u[kPacket], sun_v[kPacket], sky_u[kPacket], sky_v[kPacket];
   int hit[kPacket];
-  // Gathers: normals by joint and face, samples by pixel.
-  for (int k = 0; k < kPacket; ++k) {
-    hit[k] = pk.valid[k] && pk.primary.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID;
-    const unsigned inst = pk.primary.hit.instID[0][k];
-    const glm::vec3 nrm = (hit[k] && inst != RTC_INVALID_GEOMETRY_ID) ? sc.joint_normal(inst, pk.primary.hit.primID[k])
-                                                                      : glm::vec3(0, 1, 0);
-    nx[k] = nrm.x;
-    ny[k] = nrm.y;
-    nz[k] = nrm.z;
+  for (int k = 0; k < kPacket; ++k) {  // gathers: samples by pixel
+    hit[k] = pk.kind[k] != kMiss;
     const int ti = hit[k] ? tile_index(b, pk.bx, pk.by, k) : 0;
     const glm::vec2 us = sample_2d(*c.table, ts.dim[kDimSun][ti], pk.sample);
     const glm::vec2 uk = sample_2d(*c.table, ts.dim[kDimSky][ti], pk.sample);
@@ -163,16 +301,9 @@ void make_light_rays(const Context& c, const TileBounds& b, const TileScrambles&
     sky_u[k] = uk.x;
     sky_v[k] = uk.y;
   }
-  const RTCRay16& r = pk.primary.ray;
   for (int k = 0; k < kPacket; ++k) {
-    // Face the ray: flat boxes and the ground are two-sided.
-    const float facing = (nx[k] * r.dir_x[k] + ny[k] * r.dir_y[k] + nz[k] * r.dir_z[k]) > 0 ? -1.0f : 1.0f;
-    const float ax = nx[k] * facing, ay = ny[k] * facing, az = nz[k] * facing;
-    const float tfar = r.tfar[k];  // loaded unconditionally, so the select below needs no branch
-    const float t = hit[k] ? tfar : 0.0f;
-    const float px = r.org_x[k] + r.dir_x[k] * t + ax * c.eps;
-    const float py = r.org_y[k] + r.dir_y[k] * t + ay * c.eps;
-    const float pz = r.org_z[k] + r.dir_z[k] * t + az * c.eps;
+    const float ax = pk.nx[k], ay = pk.ny[k], az = pk.nz[k];
+    const float px = pk.ox[k], py = pk.oy[k], pz = pk.oz[k];
 
     // Sun: uniform in the cone of the sun's disc.
     float sp, cp;
@@ -213,7 +344,7 @@ void make_light_rays(const Context& c, const TileBounds& b, const TileScrambles&
       ray->tnear[k] = 0.0f;
       ray->tfar[k] = INFINITY;
       ray->time[k] = pk.primary.ray.time[k];
-      ray->mask[k] = 0xFFFFFFFFu;
+      ray->mask[k] = pk.light_mask[k];
       ray->id[k] = unsigned(k);
       ray->flags[k] = 0;
     }
@@ -273,14 +404,9 @@ void shade(const Context& c, const TileBounds& b, const Packet& pk, TileAccum& a
   const SceneView& view = *c.view;
   const RenderSettings& st = *c.settings;
   const scene::Lighting& light = view.lighting;
-  float ar[kPacket], ag[kPacket], ab[kPacket];
-  for (int k = 0; k < kPacket; ++k) {  // gather albedos
-    const unsigned inst = pk.primary.hit.instID[0][k];
-    const glm::vec3 a = inst != RTC_INVALID_GEOMETRY_ID ? view.joint_albedo[inst] : glm::vec3(view.ground_albedo);
-    ar[k] = a.r;
-    ag[k] = a.g;
-    ab[k] = a.b;
-  }
+  const float* ar = pk.ar;
+  const float* ag = pk.ag;
+  const float* ab = pk.ab;
   const glm::vec3 sun = light.sun.irradiance / kPi, sky = light.sky.radiance;
   const glm::vec3 horizon = light.sky.horizon, zenith = light.sky.zenith;
   const float background_alpha = (st.transparent || st.shadow_catcher) ? 0.0f : 1.0f;
@@ -302,8 +428,7 @@ void shade(const Context& c, const TileBounds& b, const Packet& pk, TileAccum& a
     if (!pk.valid[k]) continue;
     const int ti = tile_index(b, pk.bx, pk.by, k);
     const bool hit = pk.sky_valid[k] != 0;
-    const unsigned inst = pk.primary.hit.instID[0][k];
-    const bool ground = hit && inst == RTC_INVALID_GEOMETRY_ID;
+    const bool ground = pk.kind[k] == kGround;
     glm::vec4 sample(out[0][k], out[1][k], out[2][k], out[3][k]);
     float shadow = 0.0f;
     if (ground && (st.aovs || st.shadow_catcher)) {
@@ -325,9 +450,16 @@ void shade(const Context& c, const TileBounds& b, const Packet& pk, TileAccum& a
     if (ground && st.shadow_catcher) continue;  // the catcher is not an object
     acc.albedo[ti] += glm::vec3(ar[k], ag[k], ab[k]);
     acc.occlusion[ti] += sky_w[k];
+    if (!ground && pk.joint[k] < 0) continue;  // a skin point bound to no joint
     for (int key = 0; key < 2; ++key)
-      add_crypto(acc.crypto[key][ti], ground ? view.crypto_ground_id[key] : view.crypto_joint_ids[key][inst]);
+      add_crypto(acc.crypto[key][ti], ground ? view.crypto_ground_id[key] : view.crypto_joint_ids[key][size_t(pk.joint[k])]);
   }
+}
+
+// Camera rays of a packet through the scene (both layers in ghost mode).
+void intersect_camera(const Context& c, RTCScene root, RTCIntersectContext& ctx, Packet& pk) {
+  rtcIntersect16(pk.valid, root, &ctx, &pk.primary);
+  if (c.ghost) rtcIntersect16(pk.valid, root, &ctx, &pk.boxes);
 }
 
 // The data layers of a tile: one ray through each pixel centre.
@@ -339,13 +471,13 @@ void trace_centres(const Context& c, const TileBounds& b, const TileScrambles& t
   for (int by = b.y0; by < b.y1; by += 4) {
     for (int bx = b.x0; bx < b.x1; bx += 4) {
       make_camera_rays(c, b, ts, 0, bx, by, pk, n, true);
-      rtcIntersect16(pk.valid, sc.root.get(), &ctx, &pk.primary);
+      intersect_camera(c, sc.root.get(), ctx, pk);
+      resolve_hits(c, b, ts, pk, true);
       for (int k = 0; k < kPacket; ++k) {
         if (!pk.valid[k]) continue;
         const size_t i = film.index(bx + (k & 3), by + (k >> 2));
-        const unsigned geom = pk.primary.hit.geomID[k], inst = pk.primary.hit.instID[0][k];
-        const bool ground = geom != RTC_INVALID_GEOMETRY_ID && inst == RTC_INVALID_GEOMETRY_ID;
-        if (geom == RTC_INVALID_GEOMETRY_ID || (ground && c.settings->shadow_catcher)) {
+        const bool ground = pk.kind[k] == kGround;
+        if (pk.kind[k] == kMiss || (ground && c.settings->shadow_catcher)) {
           film.depth[i] = kDepthBackground;
           film.normal[i] = film.position[i] = glm::vec3(0);
           film.joint_id[i] = kIdBackground;
@@ -353,12 +485,10 @@ void trace_centres(const Context& c, const TileBounds& b, const TileScrambles& t
         }
         const glm::vec3 d(pk.primary.ray.dir_x[k], pk.primary.ray.dir_y[k], pk.primary.ray.dir_z[k]);
         const float t = pk.primary.ray.tfar[k];
-        glm::vec3 nrm = ground ? glm::vec3(0, 1, 0) : sc.joint_normal(inst, pk.primary.hit.primID[k]);
-        if (glm::dot(nrm, d) > 0) nrm = -nrm;
         film.depth[i] = t * glm::dot(d, cam.forward);
-        film.normal[i] = nrm;
+        film.normal[i] = glm::vec3(pk.nx[k], pk.ny[k], pk.nz[k]);
         film.position[i] = cam.origin + d * t;
-        film.joint_id[i] = ground ? kIdGround : float(inst);
+        film.joint_id[i] = ground ? kIdGround : pk.joint[k] >= 0 ? float(pk.joint[k]) : kIdBackground;
       }
     }
   }
@@ -401,8 +531,10 @@ void make_scrambles(const Context& c, const TileBounds& b, TileScrambles& ts) {
   const RenderSettings& st = *c.settings;
   for (int y = b.y0; y < b.y1; ++y)
     for (int x = b.x0; x < b.x1; ++x)
-      for (uint32_t d = 0; d < (c.view->scene->time_steps > 1 ? kDimCount : kDimTime); ++d)
+      for (uint32_t d = 0; d < kDimCount; ++d) {
+        if ((d == kDimTime && c.view->scene->time_steps == 1) || (d == kDimLayer && !c.ghost)) continue;
         ts.dim[d][(y - b.y0) * kTile + (x - b.x0)] = scramble_for(st.seed, uint32_t(y * st.width + x), d, uint32_t(st.spp));
+      }
 }
 
 // Renders one tile into the film. The sample loop is outermost so a packet
@@ -428,7 +560,8 @@ TileCounts render_tile(const Context& c, int tile, Film& film) {
     for (int by = b.y0; by < b.y1; by += 4) {
       for (int bx = b.x0; bx < b.x1; bx += 4) {
         make_camera_rays(c, b, ts, s, bx, by, pk, n);
-        rtcIntersect16(pk.valid, root, &ctx.coherent, &pk.primary);
+        intersect_camera(c, root, ctx.coherent, pk);
+        resolve_hits(c, b, ts, pk, false);
         make_light_rays(c, b, ts, pk, n);
         rtcOccluded16(pk.shadow_valid, root, &ctx.incoherent, &pk.shadow);
         rtcOccluded16(pk.sky_valid, root, &ctx.incoherent, &pk.sky);
@@ -457,9 +590,12 @@ TileCounts trace_tile(const Context& c, int tile, double& embree_seconds) {
       for (int bx = b.x0; bx < b.x1; bx += 4) make_camera_rays(c, b, ts, s, bx, by, packets.emplace_back(), n);
   using Clock = std::chrono::steady_clock;
   auto t0 = Clock::now();
-  for (Packet& pk : packets) rtcIntersect16(pk.valid, root, &ctx.coherent, &pk.primary);
+  for (Packet& pk : packets) intersect_camera(c, root, ctx.coherent, pk);
   embree_seconds += std::chrono::duration<double>(Clock::now() - t0).count();
-  for (Packet& pk : packets) make_light_rays(c, b, ts, pk, n);
+  for (Packet& pk : packets) {
+    resolve_hits(c, b, ts, pk, false);
+    make_light_rays(c, b, ts, pk, n);
+  }
   t0 = Clock::now();
   for (Packet& pk : packets) {
     rtcOccluded16(pk.shadow_valid, root, &ctx.incoherent, &pk.shadow);
@@ -488,6 +624,7 @@ Context make_context(const SceneView& view, const RenderSettings& st, const Sobo
   c.sun_cos_max = std::cos(0.5f * view.lighting.sun.angle_deg * kPi / 180.0f);
   c.eps = 1e-4f * view.scene->scale;
   c.tiles_x = (st.width + kTile - 1) / kTile;
+  c.ghost = view.scene->skin && view.scene->has_boxes;
   return c;
 }
 

@@ -12,6 +12,7 @@
 #include "scene/embree_scene.h"
 #include "scene/lights.h"
 #include "tracer/film.h"
+#include "tracer/texture.h"
 
 namespace tracer {
 
@@ -39,6 +40,9 @@ struct SceneView {
   scene::Lighting lighting = {};
   std::vector<glm::vec3> joint_albedo = {};  // one per joint
   float ground_albedo = 0.62f;
+  // The skinned mesh's colour: its texture where it has one, else `skin_albedo`.
+  glm::vec3 skin_albedo = {0.72f, 0.60f, 0.50f};
+  const Texture* skin_texture = nullptr;
   // Cryptomatte IDs per key (0: joint names, 1: limbs): one per joint, and
   // the ground's (used where the ground is visible).
   std::vector<float> crypto_joint_ids[2] = {};

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 
 #include <glm/geometric.hpp>
 
@@ -21,6 +22,7 @@
 #include "tracer/image_output.h"
 #include "tracer/progress.h"
 #include "tracer/render.h"
+#include "tracer/texture.h"
 
 namespace tracer {
 namespace {
@@ -57,6 +59,10 @@ void add_exr_header(const RenderOptions& o, const scene::Camera& camera, const s
   exr.strings.push_back({"skelray/version", "0.1.0"});
   exr.strings.push_back({"skelray/input", o.file});
   exr.strings.push_back({"skelray/inputHash", "fnv1a64:" + file_hash(o.file)});
+  if (!o.skin.empty()) {
+    exr.strings.push_back({"skelray/skin", o.skin});
+    exr.strings.push_back({"skelray/skinHash", "fnv1a64:" + file_hash(o.skin)});
+  }
   exr.strings.push_back({"skelray/spp", std::to_string(o.spp)});
   exr.strings.push_back({"skelray/seed", std::to_string(o.seed)});
   exr.strings.push_back({"skelray/commandLine", o.command_line});
@@ -73,6 +79,12 @@ void add_exr_header(const RenderOptions& o, const scene::Camera& camera, const s
 constexpr uint64_t kBytesPerPixel = 64;
 constexpr uint64_t kBytesPerPixelExr = 520;
 constexpr uint64_t kBytesPerJoint = 1536;
+// Per vertex of a skinned mesh: the parsed mesh (~130 B), skinned positions
+// and normals (24 B per motion step), the framing points and Embree's
+// triangle BVH (two triangles per vertex). Checked against the peak
+// resident size of a generated million-vertex mesh (see the README).
+constexpr uint64_t kBytesPerSkinVertex = 640;
+constexpr uint64_t kBytesPerSkinVertexStep = 192;
 
 // The largest coordinate rendered: beyond it float rays lose all precision
 // (and beyond 3.4e38 they are infinite).
@@ -81,11 +93,6 @@ constexpr double kMaxCoordinate = 1e15;
 // Transform steps over the shutter for motion blur (quaternion-interpolated,
 // so three follow a rotating joint closely over a fraction of a frame).
 constexpr int kMotionSteps = 3;
-
-void report(const skel::Diagnostics& diag) {
-  for (const skel::Diagnostic& d : diag.warnings) std::fprintf(stderr, "%s\n", skel::format_diagnostic(d).c_str());
-  if (!diag.errors.empty()) std::fprintf(stderr, "%s\n", skel::format_diagnostic(diag.errors.front()).c_str());
-}
 
 int bad_option(const std::string& message) {
   std::fprintf(stderr, "skelray render: error: %s\n", message.c_str());
@@ -172,6 +179,7 @@ int run_render(const RenderOptions& o) {
   if (!o.contact_sheet.empty() && image_kind_for(o.contact_sheet) != ImageKind::kDisplay)
     return bad_option("--contact-sheet expects a .png, .jpg or .tif file, found '" + o.contact_sheet + "'");
   if (o.shutter > 0 && o.anim.empty()) return bad_option("--shutter needs --anim (nothing else moves)");
+  if (o.boxes && o.skin.empty()) return bad_option("--boxes needs --skin (without a mesh the boxes are drawn anyway)");
 
   const uint64_t max_memory = o.max_memory_bytes;
   {
@@ -194,17 +202,36 @@ int run_render(const RenderOptions& o) {
                       std::to_string(need >> 20) + " MiB, more than --max-memory " + std::to_string(max_memory >> 20) +
                       " MiB");
   }
+  const int steps = o.shutter > 0 ? kMotionSteps : 1;
+  std::optional<skel::SkinMesh> skin;
+  std::unique_ptr<Texture> texture;
+  if (!o.skin.empty()) {
+    skin = load_skin_or_report(o.skin, o.strict, *skeleton, max_memory);
+    if (!skin) return kExitBadInput;
+    const uint64_t need = uint64_t(skin->positions.size()) * (kBytesPerSkinVertex + kBytesPerSkinVertexStep * uint64_t(steps)) +
+                          uint64_t(o.width) * uint64_t(o.height) * (exr ? kBytesPerPixelExr : kBytesPerPixel);
+    if (need > max_memory)
+      return bad_option("a mesh of " + std::to_string(skin->positions.size()) + " vertices at this size needs about " +
+                        std::to_string(need >> 20) + " MiB, more than --max-memory " +
+                        std::to_string(max_memory >> 20) + " MiB");
+    if (!skin->texture.empty()) {
+      // A texture that cannot be used is a warning: the mesh renders in its plain colour.
+      std::string problem;
+      if (skin->texcoords.empty()) problem = "the mesh has no texcoords block to map it with";
+      else if (texture = Texture::load(skin->texture, problem); !texture && problem.empty()) problem = "unreadable";
+      if (!problem.empty()) {
+        std::fprintf(stderr, "%s:%d:%d: %s: cannot use texture '%s': %s; the mesh renders untextured\n", o.skin.c_str(),
+                     skin->texture_loc.line, skin->texture_loc.column, o.strict ? "error" : "warning",
+                     skin->texture.c_str(), problem.c_str());
+        if (o.strict) return kExitBadInput;
+      }
+    }
+  }
   std::optional<skel::Animation> anim;
   double t0 = 0, t1 = 0;
   if (!o.anim.empty()) {
-    skel::Diagnostics diag;
-    anim = skel::load_animation(o.anim, {o.strict}, diag);
-    report(diag);
+    anim = load_animation_or_report(o.anim, o.strict, *skeleton);
     if (!anim) return kExitBadInput;
-    if (std::string err = skel::check_animation(*anim, *skeleton); !err.empty()) {
-      std::fprintf(stderr, "%s:1:1: error: %s\n", o.anim.c_str(), err.c_str());
-      return kExitBadInput;
-    }
     t0 = anim->range_start;
     t1 = anim->range_end;
     if (!o.time_range.empty() && !parse_time_range(o.time_range, t0, t1))
@@ -214,7 +241,7 @@ int run_render(const RenderOptions& o) {
   if (!o.camera_path.empty()) {
     skel::Diagnostics diag;
     path = load_camera_path(o.camera_path, o.fps, diag);
-    report(diag);
+    report_diagnostics(diag, o.camera_path);
     if (!path) return kExitBadInput;
   }
 
@@ -231,7 +258,6 @@ int run_render(const RenderOptions& o) {
     return bad_option(err);
 
   // Poses over the shutter of each frame (several steps for motion blur).
-  const int steps = o.shutter > 0 ? kMotionSteps : 1;
   auto pose_steps = [&](int index) {
     scene::PoseSteps out;
     for (int k = 0; k < steps; ++k) {
@@ -243,16 +269,23 @@ int run_render(const RenderOptions& o) {
     }
     return out;
   };
-  // Every frame's box corners: the ground and the framing must suit them all
-  // (the ground stays put, the camera does not jump).
+  // Every frame's visible points (box corners, skinned vertices): the
+  // ground and the framing must suit them all (the ground stays put, the
+  // camera does not jump).
   std::vector<glm::dvec3> corners;
   skel::Bounds all;
+  auto add_point = [&](const glm::dvec3& c) {
+    all.extend(c);
+    if (corners.size() < (size_t{1} << 22)) corners.push_back(c);
+  };
+  std::vector<glm::vec3> skinned, skinned_normals;
   for (const FrameSpec& f : anim ? frames : std::vector<FrameSpec>{frames.front()}) {
     for (const auto& world : pose_steps(f.index)) {
-      for (const glm::dvec3& c : skel::all_box_corners(*skeleton, world)) {
-        all.extend(c);
-        if (corners.size() < (size_t{1} << 22)) corners.push_back(c);
-      }
+      if (!skin || o.boxes)
+        for (const glm::dvec3& c : skel::all_box_corners(*skeleton, world)) add_point(c);
+      if (!skin) continue;
+      skel::skin_vertices(*skin, world, skinned, skinned_normals);
+      for (const glm::vec3& v : skinned) add_point(glm::dvec3(v));
     }
   }
 
@@ -277,6 +310,8 @@ int run_render(const RenderOptions& o) {
   scene_options.time_steps = steps;
   scene_options.dynamic = sequence;
   scene_options.fit_bounds = all;
+  scene_options.skin = skin ? &*skin : nullptr;
+  scene_options.boxes = !skin || o.boxes;
   if (std::string err = scene::build_scene(device, *skeleton, pose_steps(frames.front().index), scene_options, sc);
       !err.empty()) {
     std::fprintf(stderr, "skelray render: error: %s\n", err.c_str());
@@ -305,6 +340,8 @@ int run_render(const RenderOptions& o) {
   sv.lighting = lighting;
   sv.joint_albedo = scene::joint_albedos(*skeleton, color_mode, glm::vec3(single_color));
   sv.ground_albedo = scene::kGroundAlbedo;
+  if (!o.color.empty()) sv.skin_albedo = glm::vec3(single_color);
+  sv.skin_texture = texture.get();
 
   // SIGINT and SIGTERM stop the render at the next tile; the unfinished
   // frame is dropped and the exit code is 128 + the signal.
@@ -411,8 +448,14 @@ int run_render(const RenderOptions& o) {
     } else {
       const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
       const double left = elapsed / double(n + 1) * double(frames.size() - n - 1);
-      std::fprintf(stderr, "skelray: frame %zu/%zu (%s): scene %.2f ms, render %.3f s, %.1f s left\n", n + 1,
-                   frames.size(), out_path.c_str(), update * 1e3, stats.seconds, left);
+      std::string skin_times;
+      if (skin) {
+        char buf[96];
+        std::snprintf(buf, sizeof buf, " (skinning %.2f ms, Embree %.2f ms)", sc.skin_seconds * 1e3, sc.commit_seconds * 1e3);
+        skin_times = buf;
+      }
+      std::fprintf(stderr, "skelray: frame %zu/%zu (%s): scene %.2f ms%s, render %.3f s, %.1f s left\n", n + 1,
+                   frames.size(), out_path.c_str(), update * 1e3, skin_times.c_str(), stats.seconds, left);
     }
   }
   if (!o.contact_sheet.empty()) {

@@ -32,7 +32,9 @@ struct Scramble {
 };
 
 // The sample dimensions a camera path uses; each gets its own scramble.
-enum SampleDim : uint32_t { kDimPixel = 0, kDimSun = 1, kDimSky = 2, kDimTime = 3, kDimCount = 4 };
+// kDimTime is drawn only with motion blur, kDimLayer only where the skin is
+// drawn over the boxes (which of the two a sample sees).
+enum SampleDim : uint32_t { kDimPixel = 0, kDimSun = 1, kDimSky = 2, kDimTime = 3, kDimLayer = 4, kDimCount = 5 };
 
 // The scramble of dimension `dim` at `pixel` for a render seeded with `seed`.
 Scramble scramble_for(uint32_t seed, uint32_t pixel, uint32_t dim, uint32_t count);

@@ -394,7 +394,7 @@ Skeleton skeleton_of(size_t joints) {
 TEST(CheckSkin, EachMismatch) {
   const SkinMesh good = parse_clean(kBase);
   EXPECT_EQ(check_skin(good, skeleton_of(2)), "");
-  EXPECT_EQ(check_skin(good, skeleton_of(3)), "skin 'in.skin' has 2 bindings, skeleton 'hand.skel' has 3 joints");
+  EXPECT_EQ(check_skin(good, skeleton_of(3)), "expected one binding per joint of skeleton 'hand.skel' (3 joints), found 2 bindings in skin 'in.skin'");
 
   SkinMesh m = good;
   m.influences[3].joint = 5;  // vertex 2's second attachment
@@ -565,8 +565,8 @@ TEST(SkinVertices, ReusesOutputsOfTheRightSize) {
   EXPECT_EQ(big_n.size(), 3u);
 }
 
-TEST(SkinVertices, MoreJointsThanTheInlineTable) {
-  const size_t joints = kInlineSkinJoints + 6;
+TEST(SkinVertices, SeventyJoints) {
+  const size_t joints = 70;
   SkinMesh m;
   m.positions = {{1, 0, 0}, {0, 1, 0}};
   m.normals = {{0, 1, 0}, {1, 0, 0}};
