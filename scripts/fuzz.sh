@@ -7,12 +7,12 @@
 # Needs clang and its compiler-rt (Debian 12: apt-get install clang libclang-rt-14-dev).
 # The seed corpora are copied to a temporary work folder, so a run never
 # writes into the repository; the sample files in ../shared/data (*.skel,
-# *.anim), where present, are read as extra seeds. Prints executions per
+# *.anim, *.skin), where present, are read as extra seeds. Prints executions per
 # second and total executions of each fuzzer; exits non-zero if any found a
 # crash, timeout, leak or out-of-memory, printing the reproducer's path (the
 # work folder is then kept).
 #
-# Environment: FUZZERS ("skel anim"), FUZZ_MAX_LEN (32768), FUZZ_WORK_DIR
+# Environment: FUZZERS ("skel anim skin"), FUZZ_MAX_LEN (32768), FUZZ_WORK_DIR
 # (default: a new mktemp -d folder), CXX (clang++), FUZZ_JOBS (nproc),
 # SKELRAY_FUZZ_NO_CONTRACTS=1 (only sanitizer findings, no API-contract checks).
 set -euo pipefail
@@ -30,7 +30,7 @@ if ! command -v "${CXX:-clang++}" >/dev/null 2>&1 || ! dpkg-query -W -f='${Statu
   $sudo apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq clang libclang-rt-14-dev
 fi
-fuzzers=(${FUZZERS:-skel anim})
+fuzzers=(${FUZZERS:-skel anim skin})
 max_len="${FUZZ_MAX_LEN:-32768}"
 build=build-fuzz
 

@@ -1,56 +1,197 @@
 #include <algorithm>
+#include <chrono>
+#include <cmath>
 #include <cstdio>
+
+#include <glm/geometric.hpp>
+#include <glm/gtc/matrix_transform.hpp>
 
 #include "scene/materials.h"
 #include "tracer/commands.h"
 #include "tracer/render.h"
 
 namespace tracer {
+namespace {
 
-int run_bench(const BenchOptions& o) {
-  std::optional<skel::Skeleton> skeleton = load_or_report(o.file, false);
-  if (!skeleton) return kExitBadInput;
-  const std::vector<glm::dmat4> world = skel::world_from_joints(*skeleton);
-  scene::EmbreeDevice device;
-  scene::SkeletonScene sc;
-  if (std::string err = scene::build_scene(device, *skeleton, world, {}, sc); !err.empty()) {
-    std::fprintf(stderr, "skelray bench: error: %s\n", err.c_str());
-    return kExitFailure;
-  }
-  SceneView sv;
-  sv.scene = &sc;
-  scene::make_camera_frame(scene::frame_points(skel::all_box_corners(*skeleton, world), scene::View::kFront, o.width, o.height), o.width,
-                           o.height, sv.camera);
-  sv.joint_albedo = scene::joint_albedos(*skeleton, scene::ColorMode::kJoint);
-  RenderSettings st;
-  st.width = o.width;
-  st.height = o.height;
-  st.spp = o.spp;
-  st.threads = o.threads;
+auto rate = [](const RenderStats& s) { return double(s.rays()) / s.seconds; };
 
-  // Alternate the two so both see the same machine state; keep the best of each.
-  RenderStats best_render, best_plain;
+// Renders the view and traces the same rays with plain Embree, alternating
+// so both see the same machine state; keeps the best of each.
+void render_and_trace(const SceneView& sv, const RenderSettings& st, int repeats, RenderStats& best_render,
+                      RenderStats& best_plain) {
   best_render.seconds = best_plain.seconds = 1e300;
-  for (int r = 0; r < std::max(1, o.repeats); ++r) {
+  for (int r = 0; r < std::max(1, repeats); ++r) {
     RenderStats s;
     render(sv, st, s);
     if (s.seconds < best_render.seconds) best_render = s;
     const RenderStats p = trace_only(sv, st);
     if (p.seconds < best_plain.seconds) best_plain = p;
   }
-  auto rate = [](const RenderStats& s) { return double(s.rays()) / s.seconds; };
+}
+
+void print_rates(const char* label, const RenderStats& render_stats, const RenderStats& plain) {
+  std::printf("  %-22s %8.3f s  %8.2f M rays/s;  plain Embree %8.3f s  %8.2f M rays/s;  ratio %.1f%%\n", label,
+              render_stats.seconds, rate(render_stats) * 1e-6, plain.seconds, rate(plain) * 1e-6,
+              100.0 * rate(render_stats) / rate(plain));
+}
+
+// A generated mesh of about `vertices` vertices wrapped around the
+// skeleton: a closed tube along the longest axis of its bounds, each vertex
+// bound to its two nearest joint pivots (weights by inverse distance), the
+// bind pose being the current pose.
+skel::SkinMesh generate_mesh(const skel::Skeleton& s, const std::vector<glm::dmat4>& world, size_t vertices) {
+  const skel::Bounds b = skel::skeleton_bounds(s, world);
+  const glm::dvec3 e = b.extent(), c = b.center();
+  const int axis = e.x >= e.y && e.x >= e.z ? 0 : e.y >= e.z ? 1 : 2;
+  const int u = (axis + 1) % 3, v = (axis + 2) % 3;
+  const int segments = std::max(8, int(std::sqrt(double(vertices))));
+  const int rings = std::max(2, int(vertices / size_t(segments)));
+  skel::SkinMesh m;
+  m.path = "generated";
+  m.bindings = world;
+  m.influence_begin.push_back(0);
+  for (int r = 0; r < rings; ++r) {
+    for (int k = 0; k < segments; ++k) {
+      const double a = 2.0 * M_PI * k / segments;
+      glm::dvec3 n(0);
+      n[u] = std::cos(a);
+      n[v] = std::sin(a);
+      glm::dvec3 p = c;
+      p[axis] = b.min[axis] + e[axis] * r / (rings - 1);
+      p[u] += 0.5 * e[u] * n[u];
+      p[v] += 0.5 * e[v] * n[v];
+      m.positions.push_back(p);
+      m.normals.push_back(n);
+      // The two nearest pivots.
+      int j0 = 0, j1 = 0;
+      double d0 = 1e300, d1 = 1e300;
+      for (size_t j = 0; j < world.size(); ++j) {
+        const double d = glm::length(glm::dvec3(world[j][3]) - p);
+        if (d < d0) {
+          d1 = d0, j1 = j0;
+          d0 = d, j0 = int(j);
+        } else if (d < d1) {
+          d1 = d, j1 = int(j);
+        }
+      }
+      const double w0 = 1.0 / (d0 + 1e-9), w1 = world.size() > 1 ? 1.0 / (d1 + 1e-9) : 0.0;
+      m.influences.push_back({j0, float(w0 / (w0 + w1))});
+      if (w1 > 0) m.influences.push_back({j1, float(w1 / (w0 + w1))});
+      m.influence_begin.push_back(int(m.influences.size()));
+    }
+  }
+  for (int r = 0; r + 1 < rings; ++r) {
+    for (int k = 0; k < segments; ++k) {
+      const int a0 = r * segments + k, a1 = r * segments + (k + 1) % segments;
+      const int b0 = a0 + segments, b1 = a1 + segments;
+      m.triangles.push_back({a0, a1, b1});
+      m.triangles.push_back({a0, b1, b0});
+    }
+  }
+  return m;
+}
+
+// Per-frame skinning and refit of `mesh`: a dynamic scene updated between
+// two poses (the bind pose and the skeleton turned 10 degrees), and a full
+// build of a still scene for comparison.
+void bench_skin_updates(const char* label, const skel::Skeleton& s, const std::vector<glm::dmat4>& world,
+                        const skel::SkinMesh& mesh, int frames) {
+  using Clock = std::chrono::steady_clock;
+  std::vector<glm::dmat4> turned = world;
+  const glm::dmat4 r = glm::rotate(glm::dmat4(1.0), 10.0 * M_PI / 180.0, glm::dvec3(0, 1, 0));
+  for (glm::dmat4& w : turned) w = r * w;
+  scene::EmbreeDevice device;
+  scene::SceneOptions o;
+  o.skin = &mesh;
+  o.boxes = false;
+  o.dynamic = true;
+  scene::SkeletonScene sc;
+  auto t0 = Clock::now();
+  scene::build_scene(device, s, world, o, sc);
+  const double dynamic_build = std::chrono::duration<double>(Clock::now() - t0).count();
+  double skin = 0, refit = 0;
+  for (int f = 0; f < frames; ++f) {
+    scene::update_scene(device, s, {f % 2 ? world : turned}, sc);
+    skin += sc.skin_seconds;
+    refit += sc.commit_seconds;
+  }
+  o.dynamic = false;
+  scene::SkeletonScene still;
+  t0 = Clock::now();
+  scene::build_scene(device, s, world, o, still);
+  const double still_build = std::chrono::duration<double>(Clock::now() - t0).count();
+  std::printf("  %s: %zu vertices, %zu triangles; per frame (mean of %d): skinning %.3f ms, refit + commit %.3f ms; "
+              "first build %.1f ms (refittable), %.1f ms (still, full quality)\n",
+              label, mesh.positions.size(), mesh.triangles.size(), frames, skin / frames * 1e3, refit / frames * 1e3,
+              dynamic_build * 1e3, still_build * 1e3);
+}
+
+}  // namespace
+
+int run_bench(const BenchOptions& o) {
+  std::optional<skel::Skeleton> skeleton = load_or_report(o.file, false);
+  if (!skeleton) return kExitBadInput;
+  std::optional<skel::SkinMesh> skin;
+  if (!o.skin.empty()) {
+    skin = load_skin_or_report(o.skin, false, *skeleton);
+    if (!skin) return kExitBadInput;
+  }
+  const std::vector<glm::dmat4> world = skel::world_from_joints(*skeleton);
+  std::vector<glm::dvec3> points = skel::all_box_corners(*skeleton, world);
+  if (skin) {
+    std::vector<glm::vec3> p, n;
+    skel::skin_vertices(*skin, world, p, n);
+    points.insert(points.end(), p.begin(), p.end());
+  }
+  RenderSettings st;
+  st.width = o.width;
+  st.height = o.height;
+  st.spp = o.spp;
+  st.threads = o.threads;
   std::printf("bench: %s, %zu joints, %dx%d, %d spp, %s threads, best of %d\n", o.file.c_str(),
               skeleton->joints.size(), o.width, o.height, o.spp,
               o.threads ? std::to_string(o.threads).c_str() : "all", std::max(1, o.repeats));
+
+  // The boxes, and the skinned mesh if any, under one camera.
+  scene::EmbreeDevice device;
+  scene::SkeletonScene boxes;
+  if (std::string err = scene::build_scene(device, *skeleton, world, {}, boxes); !err.empty()) {
+    std::fprintf(stderr, "skelray bench: error: %s\n", err.c_str());
+    return kExitFailure;
+  }
+  SceneView sv;
+  sv.scene = &boxes;
+  scene::make_camera_frame(scene::frame_points(points, scene::View::kFront, o.width, o.height), o.width, o.height,
+                           sv.camera);
+  sv.joint_albedo = scene::joint_albedos(*skeleton, scene::ColorMode::kJoint);
+  RenderStats best_render, best_plain;
+  render_and_trace(sv, st, o.repeats, best_render, best_plain);
   std::printf("  rays: %llu camera, %llu shadow, %llu sky (%.2f per sample)\n",
               static_cast<unsigned long long>(best_render.camera_rays),
               static_cast<unsigned long long>(best_render.shadow_rays),
               static_cast<unsigned long long>(best_render.sky_rays),
               double(best_render.rays()) / double(best_render.camera_rays));
-  std::printf("  skelray render: %8.3f s  %8.2f M rays/s\n", best_render.seconds, rate(best_render) * 1e-6);
-  std::printf("  plain Embree:   %8.3f s  %8.2f M rays/s  (same rays, no shading, no film)\n", best_plain.seconds,
-              rate(best_plain) * 1e-6);
-  std::printf("  ratio render / plain Embree: %.1f%%\n", 100.0 * rate(best_render) / rate(best_plain));
+  print_rates("boxes:", best_render, best_plain);
+  if (!skin) return kExitOk;
+
+  scene::SkeletonScene skinned;
+  scene::SceneOptions so;
+  so.skin = &*skin;
+  so.boxes = false;
+  if (std::string err = scene::build_scene(device, *skeleton, world, so, skinned); !err.empty()) {
+    std::fprintf(stderr, "skelray bench: error: %s\n", err.c_str());
+    return kExitFailure;
+  }
+  sv.scene = &skinned;
+  RenderStats skin_render, skin_plain;
+  render_and_trace(sv, st, o.repeats, skin_render, skin_plain);
+  print_rates("skinned mesh:", skin_render, skin_plain);
+  std::printf("  skinned / boxes render time: %.2f\n", skin_render.seconds / best_render.seconds);
+  bench_skin_updates(o.skin.c_str(), *skeleton, world, *skin, 200);
+  if (o.skin_vertices > 0) {
+    const skel::SkinMesh big = generate_mesh(*skeleton, world, size_t(o.skin_vertices));
+    bench_skin_updates("generated tube", *skeleton, world, big, 10);
+  }
   return kExitOk;
 }
 

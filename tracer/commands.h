@@ -115,6 +115,8 @@ struct BenchOptions {
   int spp = 16;
   int threads = 0;
   int repeats = 2;
+  std::string skin = {};       // also the skinned mesh: render and per-frame skinning/refit
+  long long skin_vertices = 0; // and a generated mesh of about this many vertices
 };
 
 // `skelray bench`: renders and traces the same rays with plain Embree, prints both rates and their ratio.

@@ -90,6 +90,8 @@ int main(int argc, char** argv) {
   bench_cmd->add_option("--spp", b.spp)->capture_default_str();
   bench_cmd->add_option("--threads", b.threads, "0: all cores")->capture_default_str();
   bench_cmd->add_option("--repeats", b.repeats, "Runs of each; the best is reported")->capture_default_str();
+  bench_cmd->add_option("--skin", b.skin, "Also a .skin mesh: skinned vs boxes, per-frame skinning and refit");
+  bench_cmd->add_option("--skin-vertices", b.skin_vertices, "With --skin: also a generated mesh of N vertices");
 
   // A file-size limit (ulimit -f) must fail the write, not kill the
   // program before it can remove its temporary file.

@@ -282,7 +282,8 @@ void resolve_hits(const Context& c, const TileBounds& b, const TileScrambles& ts
     pk.ar[k] = a.r;
     pk.ag[k] = a.g;
     pk.ab[k] = a.b;
-    pk.joint[k] = skin.dominant_joint(h.primID[k], u, v).joint;
+    // Only the data layers and Cryptomatte need the joint.
+    pk.joint[k] = c.settings->aovs ? skin.dominant_joint(h.primID[k], u, v).joint : -1;
   }
 }
 

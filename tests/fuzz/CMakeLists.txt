@@ -1,4 +1,4 @@
-# libFuzzer harnesses for the .skel and .anim readers (option SKELRAY_FUZZ).
+# libFuzzer harnesses for the .skel, .anim and .skin readers (option SKELRAY_FUZZ).
 # Needs clang with its compiler-rt (Debian 12: clang libclang-rt-14-dev).
 # Configure in a build folder of its own, e.g.
 #   cmake -S . -B build-fuzz -DCMAKE_CXX_COMPILER=clang++ -DSKELRAY_FUZZ=ON \
@@ -24,6 +24,7 @@ add_library(skel_fuzz_objs OBJECT
   ../../skel/skeleton.cpp
   ../../skel/forward_kinematics.cpp
   ../../skel/animation.cpp
+  ../../skel/skin.cpp
 )
 target_link_libraries(skel_fuzz_objs PUBLIC glm::glm skelray_warnings)
 target_compile_options(skel_fuzz_objs PRIVATE
@@ -38,3 +39,4 @@ endfunction()
 
 skelray_fuzzer(fuzz_skel fuzz_skel.cpp)
 skelray_fuzzer(fuzz_anim fuzz_anim.cpp)
+skelray_fuzzer(fuzz_skin fuzz_skin.cpp)
