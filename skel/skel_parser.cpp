@@ -146,10 +146,13 @@ class Parser {
     const Token& key = tokens_[pos_];
     for (int i = 0; i < count; ++i) {
       const Token& t = tokens_[pos_ + 1 + i];
-      const std::string expected = "expected " + std::string(what) + " after '" + std::string(key.text) +
-                                   "' (" + std::to_string(count) + " numbers), " +
-                                   (count > 1 ? "number " + std::to_string(i + 1) + " missing: " : "");
-      if (t.kind != TokenKind::kWord) return fail_bool(t, expected + "found " + describe(t));
+      if (t.kind != TokenKind::kWord) {
+        // The message is built only on failure: this loop reads every number of a file.
+        return fail_bool(t, "expected " + std::string(what) + " after '" + std::string(key.text) + "' (" +
+                                std::to_string(count) + " numbers), " +
+                                (count > 1 ? "number " + std::to_string(i + 1) + " missing: " : "") + "found " +
+                                describe(t));
+      }
       switch (parse_number(t.text, out[i])) {
         case NumberParse::kOk: break;
         case NumberParse::kNotFinite:

@@ -38,6 +38,9 @@ size_t utf8_length(std::string_view text, size_t i) {
 
 std::vector<Token> tokenize(std::string_view text, const std::string& file, Diagnostics& diag) {
   std::vector<Token> tokens;
+  // Skeleton and mesh text averages more than 6 bytes a token: one
+  // allocation instead of a doubling series (each a fresh, faulting copy).
+  tokens.reserve(text.size() / 6 + 16);
   size_t i = 0;
   if (text.substr(0, 3) == "\xEF\xBB\xBF") i = 3;
   SourceLoc loc{1, 1};
