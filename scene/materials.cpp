@@ -1,7 +1,10 @@
 #include "scene/materials.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
+
+#include "skel/forward_kinematics.h"
 
 namespace scene {
 namespace {
@@ -25,10 +28,97 @@ glm::vec3 hsv(float h, float s, float v) {
   return {lin(rgb.r + m), lin(rgb.g + m), lin(rgb.b + m)};
 }
 
+// The side a name states: its words (split at non-letters and at
+// lower-to-upper case changes) include left/right or a lone l/r.
+Side side_of_name(const std::string& name) {
+  std::vector<std::string> words;
+  std::string w;
+  for (size_t i = 0; i < name.size(); ++i) {
+    const unsigned char c = static_cast<unsigned char>(name[i]);
+    const bool letter = std::isalpha(c) != 0;
+    const bool camel = letter && std::isupper(c) && i > 0 && std::islower(static_cast<unsigned char>(name[i - 1]));
+    if ((!letter || camel) && !w.empty()) {
+      words.push_back(w);
+      w.clear();
+    }
+    if (letter) w += char(std::tolower(c));
+  }
+  if (!w.empty()) words.push_back(w);
+  for (const std::string& word : words) {
+    if (word == "left" || word == "l" || word == "lft") return Side::kLeft;
+    if (word == "right" || word == "r" || word == "rgt") return Side::kRight;
+  }
+  return Side::kCentre;
+}
+
 }  // namespace
 
+std::vector<Side> joint_sides(const skel::Skeleton& skeleton) {
+  const size_t n = skeleton.joints.size();
+  std::vector<Side> side(n, Side::kCentre);
+  if (n == 0) return side;
+  // Placement is judged in the rest pose (every DOF at 0), so a tilted head
+  // or a twisted spine stays in the centre.
+  skel::Skeleton rest = skeleton;
+  for (skel::Joint& j : rest.joints)
+    for (skel::DofState& d : j.dofs) d.value = 0;
+  const std::vector<glm::dmat4> world = skel::world_from_joints(rest);
+  const skel::Bounds b = skel::skeleton_bounds(rest, world);
+  const glm::dvec3 e = b.empty() ? glm::dvec3(1) : b.extent();
+  const double tol = 0.01 * std::max({e.x, e.y, e.z, 1e-9});
+  for (size_t i = 0; i < n; ++i) {
+    const skel::Joint& j = skeleton.joints[i];
+    const Side named = j.name_generated ? Side::kCentre : side_of_name(j.name);
+    if (named != Side::kCentre) {
+      side[i] = named;
+      continue;
+    }
+    if (j.parent >= 0 && side[size_t(j.parent)] != Side::kCentre) {
+      side[i] = side[size_t(j.parent)];  // a hand under a left arm is left wherever it reaches
+      continue;
+    }
+    // Placed by its pivot relative to its tree's root, in the root's frame.
+    size_t root = i;
+    while (skeleton.joints[root].parent >= 0) root = size_t(skeleton.joints[root].parent);
+    const glm::dvec3 local = glm::dvec3(glm::inverse(world[root]) * world[i][3]);
+    side[i] = local.x > tol ? Side::kLeft : local.x < -tol ? Side::kRight : Side::kCentre;
+  }
+  return side;
+}
+
+bool parse_material(const std::string& name, Material& out) {
+  if (name == "colour" || name == "color") out = Material::kColour;
+  else if (name == "clay") out = Material::kClay;
+  else if (name == "normals") out = Material::kNormals;
+  else if (name == "limits") out = Material::kLimits;
+  else return false;
+  return true;
+}
+
+std::vector<double> limit_closeness(const skel::Skeleton& skeleton) {
+  std::vector<double> out(skeleton.joints.size(), -1.0);
+  for (size_t i = 0; i < out.size(); ++i) {
+    for (const skel::DofState& d : skeleton.joints[i].dofs) {
+      if (!d.active || !(d.min > -skel::kUnlimited) || !(d.max < skel::kUnlimited)) continue;
+      const double half = 0.5 * (d.max - d.min);
+      const double t = half > 0 ? std::min(1.0, std::abs(d.value - 0.5 * (d.min + d.max)) / half) : 1.0;
+      out[i] = std::max(out[i], t);
+    }
+  }
+  return out;
+}
+
+std::vector<glm::vec3> limit_albedos(const skel::Skeleton& skeleton) {
+  const std::vector<double> t = limit_closeness(skeleton);
+  std::vector<glm::vec3> out(t.size());
+  for (size_t i = 0; i < t.size(); ++i)
+    out[i] = t[i] < 0 ? glm::vec3(0.35f) : hsv(0.33f * float(1.0 - t[i]), 0.8f, 0.9f);
+  return out;
+}
+
 bool parse_color_mode(const std::string& name, ColorMode& out) {
-  if (name == "joint") out = ColorMode::kJoint;
+  if (name == "side") out = ColorMode::kSide;
+  else if (name == "joint") out = ColorMode::kJoint;
   else if (name == "depth") out = ColorMode::kDepth;
   else if (name == "single") out = ColorMode::kSingle;
   else return false;
@@ -40,6 +130,33 @@ std::vector<glm::vec3> joint_albedos(const skel::Skeleton& skeleton, ColorMode m
   if (mode == ColorMode::kSingle) return out;
   int max_depth = 0;
   for (const skel::Joint& j : skeleton.joints) max_depth = std::max(max_depth, j.depth);
+  if (mode == ColorMode::kSide) {
+    // Each side a band of hues, each limb a hue in its band (golden-ratio
+    // steps, so sibling limbs differ), joints along a limb alternating
+    // lighter and darker so neighbours stay apart.
+    const std::vector<Side> side = joint_sides(skeleton);
+    const std::vector<int> start = skel::limb_starts(skeleton);
+    std::vector<int> limb_index(out.size(), 0), position(out.size(), 0);
+    int limbs[3] = {0, 0, 0};
+    for (size_t i = 0; i < out.size(); ++i) {
+      const int s = int(side[i]) + 1;
+      if (start[i] == int(i)) limb_index[i] = limbs[s]++;
+      else {
+        limb_index[i] = limb_index[size_t(start[i])];
+        position[i] = position[size_t(skeleton.joints[i].parent)] + 1;
+      }
+    }
+    for (size_t i = 0; i < out.size(); ++i) {
+      const float f = std::fmod(0.6180339887f * float(limb_index[i]), 1.0f);
+      const float v = position[i] % 2 ? 0.74f : 0.9f;
+      switch (side[i]) {
+        case Side::kLeft: out[i] = hsv(-0.03f + 0.13f * f, 0.62f, v); break;   // reds to oranges
+        case Side::kRight: out[i] = hsv(0.52f + 0.14f * f, 0.55f, v); break;   // teals to blues
+        case Side::kCentre: out[i] = hsv(0.10f + 0.05f * f, 0.18f, v); break;  // warm greys
+      }
+    }
+    return out;
+  }
   for (size_t i = 0; i < out.size(); ++i) {
     if (mode == ColorMode::kJoint) {
       // Golden-ratio hue steps keep consecutive joints (a parent and its

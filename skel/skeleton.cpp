@@ -136,6 +136,20 @@ std::optional<Skeleton> load_skeleton(const std::string& path, const LoadOptions
   return skel;
 }
 
+std::vector<int> limb_starts(const Skeleton& skeleton) {
+  const size_t n = skeleton.joints.size();
+  std::vector<int> children(n, 0);
+  for (const Joint& j : skeleton.joints)
+    if (j.parent >= 0) ++children[size_t(j.parent)];
+  std::vector<int> start(n);
+  for (size_t i = 0; i < n; ++i) {
+    const int p = skeleton.joints[i].parent;
+    // Parents come first, so the parent's limb is already known.
+    start[i] = (p < 0 || children[size_t(p)] > 1) ? int(i) : start[size_t(p)];
+  }
+  return start;
+}
+
 std::string validate(const Skeleton& skeleton) {
   for (size_t i = 0; i < skeleton.joints.size(); ++i) {
     const Joint& j = skeleton.joints[i];

@@ -72,4 +72,9 @@ void set_dof(Joint& joint, Dof dof, double value);
 // min <= max); returns a message for the first broken one, empty if valid.
 std::string validate(const Skeleton& skeleton);
 
+// The limbs: chains of joints between branch points. For each joint, the
+// index of the first joint of its limb (a root, or a child of a joint with
+// several children). Needs parents before children, as loaded.
+std::vector<int> limb_starts(const Skeleton& skeleton);
+
 }  // namespace skel

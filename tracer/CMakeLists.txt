@@ -17,6 +17,9 @@ add_library(tracer STATIC
   info_command.cpp
   render_command.cpp
   bench_command.cpp
+  generate.cpp
+  generate_command.cpp
+  scale_bench.cpp
 )
 target_link_libraries(tracer PUBLIC scene TBB::tbb PRIVATE PkgConfig::OIIO nlohmann_json::nlohmann_json)
 # sqrt without errno has no branch, so the per-lane ray loops vectorise.

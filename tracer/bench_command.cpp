@@ -8,6 +8,7 @@
 
 #include "scene/materials.h"
 #include "tracer/commands.h"
+#include "tracer/generate.h"
 #include "tracer/render.h"
 
 namespace tracer {
@@ -129,6 +130,7 @@ void bench_skin_updates(const char* label, const skel::Skeleton& s, const std::v
 }  // namespace
 
 int run_bench(const BenchOptions& o) {
+  if (o.scale) return run_scale_bench(o);
   std::optional<skel::Skeleton> skeleton = load_or_report(o.file, false);
   if (!skeleton) return kExitBadInput;
   std::optional<skel::SkinMesh> skin;

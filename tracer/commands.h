@@ -99,10 +99,15 @@ struct RenderOptions {
   double fov = 35.0;
   std::string sun_dir = {};
   double sun_angle = 3.0;
-  std::string colors = "joint";
+  std::string colors = "side";
   std::string color = {};
   std::string skin = {};  // a .skin mesh to render on the skeleton
   bool boxes = false;     // with --skin: the joint boxes too, seen through the skin
+  std::string tonemap = "aces";  // display images: aces | filmic | shoulder | none
+  double exposure = 0;           // display images: EV (stops)
+  std::string material = "colour";  // colour | clay | normals | limits
+  std::string filter = "tent";      // box | tent | gaussian | blackman-harris
+  double filter_width = 0;          // filter radius in pixels; 0: the filter's default
 };
 
 // `skelray render`: ray-traces the skeleton to an image file.
@@ -117,9 +122,22 @@ struct BenchOptions {
   int repeats = 2;
   std::string skin = {};       // also the skinned mesh: render and per-frame skinning/refit
   long long skin_vertices = 0; // and a generated mesh of about this many vertices
+  bool scale = false;          // instead: load and scene-build times of generated skeletons (run_scale_bench)
 };
 
 // `skelray bench`: renders and traces the same rays with plain Embree, prints both rates and their ratio.
 int run_bench(const BenchOptions& options);
+
+struct GenerateCommandOptions {
+  long long joints = 100;
+  std::string shape = "tree";  // tree | chain | star
+  uint32_t seed = 1;
+  std::string output = {};
+};
+
+// `skelray generate`: writes a generated .skel file atomically (temporary
+// file, then rename); bad options exit kExitBadInput, a failed write
+// kExitFailure with the temporary file removed.
+int run_generate(const GenerateCommandOptions& options);
 
 }  // namespace tracer

@@ -52,16 +52,9 @@ std::string crypto_manifest(const std::vector<std::string>& names) {
 }
 
 std::vector<std::string> limb_names(const skel::Skeleton& skeleton) {
-  const size_t n = skeleton.joints.size();
-  std::vector<int> children(n, 0);
-  for (const skel::Joint& j : skeleton.joints)
-    if (j.parent >= 0) ++children[size_t(j.parent)];
-  std::vector<std::string> limb(n);
-  for (size_t i = 0; i < n; ++i) {
-    const int p = skeleton.joints[i].parent;
-    // Parents come first, so the parent's limb is already known.
-    limb[i] = (p < 0 || children[size_t(p)] > 1) ? skeleton.joints[i].name : limb[size_t(p)];
-  }
+  const std::vector<int> start = skel::limb_starts(skeleton);
+  std::vector<std::string> limb(start.size());
+  for (size_t i = 0; i < start.size(); ++i) limb[i] = skeleton.joints[size_t(start[i])].name;
   return limb;
 }
 

@@ -41,12 +41,49 @@ ImageKind image_kind_for(const std::string& path) {
   return ImageKind::kUnknown;
 }
 
-float display_encode(float x) {
-  // Identity up to the knee, then an exponential shoulder with slope 1 at the
-  // knee that approaches 1: highlights roll off instead of clipping.
-  constexpr float kKnee = 0.8f;
-  x = std::max(x, 0.0f);
-  if (x > kKnee) x = kKnee + (1.0f - kKnee) * (1.0f - std::exp(-(x - kKnee) / (1.0f - kKnee)));
+bool parse_tone_map(const std::string& name, ToneMap& out) {
+  if (name == "aces") out = ToneMap::kAces;
+  else if (name == "filmic") out = ToneMap::kFilmic;
+  else if (name == "shoulder") out = ToneMap::kShoulder;
+  else if (name == "none") out = ToneMap::kClip;
+  else return false;
+  return true;
+}
+
+float tone_map(float x, ToneMap curve) {
+  if (!(x > 0.0f)) return 0.0f;  // negative or NaN
+  x = std::min(x, 1e6f);         // every curve is flat there; the rationals would overflow to inf/inf
+
+  switch (curve) {
+    case ToneMap::kAces:
+      // Narkowicz 2015, "ACES Filmic Tone Mapping Curve", with his 0.6
+      // exposure so that scene-linear 1 lands near display 0.8 as in the RRT.
+      x *= 0.6f;
+      return std::clamp(x * (2.51f * x + 0.03f) / (x * (2.43f * x + 0.59f) + 0.14f), 0.0f, 1.0f);
+    case ToneMap::kFilmic: {
+      // Hable 2010, with his constants; exposure bias 2, normalized to the white point.
+      auto h = [](float v) {
+        constexpr float A = 0.15f, B = 0.50f, C = 0.10f, D = 0.20f, E = 0.02f, F = 0.30f;
+        return ((v * (A * v + C * B) + D * E) / (v * (A * v + B) + D * F)) - E / F;
+      };
+      constexpr float kWhite = 11.2f;
+      return std::clamp(h(2.0f * x) / h(kWhite), 0.0f, 1.0f);
+    }
+    case ToneMap::kShoulder: {
+      // Identity up to the knee, then an exponential shoulder with slope 1 at
+      // the knee that approaches 1: highlights roll off instead of clipping.
+      constexpr float kKnee = 0.8f;
+      if (x > kKnee) x = kKnee + (1.0f - kKnee) * (1.0f - std::exp(-(x - kKnee) / (1.0f - kKnee)));
+      return x;
+    }
+    case ToneMap::kClip:
+      return std::min(x, 1.0f);
+  }
+  return x;
+}
+
+float display_encode(float x, ToneMap curve) {
+  x = tone_map(x, curve);
   return x <= 0.0031308f ? 12.92f * x : 1.055f * std::pow(x, 1.0f / 2.4f) - 0.055f;
 }
 
@@ -83,7 +120,7 @@ std::string write_image(const Film& film, const std::string& path, const ImageOp
       const float a = channels == 4 ? p.a : 1.0f;
       const float inv = (channels == 4 && a > 0) ? 1.0f / a : 1.0f;
       for (int ch = 0; ch < channels; ++ch) {
-        const float v = ch < 3 ? display_encode(p[ch] * inv) : std::clamp(a, 0.0f, 1.0f);
+        const float v = ch < 3 ? display_encode(p[ch] * inv * options.exposure, options.tone) : std::clamp(a, 0.0f, 1.0f);
         // Triangular dither of ±1 level for 8 bits, from the pixel and channel;
         // not on alpha, nor on pure black or white (no speckle in flat ends).
         float dither = 0.0f;

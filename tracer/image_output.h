@@ -18,13 +18,31 @@ enum class ImageKind {
 // The kind of image the extension of `path` asks for (case-insensitive).
 ImageKind image_kind_for(const std::string& path);
 
-// The display transform: a soft highlight shoulder then the sRGB curve, in [0, 1].
-float display_encode(float linear);
+// Tone curves from scene-linear to display-linear [0, 1], applied per channel.
+enum class ToneMap {
+  kAces,      // Narkowicz's fit of the ACES RRT+ODT: a filmic toe and shoulder, white near 27
+  kFilmic,    // Hable's filmic curve (Uncharted 2), white point 11.2
+  kShoulder,  // identity up to 0.8, then an exponential roll-off toward 1
+  kClip,      // none: values above 1 clip
+};
+
+// Parses "aces", "filmic", "shoulder", "none"; false if unknown.
+bool parse_tone_map(const std::string& name, ToneMap& out);
+
+// The tone curve alone.
+float tone_map(float linear, ToneMap curve);
+
+// The display transform: the tone curve then the sRGB curve, in [0, 1].
+float display_encode(float linear, ToneMap curve = ToneMap::kShoulder);
 
 // How to write an image.
 struct ImageOptions {
   bool with_alpha = false;  // PNG/TIFF: keep alpha (as straight alpha)
   int png_bits = 8;         // 8 (dithered) or 16
+  // Display images only (EXR and HDR stay linear and untouched): the
+  // exposure multiplier (2^EV) and the tone curve.
+  float exposure = 1.0f;
+  ToneMap tone = ToneMap::kShoulder;
   ExrOptions exr = {};      // layers and header of an .exr
 };
 

@@ -76,10 +76,20 @@ int main(int argc, char** argv) {
   render_cmd->add_option("--sun-dir", r.sun_dir, "Direction toward the sun X,Y,Z");
   render_cmd->add_option("--sun-angle", r.sun_angle, "Apparent diameter of the sun in degrees (0: hard shadows)")
       ->capture_default_str();
-  render_cmd->add_option("--colors", r.colors, "Joint colours: joint|depth|single")->capture_default_str();
+  render_cmd->add_option("--colors", r.colors, "Joint colours: side (left warm, right cool, centre grey)|joint|depth|single")->capture_default_str();
   render_cmd->add_option("--color", r.color, "One colour R,G,B (linear, 0..1) for every joint (and the skin)");
   render_cmd->add_option("--skin", r.skin, "Render this .skin mesh riding on the skeleton (instead of the boxes)");
   render_cmd->add_flag("--boxes", r.boxes, "With --skin: draw the joint boxes too, seen through a ghosted skin");
+  render_cmd->add_option("--tonemap", r.tonemap, "Display images' tone curve: aces|filmic|shoulder|none")
+      ->capture_default_str();
+  render_cmd->add_option("--exposure", r.exposure, "Display images' exposure in stops (EXR stays untouched)")
+      ->capture_default_str();
+  render_cmd->add_option("--filter", r.filter, "Pixel filter: box|tent|gaussian|blackman-harris (importance-sampled)")
+      ->capture_default_str();
+  render_cmd->add_option("--filter-width", r.filter_width, "Filter radius in pixels (0: box 0.5, tent 1, gaussian 1.5, blackman-harris 2)")
+      ->capture_default_str();
+  render_cmd->add_option("--material", r.material, "colour (per-joint, by side)|clay|normals|limits (near a DOF limit: red)")
+      ->capture_default_str();
 
   tracer::BenchOptions b;
   b.file = std::string(SKELRAY_DATA_DIR) + "/dragon.skel";
@@ -92,6 +102,15 @@ int main(int argc, char** argv) {
   bench_cmd->add_option("--repeats", b.repeats, "Runs of each; the best is reported")->capture_default_str();
   bench_cmd->add_option("--skin", b.skin, "Also a .skin mesh: skinned vs boxes, per-frame skinning and refit");
   bench_cmd->add_option("--skin-vertices", b.skin_vertices, "With --skin: also a generated mesh of N vertices");
+  bench_cmd->add_flag("--scale", b.scale, "Instead: parse, build, FK and Embree times of generated 10^2..10^6-joint skeletons");
+
+  tracer::GenerateCommandOptions g;
+  CLI::App* generate_cmd = app.add_subcommand("generate", "Write a generated .skel skeleton of N joints (tests, benchmarks)");
+  generate_cmd->add_option("--joints", g.joints, "Number of joints, 1 to 10^8")->required();
+  generate_cmd->add_option("--shape", g.shape, "tree (a creature) | chain (one deep chain) | star (one root, N-1 children)")
+      ->capture_default_str();
+  generate_cmd->add_option("--seed", g.seed, "Seed of the limits and poses")->capture_default_str();
+  generate_cmd->add_option("-o,--output", g.output, "Output .skel file (written atomically)")->required();
 
   // A file-size limit (ulimit -f) must fail the write, not kill the
   // program before it can remove its temporary file.
@@ -116,6 +135,7 @@ int main(int argc, char** argv) {
       return tracer::run_render(r);
     }
     if (*bench_cmd) return tracer::run_bench(b);
+    if (*generate_cmd) return tracer::run_generate(g);
   } catch (const std::bad_alloc&) {
     std::fprintf(stderr, "skelray: error: out of memory (see --max-memory)\n");
     return tracer::kExitFailure;

@@ -45,6 +45,8 @@ struct Context {
   const SceneView* view;
   const RenderSettings* settings;
   const SobolTable* table;
+  const PixelFilter* filter;
+  bool unit_tent;  // the default filter: offsets by a closed form instead of the table
   glm::vec3 sun_dir, sun_t, sun_b;  // the sun's direction and a basis around it
   float sun_cos_max;
   float eps;
@@ -131,11 +133,22 @@ void make_camera_rays(const Context& c, const TileBounds& b, const TileScrambles
   const float sx_scale = 2.0f / float(cam.width) * cam.tan_half_fov_y * cam.aspect;
   const float sy_scale = 2.0f / float(cam.height) * cam.tan_half_fov_y;
   RTCRay16& r = pk.primary.ray;
+  float off_x[kPacket], off_y[kPacket];
+  if (c.unit_tent) {
+    for (int k = 0; k < kPacket; ++k) {
+      // Tent filter offsets (see tent_offset), written branch-free.
+      const float tx = std::min(ux[k], 1.0f - ux[k]), ty = std::min(uy[k], 1.0f - uy[k]);
+      off_x[k] = (1.0f - std::sqrt(2.0f * tx)) * (ux[k] < 0.5f ? -1.0f : 1.0f);
+      off_y[k] = (1.0f - std::sqrt(2.0f * ty)) * (uy[k] < 0.5f ? -1.0f : 1.0f);
+    }
+  } else {
+    for (int k = 0; k < kPacket; ++k) {
+      off_x[k] = centre ? 0.0f : c.filter->offset(ux[k]);
+      off_y[k] = centre ? 0.0f : c.filter->offset(uy[k]);
+    }
+  }
   for (int k = 0; k < kPacket; ++k) {
-    // Tent filter offsets (see tent_offset), written branch-free.
-    const float tx = std::min(ux[k], 1.0f - ux[k]), ty = std::min(uy[k], 1.0f - uy[k]);
-    const float dx = (1.0f - std::sqrt(2.0f * tx)) * (ux[k] < 0.5f ? -1.0f : 1.0f);
-    const float dy = (1.0f - std::sqrt(2.0f * ty)) * (uy[k] < 0.5f ? -1.0f : 1.0f);
+    const float dx = off_x[k], dy = off_y[k];
     const float fx = float(bx + (k & 3)) + 0.5f + dx, fy = float(by + (k >> 2)) + 0.5f + dy;
     const float sx = fx * sx_scale - cam.tan_half_fov_y * cam.aspect;
     const float sy = cam.tan_half_fov_y - fy * sy_scale;
@@ -350,6 +363,7 @@ void make_light_rays(const Context& c, const TileBounds& b, const TileScrambles&
       ray->flags[k] = 0;
     }
   }
+  if (c.view->normals_only) return;  // made for the lanes' flags, never traced
   for (int k = 0; k < kPacket; ++k) {
     n.shadow += pk.shadow_valid[k] != 0;
     n.sky += pk.sky_valid[k] != 0;
@@ -424,6 +438,14 @@ void shade(const Context& c, const TileBounds& b, const Packet& pk, TileAccum& a
     out[2][k] = hit ? ab[k] * (sun.b * sun_w[k] + sky.b * sky_w[k]) : background_alpha * (horizon.b + (zenith.b - horizon.b) * up);
     out[3][k] = hit ? 1.0f : background_alpha;
   }
+  if (view.normals_only) {
+    for (int k = 0; k < kPacket; ++k) {
+      if (pk.sky_valid[k] == 0) continue;
+      out[0][k] = 0.5f + 0.5f * pk.nx[k];
+      out[1][k] = 0.5f + 0.5f * pk.ny[k];
+      out[2][k] = 0.5f + 0.5f * pk.nz[k];
+    }
+  }
   const float sun_y = (sun.r + sun.g + sun.b) / 3.0f, sky_y = (sky.r + sky.g + sky.b) / 3.0f;
   for (int k = 0; k < kPacket; ++k) {
     if (!pk.valid[k]) continue;
@@ -452,8 +474,11 @@ void shade(const Context& c, const TileBounds& b, const Packet& pk, TileAccum& a
     acc.albedo[ti] += glm::vec3(ar[k], ag[k], ab[k]);
     acc.occlusion[ti] += sky_w[k];
     if (!ground && pk.joint[k] < 0) continue;  // a skin point bound to no joint
-    for (int key = 0; key < 2; ++key)
-      add_crypto(acc.crypto[key][ti], ground ? view.crypto_ground_id[key] : view.crypto_joint_ids[key][size_t(pk.joint[k])]);
+    for (int key = 0; key < 2; ++key) {
+      const std::vector<float>& ids = view.crypto_joint_ids[key];
+      if (ground) add_crypto(acc.crypto[key][ti], view.crypto_ground_id[key]);
+      else if (size_t(pk.joint[k]) < ids.size()) add_crypto(acc.crypto[key][ti], ids[size_t(pk.joint[k])]);
+    }
   }
 }
 
@@ -564,8 +589,10 @@ TileCounts render_tile(const Context& c, int tile, Film& film) {
         intersect_camera(c, root, ctx.coherent, pk);
         resolve_hits(c, b, ts, pk, false);
         make_light_rays(c, b, ts, pk, n);
-        rtcOccluded16(pk.shadow_valid, root, &ctx.incoherent, &pk.shadow);
-        rtcOccluded16(pk.sky_valid, root, &ctx.incoherent, &pk.sky);
+        if (!c.view->normals_only) {
+          rtcOccluded16(pk.shadow_valid, root, &ctx.incoherent, &pk.shadow);
+          rtcOccluded16(pk.sky_valid, root, &ctx.incoherent, &pk.sky);
+        }
         shade(c, b, pk, acc, n);
       }
     }
@@ -615,9 +642,12 @@ void basis(const glm::vec3& n, glm::vec3& t, glm::vec3& b) {
   b = {c, s + n.y * n.y * a, -n.y};
 }
 
-Context make_context(const SceneView& view, const RenderSettings& st, const SobolTable& table) {
+Context make_context(const SceneView& view, const RenderSettings& st, const SobolTable& table,
+                     const PixelFilter& filter) {
   Context c;
   c.table = &table;
+  c.filter = &filter;
+  c.unit_tent = filter.kind() == FilterKind::kTent && filter.radius() == 1.0f;
   c.view = &view;
   c.settings = &st;
   c.sun_dir = glm::normalize(view.lighting.sun.direction);
@@ -664,6 +694,10 @@ RenderStats for_each_tile(const Context& c, int threads, TileFn tile_fn, const P
   return stats;
 }
 
+PixelFilter make_filter(const RenderSettings& st) {
+  return PixelFilter(st.filter, st.filter_radius > 0 ? st.filter_radius : default_filter_radius(st.filter));
+}
+
 int thread_count(const RenderSettings& st) { return st.threads > 0 ? st.threads : tbb::info::default_concurrency(); }
 
 }  // namespace
@@ -685,14 +719,16 @@ Film render(const SceneView& view, const RenderSettings& settings, RenderStats& 
     for (auto& key : film.crypto) key.assign(pixels * kCryptoRanks, CryptoRank{});
   }
   const SobolTable table(uint32_t(settings.spp));
-  const Context c = make_context(view, settings, table);
+  const PixelFilter filter = make_filter(settings);
+  const Context c = make_context(view, settings, table, filter);
   stats = for_each_tile(c, thread_count(settings), [&](int t) { return render_tile(c, t, film); }, progress);
   return film;
 }
 
 RenderStats trace_only(const SceneView& view, const RenderSettings& settings) {
   const SobolTable table(uint32_t(settings.spp));
-  const Context c = make_context(view, settings, table);
+  const PixelFilter filter = make_filter(settings);
+  const Context c = make_context(view, settings, table, filter);
   const int threads = thread_count(settings);
   std::mutex mutex;
   double embree_seconds = 0;

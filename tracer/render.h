@@ -12,6 +12,7 @@
 #include "scene/embree_scene.h"
 #include "scene/lights.h"
 #include "tracer/film.h"
+#include "tracer/sampler.h"
 #include "tracer/texture.h"
 
 namespace tracer {
@@ -28,6 +29,8 @@ struct RenderSettings {
   // the background is transparent).
   bool shadow_catcher = false;
   bool aovs = false;  // fill the film's AOVs (data layers, albedo, AO, shadow, Cryptomatte)
+  FilterKind filter = FilterKind::kTent;  // pixel filter, importance-sampled
+  float filter_radius = 0;                // in pixels; 0: the filter's default
   // When set and true, tiles not yet started are skipped (the film is then
   // incomplete and must not be written).
   const std::atomic<bool>* cancel = nullptr;
@@ -43,8 +46,12 @@ struct SceneView {
   // The skinned mesh's colour: its texture where it has one, else `skin_albedo`.
   glm::vec3 skin_albedo = {0.72f, 0.60f, 0.50f};
   const Texture* skin_texture = nullptr;
-  // Cryptomatte IDs per key (0: joint names, 1: limbs): one per joint, and
-  // the ground's (used where the ground is visible).
+  // The normals material: unlit, every surface shows 0.5 + 0.5·(its world
+  // normal, facing the camera); no light rays are traced.
+  bool normals_only = false;
+  // Cryptomatte IDs per key (0: joint names, 1: limbs): one per joint (a
+  // key left empty gets no coverage), and the ground's (used where the
+  // ground is visible).
   std::vector<float> crypto_joint_ids[2] = {};
   float crypto_ground_id[2] = {0.0f, 0.0f};
 };

@@ -122,11 +122,21 @@ int run_render(const RenderOptions& o) {
   const bool ground = !o.no_ground && o.ground != "none";
   const bool catcher = ground && o.ground == "catcher";
   if (o.png_bits != 8 && o.png_bits != 16) return bad_option("--png-bits must be 8 or 16");
+  ToneMap tone;
+  if (!parse_tone_map(o.tonemap, tone)) return bad_option("--tonemap expects aces, filmic, shoulder or none, found '" + o.tonemap + "'");
+  if (!(std::abs(o.exposure) <= 32)) return bad_option("--exposure must be between -32 and 32 stops");
+  FilterKind filter;
+  if (!parse_filter(o.filter, filter))
+    return bad_option("--filter expects box, tent, gaussian or blackman-harris, found '" + o.filter + "'");
+  if (!(o.filter_width >= 0 && o.filter_width <= 16)) return bad_option("--filter-width must be between 0 and 16 pixels");
   const bool exr = std::filesystem::path(o.output).extension() == ".exr" ||
                    std::filesystem::path(o.output).extension() == ".EXR";
   ImageOptions image_options;
   image_options.with_alpha = o.transparent || catcher;
   image_options.png_bits = o.png_bits;
+  // The normals material is data shown as colour: no tone curve bends it.
+  image_options.tone = o.material == "normals" ? ToneMap::kClip : tone;
+  image_options.exposure = float(std::exp2(o.exposure));
   ExrOptions& exr_options = image_options.exr;
   if (std::string err = parse_aov_list(o.aov, exr_options.aovs); !err.empty()) return bad_option(err);
   exr_options.full_float = o.exr_float;
@@ -142,7 +152,10 @@ int run_render(const RenderOptions& o) {
     return bad_option("--view expects front, back, left, right, top or three-quarter, found '" + o.view + "'");
   scene::ColorMode color_mode;
   if (!scene::parse_color_mode(o.colors, color_mode))
-    return bad_option("--colors expects joint, depth or single, found '" + o.colors + "'");
+    return bad_option("--colors expects side, joint, depth or single, found '" + o.colors + "'");
+  scene::Material material;
+  if (!scene::parse_material(o.material, material))
+    return bad_option("--material expects colour, clay, normals or limits, found '" + o.material + "'");
   glm::dvec3 single_color(0.70, 0.66, 0.60);
   if (!o.color.empty()) {
     if (!parse_vec3(o.color, single_color)) return bad_option("--color expects R,G,B, found '" + o.color + "'");
@@ -338,9 +351,14 @@ int run_render(const RenderOptions& o) {
   SceneView sv;
   sv.scene = &sc;
   sv.lighting = lighting;
-  sv.joint_albedo = scene::joint_albedos(*skeleton, color_mode, glm::vec3(single_color));
+  sv.joint_albedo = material == scene::Material::kLimits ? scene::limit_albedos(*skeleton)
+                    : material == scene::Material::kClay ? scene::joint_albedos(*skeleton, scene::ColorMode::kSingle,
+                                                                                glm::vec3(scene::kClayAlbedo))
+                                                         : scene::joint_albedos(*skeleton, color_mode, glm::vec3(single_color));
   sv.ground_albedo = scene::kGroundAlbedo;
+  sv.normals_only = material == scene::Material::kNormals;
   if (!o.color.empty()) sv.skin_albedo = glm::vec3(single_color);
+  else if (material == scene::Material::kClay) sv.skin_albedo = glm::vec3(scene::kClayAlbedo);
   sv.skin_texture = texture.get();
 
   // SIGINT and SIGTERM stop the render at the next tile; the unfinished
@@ -362,6 +380,8 @@ int run_render(const RenderOptions& o) {
   st.threads = o.threads;
   st.transparent = o.transparent;
   st.shadow_catcher = catcher;
+  st.filter = filter;
+  st.filter_radius = float(o.filter_width);
   st.cancel = &interrupted;
   st.aovs = exr && !exr_options.aovs.empty();
   if (st.aovs) {

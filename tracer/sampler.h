@@ -1,7 +1,9 @@
 // Deterministic sample patterns: every number comes from (seed, pixel, sample, dimension).
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include <glm/vec2.hpp>
@@ -21,15 +23,40 @@ struct SobolTable {
   std::vector<uint32_t> x, y;
 };
 
-// How one pixel draws its points of one sample dimension: a random digit
-// scramble (XOR of the fixed-point coordinates, which keeps every elementary
-// interval's point count) and a rotation of the sample index (so the
+// How one pixel draws its points of one sample dimension: an Owen scramble
+// of each fixed-point coordinate, seeded by x_mask / y_mask (a random
+// permutation of every dyadic interval inside its parent, which keeps every
+// elementary interval's point count and, unlike a plain XOR, randomizes the
+// points inside the strata), and a rotation of the sample index (so the
 // dimensions of one pixel are not paired alike).
 struct Scramble {
   uint32_t x_mask = 0;
   uint32_t y_mask = 0;
   uint32_t offset = 0;
 };
+
+// The bits of x in reverse order.
+inline uint32_t reverse_bits(uint32_t x) {
+  x = ((x >> 1) & 0x55555555u) | ((x & 0x55555555u) << 1);
+  x = ((x >> 2) & 0x33333333u) | ((x & 0x33333333u) << 2);
+  x = ((x >> 4) & 0x0F0F0F0Fu) | ((x & 0x0F0F0F0Fu) << 4);
+  x = ((x >> 8) & 0x00FF00FFu) | ((x & 0x00FF00FFu) << 8);
+  return (x >> 16) | (x << 16);
+}
+
+// Owen scrambling of a 32-bit fixed-point coordinate by hashing (Burley
+// 2020, "Practical Hash-based Owen Scrambling", after Laine and Karras):
+// with the bits reversed, a hash in which each bit depends only on the
+// bits below it flips each digit by a function of the digits above it.
+inline uint32_t owen_scramble(uint32_t x, uint32_t seed) {
+  x = reverse_bits(x);
+  x += seed;
+  x ^= x * 0x6c50b47cu;
+  x ^= x * 0xb82f1e52u;
+  x ^= x * 0xc7afe638u;
+  x ^= x * 0x8d22f6e6u;
+  return reverse_bits(x);
+}
 
 // The sample dimensions a camera path uses; each gets its own scramble.
 // kDimTime is drawn only with motion blur, kDimLayer only where the skin is
@@ -44,11 +71,51 @@ inline glm::vec2 sample_2d(const SobolTable& table, const Scramble& s, uint32_t 
   uint32_t i = index + s.offset;
   if (i >= table.count) i -= table.count;
   constexpr float kScale = 1.0f / 16777216.0f;  // 24 bits: exact in a float, below 1
-  return {float((table.x[i] ^ s.x_mask) >> 8) * kScale, float((table.y[i] ^ s.y_mask) >> 8) * kScale};
+  return {float(owen_scramble(table.x[i], s.x_mask) >> 8) * kScale,
+          float(owen_scramble(table.y[i], s.y_mask) >> 8) * kScale};
 }
 
 // Maps u in [0,1) to an offset in [-1, 1] distributed as the tent filter of
 // radius 1 pixel (filter importance sampling: every sample has weight 1).
 float tent_offset(float u);
+
+// Pixel reconstruction filters, separable in x and y.
+enum class FilterKind { kBox, kTent, kGaussian, kBlackmanHarris };
+
+// Parses "box", "tent", "gaussian", "blackman-harris"; false if unknown.
+bool parse_filter(const std::string& name, FilterKind& out);
+
+// The radius a filter has unless told otherwise, in pixels: box 0.5, tent
+// 1, Gaussian 1.5 (σ = radius / 3), Blackman-Harris 2.
+float default_filter_radius(FilterKind kind);
+
+// The 1-D profile of a filter of radius r at offset x (unnormalized, 0
+// beyond r): 1 (box); 1 − |x|/r (tent); exp(−x²/2σ²) − exp(−r²/2σ²) with
+// σ = r/3 (Gaussian, shifted to reach 0 at r); the 4-term Blackman-Harris
+// window over [−r, r].
+double filter_profile(FilterKind kind, double radius, double x);
+
+// Filter importance sampling: offset(u) maps u in [0, 1) to an offset in
+// [−r, r] distributed as the normalized profile, so every sample keeps
+// weight 1 (no negative lobes, no film weights). Tabulated inverse CDF,
+// linearly interpolated.
+class PixelFilter {
+ public:
+  PixelFilter(FilterKind kind, float radius);
+  float offset(float u) const {
+    const float f = u * float(kTable);
+    const int i = std::min(int(f), kTable - 1);
+    const float a = f - float(i);
+    return inverse_[size_t(i)] + a * (inverse_[size_t(i) + 1] - inverse_[size_t(i)]);
+  }
+  FilterKind kind() const { return kind_; }
+  float radius() const { return radius_; }
+
+ private:
+  static constexpr int kTable = 1024;
+  FilterKind kind_;
+  float radius_;
+  std::vector<float> inverse_;  // kTable + 1 entries, offsets at u = i / kTable
+};
 
 }  // namespace tracer

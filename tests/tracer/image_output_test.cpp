@@ -104,6 +104,78 @@ TEST(image_output_display_encode, RollsOffAboveTheKnee) {
   for (double x : {0.81, 0.9, 1.5, 2.0, 3.0}) EXPECT_NEAR(display_encode(float(x)), expected_display(x), 1e-5) << x;
 }
 
+// ---- tone curves --------------------------------------------------------------
+
+// Narkowicz's ACES fit with his 0.6 exposure, and Hable's filmic curve with
+// exposure bias 2 and white 11.2, written out here from the papers' formulas.
+double aces_fit(double x) {
+  x *= 0.6;
+  return std::clamp(x * (2.51 * x + 0.03) / (x * (2.43 * x + 0.59) + 0.14), 0.0, 1.0);
+}
+double hable(double v) {
+  const double A = 0.15, B = 0.50, C = 0.10, D = 0.20, E = 0.02, F = 0.30;
+  return (v * (A * v + C * B) + D * E) / (v * (A * v + B) + D * F) - E / F;
+}
+
+TEST(image_output_tone_map, AcesAndFilmicFollowTheirFormulas) {
+  using tracer::ToneMap;
+  for (double x : {0.0, 0.01, 0.18, 0.5, 1.0, 2.0, 8.0}) {
+    EXPECT_NEAR(tracer::tone_map(float(x), ToneMap::kAces), aces_fit(x), 1e-6) << x;
+    EXPECT_NEAR(tracer::tone_map(float(x), ToneMap::kFilmic), std::clamp(hable(2 * x) / hable(11.2), 0.0, 1.0), 1e-6)
+        << x;
+    EXPECT_NEAR(tracer::tone_map(float(x), ToneMap::kClip), std::min(x, 1.0), 1e-7) << x;
+  }
+  // Filmic reaches white exactly at its white point (x = 11.2 / 2 with the bias).
+  EXPECT_NEAR(tracer::tone_map(5.6f, ToneMap::kFilmic), 1.0, 1e-6);
+  EXPECT_EQ(tracer::tone_map(-1.0f, ToneMap::kAces), 0.0f);
+  EXPECT_EQ(tracer::tone_map(1e30f, ToneMap::kAces), 1.0f);
+}
+
+TEST(image_output_tone_map, EveryCurveIsMonotonicWithinZeroAndOne) {
+  using tracer::ToneMap;
+  for (ToneMap c : {ToneMap::kAces, ToneMap::kFilmic, ToneMap::kShoulder, ToneMap::kClip}) {
+    float previous = 0.0f;
+    for (int i = 0; i <= 20000; ++i) {
+      const float v = tracer::tone_map(float(i) * 1e-3f, c);
+      EXPECT_GE(v, previous) << int(c) << " at " << i;
+      EXPECT_LE(v, 1.0f);
+      previous = v;
+    }
+  }
+}
+
+TEST(image_output_tone_map, NamesParse) {
+  tracer::ToneMap t;
+  EXPECT_TRUE(tracer::parse_tone_map("aces", t) && t == tracer::ToneMap::kAces);
+  EXPECT_TRUE(tracer::parse_tone_map("filmic", t) && t == tracer::ToneMap::kFilmic);
+  EXPECT_TRUE(tracer::parse_tone_map("none", t) && t == tracer::ToneMap::kClip);
+  EXPECT_FALSE(tracer::parse_tone_map("reinhard", t));
+}
+
+TEST(image_output_tone_map, ExposureScalesDisplayImagesOnly) {
+  TempDir dir;
+  Film film;
+  film.width = 2;
+  film.height = 1;
+  film.rgba = {glm::vec4(0.1f, 0.2f, 0.3f, 1), glm::vec4(0.05f, 0.01f, 0.4f, 1)};
+  tracer::ImageOptions o;
+  o.png_bits = 16;
+  o.tone = tracer::ToneMap::kClip;
+  o.exposure = 2.0f;  // +1 EV
+  ASSERT_EQ(write_image(film, dir.file("a.png"), o), "");
+  ASSERT_EQ(write_image(film, dir.file("a.exr"), o), "");
+  const test_support::Image png = test_support::read_image(dir.file("a.png"));
+  const test_support::Image exr = test_support::read_image(dir.file("a.exr"));
+  ASSERT_TRUE(png.ok && exr.ok);
+  for (int px = 0; px < 2; ++px) {
+    for (int c = 0; c < 3; ++c) {
+      const double want = srgb(2.0 * film.rgba[size_t(px)][c]);
+      EXPECT_NEAR(png.pixels[size_t(px * png.channels + c)], want, 1.0 / 65535 + 1e-6) << px << c;
+      EXPECT_NEAR(exr.pixels[size_t(px * exr.channels + c)], film.rgba[size_t(px)][c], 1e-3) << "EXR untouched";
+    }
+  }
+}
+
 TEST(image_output_display_encode, IsContinuousAtTheKnee) {
   EXPECT_NEAR(display_encode(0.8f), display_encode(0.8001f), 1e-4);
   EXPECT_NEAR(display_encode(0.7999f), display_encode(0.8f), 1e-4);

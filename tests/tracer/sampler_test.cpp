@@ -51,7 +51,7 @@ TEST(sampler_sobol, FirstPointsMatchHandValues) {
 
 // For a power-of-two count n = 2^m, every elementary interval of area 1/n
 // (2^a columns by 2^(m-a) rows, for every a) holds exactly one point, and
-// the XOR scramble keeps that: the (0,m,2)-net property.
+// the Owen scramble keeps that: the (0,m,2)-net property.
 TEST(sampler_sobol, PowerOfTwoCountsAreNetsUnderEveryScramble) {
   for (uint32_t m : {0u, 2u, 4u, 6u, 8u}) {
     const uint32_t n = 1u << m;
@@ -92,23 +92,56 @@ TEST(sampler_sobol, OffsetPermutesThePoints) {
   }
 }
 
-// Other counts are prefixes of the sequence: never two points in one of the
-// n strata of x or y beyond what a (0,1)-sequence prefix allows (at most 2).
+// Other counts are prefixes of the sequence: with 2^k <= n < 2^(k+1),
+// each of the 2^k dyadic strata of x (and of y) holds one or two points (a
+// (0,1)-sequence's prefix, which the Owen scramble keeps: it permutes
+// dyadic intervals within their parents).
 TEST(sampler_sobol, OtherCountsStayWellSpread) {
   for (uint32_t n : {3u, 7u, 12u, 24u, 100u}) {
     const SobolTable table(n);
+    uint32_t strata = 1;
+    while (strata * 2 <= n) strata *= 2;
     for (const Scramble& s : some_scrambles(n)) {
-      std::vector<int> in_x(n, 0), in_y(n, 0);
+      std::vector<int> in_x(strata, 0), in_y(strata, 0);
       for (const glm::vec2& p : pattern(table, s)) {
-        ++in_x[uint32_t(p.x * n)];
-        ++in_y[uint32_t(p.y * n)];
+        ++in_x[uint32_t(p.x * float(strata))];
+        ++in_y[uint32_t(p.y * float(strata))];
       }
-      for (uint32_t k = 0; k < n; ++k) {
-        EXPECT_LE(in_x[k], 2) << n << " points, x stratum " << k;
-        EXPECT_LE(in_y[k], 2) << n << " points, y stratum " << k;
+      for (uint32_t k = 0; k < strata; ++k) {
+        EXPECT_TRUE(in_x[k] == 1 || in_x[k] == 2) << n << " points, x stratum " << k << ": " << in_x[k];
+        EXPECT_TRUE(in_y[k] == 1 || in_y[k] == 2) << n << " points, y stratum " << k << ": " << in_y[k];
       }
     }
   }
+}
+
+// Owen scrambling is nested: the top k bits of the result depend only on
+// the top k bits of the input (so it permutes each level of dyadic
+// intervals), it is a bijection, and, unlike a digital shift (XOR), it
+// does not move every interval by the same amount.
+TEST(sampler_owen, IsANestedPermutationAndNotAShift) {
+  for (uint32_t seed : {0u, 1u, 0x9e3779b9u, 12345u}) {
+    for (int k = 1; k <= 8; ++k) {
+      const uint32_t n = 1u << k;
+      std::vector<int> hit(n, 0);
+      for (uint32_t top = 0; top < n; ++top) {
+        const uint32_t base = top << (32 - k);
+        const uint32_t image = tracer::owen_scramble(base, seed) >> (32 - k);
+        for (uint32_t low : {1u, 0x12345u, (1u << (32 - k)) - 1}) {
+          EXPECT_EQ(tracer::owen_scramble(base | low, seed) >> (32 - k), image) << "seed " << seed << ", " << k << " bits";
+        }
+        ++hit[image];
+      }
+      for (uint32_t i = 0; i < n; ++i) EXPECT_EQ(hit[i], 1) << "a permutation of the " << n << " intervals";
+    }
+  }
+  int differs = 0;
+  for (uint32_t seed = 0; seed < 16; ++seed) {
+    const uint32_t a = tracer::owen_scramble(0u, seed) ^ tracer::owen_scramble(1u << 30, seed);
+    const uint32_t b = tracer::owen_scramble(1u << 31, seed) ^ tracer::owen_scramble((1u << 31) | (1u << 30), seed);
+    differs += (a >> 30) != (b >> 30) || (a != b);
+  }
+  EXPECT_GT(differs, 0) << "a shift would flip the second digit alike in both halves for every seed";
 }
 
 TEST(sampler_sobol, ScramblesDifferBetweenPixelsDimensionsAndSeeds) {
@@ -210,3 +243,92 @@ TEST(sampler_hash_words, NoCollisionsOverManyPixelsAndBitsWellMixed) {
 }
 
 }  // namespace
+
+namespace filter_tests {
+
+using tracer::FilterKind;
+
+// The filters' profiles, written out here from their definitions.
+double profile(FilterKind k, double r, double x) {
+  if (std::abs(x) > r) return 0;
+  const double pi = 3.14159265358979323846;
+  switch (k) {
+    case FilterKind::kBox: return 1;
+    case FilterKind::kTent: return 1 - std::abs(x) / r;
+    case FilterKind::kGaussian: {
+      const double s = r / 3;
+      return std::exp(-x * x / (2 * s * s)) - std::exp(-4.5);
+    }
+    case FilterKind::kBlackmanHarris: {
+      const double t = (x + r) / (2 * r);
+      return 0.35875 - 0.48829 * std::cos(2 * pi * t) + 0.14128 * std::cos(4 * pi * t) - 0.01168 * std::cos(6 * pi * t);
+    }
+  }
+  return 0;
+}
+
+// The profile's variance, by the midpoint rule on a fine grid.
+double variance(FilterKind k, double r) {
+  double w = 0, wx2 = 0;
+  const int n = 200000;
+  for (int i = 0; i < n; ++i) {
+    const double x = -r + 2 * r * (i + 0.5) / n, p = profile(k, r, x);
+    w += p;
+    wx2 += p * x * x;
+  }
+  return wx2 / w;
+}
+
+TEST(sampler_pixel_filter, OffsetsFollowTheProfile) {
+  for (FilterKind k : {FilterKind::kBox, FilterKind::kTent, FilterKind::kGaussian, FilterKind::kBlackmanHarris}) {
+    for (float r : {0.5f, 1.0f, 1.5f, 2.0f}) {
+      const tracer::PixelFilter f(k, r);
+      // Offsets of a fine uniform grid of u are distributed as the filter.
+      const int n = 100000;
+      double sum = 0, sum2 = 0;
+      std::vector<int> bins(20, 0);
+      for (int i = 0; i < n; ++i) {
+        const float u = (float(i) + 0.5f) / float(n);
+        const float x = f.offset(u);
+        ASSERT_GE(x, -r - 1e-6f);
+        ASSERT_LE(x, r + 1e-6f);
+        EXPECT_NEAR(x, -f.offset(1.0f - u), 2e-3 * r) << "odd about the centre";
+        sum += x;
+        sum2 += double(x) * x;
+        ++bins[std::min(19, int((x + r) / (2 * r) * 20))];
+      }
+      EXPECT_NEAR(sum / n, 0.0, 1e-3 * r) << int(k) << " r " << r;
+      EXPECT_NEAR(sum2 / n, variance(k, r), 2e-3 * r * r) << int(k) << " r " << r;
+      // Each twentieth of the support holds its share of the profile's mass.
+      double total = 0;
+      std::vector<double> mass(20, 0);
+      for (int b = 0; b < 20; ++b) {
+        for (int j = 0; j < 1000; ++j) mass[size_t(b)] += profile(k, r, -r + 2 * r * (b + (j + 0.5) / 1000) / 20);
+        total += mass[size_t(b)];
+      }
+      for (int b = 0; b < 20; ++b)
+        EXPECT_NEAR(bins[size_t(b)] / double(n), mass[size_t(b)] / total, 2e-3) << int(k) << " r " << r << " bin " << b;
+    }
+  }
+}
+
+TEST(sampler_pixel_filter, TheUnitTentTableMatchesTheClosedForm) {
+  const tracer::PixelFilter f(FilterKind::kTent, 1.0f);
+  for (int i = 0; i < 1000; ++i) {
+    const float u = (float(i) + 0.5f) / 1000.0f;
+    // The table interpolates linearly: close in the body, looser in the
+    // first and last 1% where the exact inverse has a square-root end.
+    EXPECT_NEAR(f.offset(u), tracer::tent_offset(u), (u > 0.01f && u < 0.99f) ? 1e-3 : 1e-2) << u;
+  }
+}
+
+TEST(sampler_pixel_filter, NamesAndDefaults) {
+  FilterKind k;
+  EXPECT_TRUE(tracer::parse_filter("blackman-harris", k) && k == FilterKind::kBlackmanHarris);
+  EXPECT_TRUE(tracer::parse_filter("gaussian", k) && k == FilterKind::kGaussian);
+  EXPECT_FALSE(tracer::parse_filter("mitchell", k));
+  EXPECT_EQ(tracer::default_filter_radius(FilterKind::kTent), 1.0f);
+  EXPECT_EQ(tracer::default_filter_radius(FilterKind::kBlackmanHarris), 2.0f);
+}
+
+}  // namespace filter_tests
