@@ -127,9 +127,107 @@ void bench_skin_updates(const char* label, const skel::Skeleton& s, const std::v
               dynamic_build * 1e3, still_build * 1e3);
 }
 
+// Root-mean-square difference of two films' RGB.
+double rmse(const Film& a, const Film& b) {
+  double sum = 0;
+  for (size_t i = 0; i < a.rgba.size(); ++i)
+    for (int c = 0; c < 3; ++c) {
+      const double d = double(a.rgba[i][c]) - double(b.rgba[i][c]);
+      sum += d * d;
+    }
+  return std::sqrt(sum / double(3 * a.rgba.size()));
+}
+
+// RMSE against a 4096-spp reference at 4..1024 spp, for the Sobol sampler
+// and for independent random points, with the fitted convergence rate and
+// the time each needs to reach a common noise level.
+int run_convergence_bench(const BenchOptions& o) {
+  const int w = 320, h = 180, reference_spp = 4096;
+  std::printf("bench --convergence: %dx%d, reference 2 x %d spp (other seeds), %s threads\n", w, h, reference_spp,
+              o.threads ? std::to_string(o.threads).c_str() : "all");
+  const std::string folder = o.file.substr(0, o.file.find_last_of('/') + 1);
+  for (const std::string& file : {folder + "test.skel", o.file}) {
+    std::optional<skel::Skeleton> s = load_or_report(file, false);
+    if (!s) return kExitBadInput;
+    const std::vector<glm::dmat4> world = skel::world_from_joints(*s);
+    scene::EmbreeDevice device;
+    scene::SkeletonScene sc;
+    if (std::string err = scene::build_scene(device, *s, world, {}, sc); !err.empty()) {
+      std::fprintf(stderr, "skelray bench: error: %s\n", err.c_str());
+      return kExitFailure;
+    }
+    SceneView sv;
+    sv.scene = &sc;
+    scene::make_camera_frame(scene::frame_points(skel::all_box_corners(*s, world), scene::View::kThreeQuarter, w, h), w,
+                             h, sv.camera);
+    sv.joint_albedo = scene::joint_albedos(*s, scene::ColorMode::kSide);
+    RenderSettings st;
+    st.width = w;
+    st.height = h;
+    st.threads = o.threads;
+    st.spp = reference_spp;
+    st.seed = 1000;
+    RenderStats stats;
+    // Two references of other seeds, averaged: their difference measures
+    // the reference's own noise, which is taken out of every RMSE below
+    // (independent errors add in variance).
+    Film reference = render(sv, st, stats);
+    double reference_seconds = stats.seconds;
+    st.seed = 2000;
+    const Film second = render(sv, st, stats);
+    reference_seconds += stats.seconds;
+    const double ref_var = rmse(reference, second) * rmse(reference, second) / 4.0;  // of the mean of two
+    for (size_t i = 0; i < reference.rgba.size(); ++i) reference.rgba[i] = 0.5f * (reference.rgba[i] + second.rgba[i]);
+    std::printf("  %s: reference (2 x %d spp) in %.1f s, its own RMSE %.6f (removed below)\n", file.c_str(),
+                reference_spp, reference_seconds, std::sqrt(ref_var));
+    std::printf("    %6s | %12s %9s | %12s %9s | %s\n", "spp", "Sobol RMSE", "seconds", "random RMSE", "seconds",
+                "random/Sobol");
+    const int counts[] = {4, 16, 64, 256, 1024};
+    double e[2][5], t[2][5];
+    for (int i = 0; i < 5; ++i) {
+      for (int r = 0; r < 2; ++r) {
+        st.spp = counts[i];
+        st.seed = 7;
+        st.random_sampling = r == 1;
+        const Film f = render(sv, st, stats);
+        const double raw = rmse(f, reference);
+        e[r][i] = std::sqrt(std::max(raw * raw - ref_var, 1e-18));
+        t[r][i] = stats.seconds;
+      }
+      std::printf("    %6d | %12.6f %9.3f | %12.6f %9.3f | %.2f\n", counts[i], e[0][i], t[0][i], e[1][i], t[1][i],
+                  e[1][i] / e[0][i]);
+    }
+    // Least-squares slope of log RMSE over log spp: RMSE ~ spp^-rate.
+    for (int r = 0; r < 2; ++r) {
+      double sx = 0, sy = 0, sxx = 0, sxy = 0;
+      for (int i = 0; i < 5; ++i) {
+        const double x = std::log(double(counts[i])), y = std::log(e[r][i]);
+        sx += x, sy += y, sxx += x * x, sxy += x * y;
+      }
+      const double slope = (5 * sxy - sx * sy) / (5 * sxx - sx * sx);
+      std::printf("    %s: RMSE falls as spp^-%.2f%s\n", r ? "random" : "Sobol ", -slope,
+                  r ? " (independent sampling: 0.5)" : "");
+    }
+    // Time to the noise of random sampling at 256 spp, by log-log interpolation.
+    const double target = e[1][3];
+    for (int i = 0; i + 1 < 5; ++i) {
+      if (e[0][i] >= target && e[0][i + 1] <= target) {
+        const double a = std::log(e[0][i] / target) / std::log(e[0][i] / e[0][i + 1]);
+        const double spp = std::exp(std::log(double(counts[i])) + a * std::log(double(counts[i + 1]) / counts[i]));
+        const double secs = std::exp(std::log(t[0][i]) + a * std::log(t[0][i + 1] / t[0][i]));
+        std::printf("    time to RMSE %.6f (random at 256 spp, %.3f s): Sobol %.0f spp, %.3f s (%.1fx faster)\n", target,
+                    t[1][3], spp, secs, t[1][3] / secs);
+        break;
+      }
+    }
+  }
+  return kExitOk;
+}
+
 }  // namespace
 
 int run_bench(const BenchOptions& o) {
+  if (o.convergence) return run_convergence_bench(o);
   if (o.scale) return run_scale_bench(o);
   std::optional<skel::Skeleton> skeleton = load_or_report(o.file, false);
   if (!skeleton) return kExitBadInput;
@@ -174,6 +272,22 @@ int run_bench(const BenchOptions& o) {
               static_cast<unsigned long long>(best_render.sky_rays),
               double(best_render.rays()) / double(best_render.camera_rays));
   print_rates("boxes:", best_render, best_plain);
+  {
+    // Thread scaling: the same render on one thread and on all.
+    RenderSettings one = st, all = st;
+    one.threads = 1;
+    RenderStats a, b;
+    a.seconds = b.seconds = 1e300;
+    for (int r = 0; r < std::max(1, o.repeats); ++r) {
+      RenderStats s1, s2;
+      render(sv, one, s1);
+      render(sv, all, s2);
+      if (s1.seconds < a.seconds) a = s1;
+      if (s2.seconds < b.seconds) b = s2;
+    }
+    std::printf("  thread scaling: 1 thread %.3f s, %s threads %.3f s: %.2fx\n", a.seconds,
+                o.threads ? std::to_string(o.threads).c_str() : "all", b.seconds, a.seconds / b.seconds);
+  }
   if (!skin) return kExitOk;
 
   scene::SkeletonScene skinned;

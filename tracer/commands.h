@@ -120,6 +120,7 @@ struct BenchOptions {
   int spp = 16;
   int threads = 0;
   int repeats = 2;
+  bool convergence = false;    // instead: RMSE against a 4096-spp reference, Sobol vs random points
   std::string skin = {};       // also the skinned mesh: render and per-frame skinning/refit
   long long skin_vertices = 0; // and a generated mesh of about this many vertices
   bool scale = false;          // instead: load and scene-build times of generated skeletons (run_scale_bench)

@@ -100,6 +100,7 @@ int main(int argc, char** argv) {
   bench_cmd->add_option("--spp", b.spp)->capture_default_str();
   bench_cmd->add_option("--threads", b.threads, "0: all cores")->capture_default_str();
   bench_cmd->add_option("--repeats", b.repeats, "Runs of each; the best is reported")->capture_default_str();
+  bench_cmd->add_flag("--convergence", b.convergence, "Instead: RMSE vs a 4096-spp reference at 4..1024 spp, Sobol vs random");
   bench_cmd->add_option("--skin", b.skin, "Also a .skin mesh: skinned vs boxes, per-frame skinning and refit");
   bench_cmd->add_option("--skin-vertices", b.skin_vertices, "With --skin: also a generated mesh of N vertices");
   bench_cmd->add_flag("--scale", b.scale, "Instead: parse, build, FK and Embree times of generated 10^2..10^6-joint skeletons");

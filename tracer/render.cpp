@@ -718,7 +718,8 @@ Film render(const SceneView& view, const RenderSettings& settings, RenderStats& 
     film.shadow.assign(pixels, 0.0f);
     for (auto& key : film.crypto) key.assign(pixels * kCryptoRanks, CryptoRank{});
   }
-  const SobolTable table(uint32_t(settings.spp));
+  const SobolTable table = settings.random_sampling ? SobolTable::random(uint32_t(settings.spp), settings.seed)
+                                                     : SobolTable(uint32_t(settings.spp));
   const PixelFilter filter = make_filter(settings);
   const Context c = make_context(view, settings, table, filter);
   stats = for_each_tile(c, thread_count(settings), [&](int t) { return render_tile(c, t, film); }, progress);
@@ -726,7 +727,8 @@ Film render(const SceneView& view, const RenderSettings& settings, RenderStats& 
 }
 
 RenderStats trace_only(const SceneView& view, const RenderSettings& settings) {
-  const SobolTable table(uint32_t(settings.spp));
+  const SobolTable table = settings.random_sampling ? SobolTable::random(uint32_t(settings.spp), settings.seed)
+                                                     : SobolTable(uint32_t(settings.spp));
   const PixelFilter filter = make_filter(settings);
   const Context c = make_context(view, settings, table, filter);
   const int threads = thread_count(settings);

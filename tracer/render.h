@@ -31,6 +31,9 @@ struct RenderSettings {
   bool aovs = false;  // fill the film's AOVs (data layers, albedo, AO, shadow, Cryptomatte)
   FilterKind filter = FilterKind::kTent;  // pixel filter, importance-sampled
   float filter_radius = 0;                // in pixels; 0: the filter's default
+  // Independent random points instead of Sobol's (benchmarks: the baseline
+  // the sampler's convergence is measured against).
+  bool random_sampling = false;
   // When set and true, tiles not yet started are skipped (the film is then
   // incomplete and must not be written).
   const std::atomic<bool>* cancel = nullptr;

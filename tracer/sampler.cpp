@@ -24,6 +24,18 @@ SobolTable::SobolTable(uint32_t n) : count(n), x(n), y(n) {
   }
 }
 
+SobolTable SobolTable::random(uint32_t n, uint32_t seed) {
+  SobolTable t(0);
+  t.count = n;
+  t.x.resize(n);
+  t.y.resize(n);
+  for (uint32_t i = 0; i < n; ++i) {
+    t.x[i] = hash_words(seed, i, 0x7a4d0001u);
+    t.y[i] = hash_words(seed, i, 0x7a4d0002u);
+  }
+  return t;
+}
+
 Scramble scramble_for(uint32_t seed, uint32_t pixel, uint32_t dim, uint32_t count) {
   Scramble s;
   s.x_mask = hash_words(seed, pixel, dim, 0x5eed0001u);

@@ -19,6 +19,9 @@ namespace tracer {
 // exactly one point; other counts are a prefix of it.
 struct SobolTable {
   explicit SobolTable(uint32_t count);
+  // Instead, `count` independent uniform points (hashed from `seed`): the
+  // baseline that convergence benchmarks compare the Sobol points with.
+  static SobolTable random(uint32_t count, uint32_t seed);
   uint32_t count;
   std::vector<uint32_t> x, y;
 };
