@@ -108,6 +108,8 @@ struct RenderOptions {
   std::string material = "colour";  // colour | clay | normals | limits
   std::string filter = "tent";      // box | tent | gaussian | blackman-harris
   double filter_width = 0;          // filter radius in pixels; 0: the filter's default
+  double noise = 0;                 // adaptive sampling threshold (relative error); 0: off
+  double time_limit = 0;            // seconds; 0: none
 };
 
 // `skelray render`: ray-traces the skeleton to an image file.

@@ -8,8 +8,8 @@
 
 namespace tracer {
 
-const std::vector<std::string> kAovNames = {"Z",      "N",       "P",           "albedo",    "AO",
-                                            "shadow", "jointId", "CryptoJoint", "CryptoLimb"};
+const std::vector<std::string> kAovNames = {"Z",      "N",       "P",           "albedo",     "AO",
+                                            "shadow", "jointId", "CryptoJoint", "CryptoLimb", "samples"};
 
 std::string parse_aov_list(const std::string& text, std::vector<std::string>& out) {
   out.clear();
@@ -17,7 +17,9 @@ std::string parse_aov_list(const std::string& text, std::vector<std::string>& ou
   std::string name;
   while (std::getline(ss, name, ',')) {
     if (name == "all") {
-      out = kAovNames;
+      // Every compositing layer; "samples" (a render statistic) only when named.
+      for (const std::string& n : kAovNames)
+        if (n != "samples" && std::find(out.begin(), out.end(), n) == out.end()) out.push_back(n);
       continue;
     }
     if (name == "none" || name.empty()) continue;
@@ -68,6 +70,8 @@ void make_exr(const Film& film, const ExrOptions& o, OIIO::ImageSpec& spec, std:
   if (wants("AO")) channels.push_back({"AO", false, [&](size_t i) { return film.occlusion[i]; }});
   if (wants("shadow")) channels.push_back({"shadow.Y", false, [&](size_t i) { return film.shadow[i]; }});
   if (wants("jointId")) channels.push_back({"jointId", false, [&](size_t i) { return film.joint_id[i]; }});
+  if (wants("samples") && !film.samples.empty())
+    channels.push_back({"samples", false, [&](size_t i) { return film.samples[i]; }});
   for (int key = 0; key < 2; ++key) {
     const std::string layer = kCryptoLayerNames[key];
     if (!wants(layer.c_str())) continue;

@@ -15,7 +15,7 @@ namespace tracer {
 // The AOV layers an EXR can carry besides RGBA, by the names --aov takes.
 extern const std::vector<std::string> kAovNames;
 
-// Parses a comma-separated --aov list ("all" = every layer); empty string
+// Parses a comma-separated --aov list ("all" = every layer but "samples"); empty string
 // on success, else what was wrong.
 std::string parse_aov_list(const std::string& text, std::vector<std::string>& out);
 

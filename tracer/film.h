@@ -48,6 +48,9 @@ struct Film {
   // ranked by coverage; the coverages of a pixel sum to its alpha.
   std::vector<CryptoRank> crypto[2] = {};
 
+  // Samples each pixel took (with AOVs or adaptive sampling; else empty).
+  std::vector<float> samples = {};
+
   bool has_aovs() const { return !depth.empty(); }
   size_t index(int x, int y) const { return size_t(y) * size_t(width) + size_t(x); }
   glm::vec4& at(int x, int y) { return rgba[index(x, y)]; }

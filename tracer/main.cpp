@@ -88,6 +88,10 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   render_cmd->add_option("--filter-width", r.filter_width, "Filter radius in pixels (0: box 0.5, tent 1, gaussian 1.5, blackman-harris 2)")
       ->capture_default_str();
+  render_cmd->add_option("--noise", r.noise, "Adaptive sampling: stop a pixel once its relative error is below this (e.g. 0.02); --spp is the most")
+      ->capture_default_str();
+  render_cmd->add_option("--time-limit", r.time_limit, "Seconds per frame: the largest power-of-two spp (up to --spp) that fits, after a 16-spp pilot")
+      ->capture_default_str();
   render_cmd->add_option("--material", r.material, "colour (per-joint, by side)|clay|normals|limits (near a DOF limit: red)")
       ->capture_default_str();
 

@@ -67,6 +67,10 @@ struct TileCounts {
   uint64_t camera = 0, shadow = 0, sky = 0, nonfinite = 0;
 };
 
+// Adaptive sampling: the first check after this many samples, then at every
+// doubling (Sobol points are balanced at powers of two).
+constexpr uint32_t kAdaptiveFirst = 16;
+
 // The scrambles of every pixel of a tile, made once per tile.
 struct TileScrambles {
   Scramble dim[kDimCount][kTile * kTile];
@@ -107,7 +111,7 @@ inline int tile_index(const TileBounds& b, int bx, int by, int k) { return (by -
 // are kept free of calls and branches so the compiler vectorises them.
 // With `centre`, every ray goes through its pixel's centre (the data layers' ray).
 void make_camera_rays(const Context& c, const TileBounds& b, const TileScrambles& ts, uint32_t s, int bx, int by,
-                      Packet& pk, TileCounts& n, bool centre = false) {
+                      Packet& pk, TileCounts& n, bool centre = false, const uint8_t* done = nullptr) {
   const scene::CameraFrame& cam = c.view->camera;
   pk.bx = bx;
   pk.by = by;
@@ -116,7 +120,7 @@ void make_camera_rays(const Context& c, const TileBounds& b, const TileScrambles
   const bool motion = c.view->scene->time_steps > 1;
   for (int k = 0; k < kPacket; ++k) {
     const int x = bx + (k & 3), y = by + (k >> 2);
-    const bool inside = x < b.x1 && y < b.y1;
+    const bool inside = x < b.x1 && y < b.y1 && !(done && done[tile_index(b, bx, by, k)]);
     pk.valid[k] = inside ? -1 : 0;
     pk.shadow_valid[k] = pk.sky_valid[k] = 0;
     n.camera += inside;
@@ -395,6 +399,9 @@ struct CryptoSlots {
 // A tile's sums over samples.
 struct TileAccum {
   glm::vec4 beauty[kTile * kTile];
+  uint32_t count[kTile * kTile];  // samples taken
+  float lum2[kTile * kTile];      // sum of squared luminance (adaptive sampling)
+  uint8_t done[kTile * kTile];    // adaptive sampling: converged, or outside the image
   glm::vec3 albedo[kTile * kTile];
   float occlusion[kTile * kTile];
   float shadow[kTile * kTile];
@@ -453,6 +460,7 @@ void shade(const Context& c, const TileBounds& b, const Packet& pk, TileAccum& a
     const bool hit = pk.sky_valid[k] != 0;
     const bool ground = pk.kind[k] == kGround;
     glm::vec4 sample(out[0][k], out[1][k], out[2][k], out[3][k]);
+    ++acc.count[ti];
     float shadow = 0.0f;
     if (ground && (st.aovs || st.shadow_catcher)) {
       // The fraction of the light the ground would get that the skeleton
@@ -468,6 +476,10 @@ void shade(const Context& c, const TileBounds& b, const Packet& pk, TileAccum& a
       continue;
     }
     acc.beauty[ti] += sample;
+    if (st.noise > 0) {
+      const float l = 0.2126f * sample.r + 0.7152f * sample.g + 0.0722f * sample.b;
+      acc.lum2[ti] += l * l;
+    }
     if (!st.aovs || !hit) continue;
     acc.shadow[ti] += shadow;
     if (ground && st.shadow_catcher) continue;  // the catcher is not an object
@@ -523,12 +535,13 @@ void trace_centres(const Context& c, const TileBounds& b, const TileScrambles& t
 // Writes a tile's means into the film; Cryptomatte ranks sorted by
 // coverage (ties by ID, so the order never depends on sample order).
 void resolve_tile(const Context& c, const TileBounds& b, TileAccum& acc, Film& film) {
-  const float inv = 1.0f / float(c.settings->spp);
   for (int y = b.y0; y < b.y1; ++y) {
     for (int x = b.x0; x < b.x1; ++x) {
       const int ti = (y - b.y0) * kTile + (x - b.x0);
       const size_t i = film.index(x, y);
+      const float inv = 1.0f / float(std::max(acc.count[ti], 1u));
       film.rgba[i] = acc.beauty[ti] * inv;
+      if (!film.samples.empty()) film.samples[i] = float(acc.count[ti]);
       if (!c.settings->aovs) continue;
       film.albedo[i] = acc.albedo[ti] * inv;
       film.occlusion[i] = acc.occlusion[ti] * inv;
@@ -563,8 +576,40 @@ void make_scrambles(const Context& c, const TileBounds& b, TileScrambles& ts) {
       }
 }
 
-// Renders one tile into the film. The sample loop is outermost so a packet
-// holds 16 neighbouring pixels' same sample.
+// True when all pixels of the 4×4 block at (bx, by) are converged or outside.
+bool block_done(const TileBounds& b, const TileAccum& acc, int bx, int by) {
+  for (int k = 0; k < kPacket; ++k) {
+    const int x = bx + (k & 3), y = by + (k >> 2);
+    if (x < b.x1 && y < b.y1 && !acc.done[tile_index(b, bx, by, k)]) return false;
+  }
+  return true;
+}
+
+// Adaptive sampling: marks the pixels whose relative standard error of
+// luminance is below the threshold; false once none is left to sample.
+bool mark_converged(const Context& c, const TileBounds& b, TileAccum& acc) {
+  bool any_left = false;
+  for (int y = b.y0; y < b.y1; ++y) {
+    for (int x = b.x0; x < b.x1; ++x) {
+      const int ti = (y - b.y0) * kTile + (x - b.x0);
+      if (acc.done[ti]) continue;
+      const double n = double(acc.count[ti]);
+      const glm::vec4 sum = acc.beauty[ti];
+      const double mean = (0.2126 * sum.r + 0.7152 * sum.g + 0.0722 * sum.b) / n;
+      const double var = n > 1 ? std::max(0.0, (double(acc.lum2[ti]) / n - mean * mean) * n / (n - 1)) : 0.0;
+      const double err = std::sqrt(var / n) / std::max(mean, 0.01);
+      acc.done[ti] = err < double(c.settings->noise);
+      any_left |= !acc.done[ti];
+    }
+  }
+  return any_left;
+}
+
+// Renders one tile into the film: block by block, each block's samples in
+// order, so a packet holds 16 neighbouring pixels' same sample and a
+// pixel's sums are added in sample order whatever the schedule. With
+// adaptive sampling the samples come in rounds ending at 16, 32, 64, ...,
+// and converged pixels (then whole blocks) drop out between rounds.
 TileCounts render_tile(const Context& c, int tile, Film& film) {
   const TileBounds b = tile_bounds(c, tile);
   const RTCScene root = c.view->scene->root.get();
@@ -580,22 +625,36 @@ TileCounts render_tile(const Context& c, int tile, Film& film) {
     for (auto& key : acc.crypto)
       for (CryptoSlots& slots : key) slots.n = 0;
   }
+  std::fill(std::begin(acc.count), std::end(acc.count), 0u);
+  const bool adaptive = c.settings->noise > 0;
+  if (adaptive) {
+    std::fill(std::begin(acc.lum2), std::end(acc.lum2), 0.0f);
+    std::fill(std::begin(acc.done), std::end(acc.done), uint8_t(0));
+  }
   TileCounts n;
   Packet pk;
-  for (uint32_t s = 0; s < uint32_t(c.settings->spp); ++s) {
+  const uint32_t spp = uint32_t(c.settings->spp);
+  uint32_t check = adaptive ? std::min(spp, kAdaptiveFirst) : spp;
+  for (uint32_t s = 0; s < spp;) {
     for (int by = b.y0; by < b.y1; by += 4) {
       for (int bx = b.x0; bx < b.x1; bx += 4) {
-        make_camera_rays(c, b, ts, s, bx, by, pk, n);
-        intersect_camera(c, root, ctx.coherent, pk);
-        resolve_hits(c, b, ts, pk, false);
-        make_light_rays(c, b, ts, pk, n);
-        if (!c.view->normals_only) {
-          rtcOccluded16(pk.shadow_valid, root, &ctx.incoherent, &pk.shadow);
-          rtcOccluded16(pk.sky_valid, root, &ctx.incoherent, &pk.sky);
+        if (adaptive && block_done(b, acc, bx, by)) continue;
+        for (uint32_t k = s; k < check; ++k) {
+          make_camera_rays(c, b, ts, k, bx, by, pk, n, false, adaptive ? acc.done : nullptr);
+          intersect_camera(c, root, ctx.coherent, pk);
+          resolve_hits(c, b, ts, pk, false);
+          make_light_rays(c, b, ts, pk, n);
+          if (!c.view->normals_only) {
+            rtcOccluded16(pk.shadow_valid, root, &ctx.incoherent, &pk.shadow);
+            rtcOccluded16(pk.sky_valid, root, &ctx.incoherent, &pk.sky);
+          }
+          shade(c, b, pk, acc, n);
         }
-        shade(c, b, pk, acc, n);
       }
     }
+    s = check;
+    if (adaptive && s < spp && !mark_converged(c, b, acc)) break;  // every pixel converged
+    check = std::min(spp, check * 2);
   }
   if (c.settings->aovs) trace_centres(c, b, ts, ctx.coherent, film, n);
   resolve_tile(c, b, acc, film);
@@ -718,11 +777,17 @@ Film render(const SceneView& view, const RenderSettings& settings, RenderStats& 
     film.shadow.assign(pixels, 0.0f);
     for (auto& key : film.crypto) key.assign(pixels * kCryptoRanks, CryptoRank{});
   }
+  if (settings.aovs || settings.noise > 0) film.samples.assign(pixels, 0.0f);
   const SobolTable table = settings.random_sampling ? SobolTable::random(uint32_t(settings.spp), settings.seed)
                                                      : SobolTable(uint32_t(settings.spp));
   const PixelFilter filter = make_filter(settings);
   const Context c = make_context(view, settings, table, filter);
   stats = for_each_tile(c, thread_count(settings), [&](int t) { return render_tile(c, t, film); }, progress);
+  stats.samples = uint64_t(pixels) * uint64_t(settings.spp);
+  if (!film.samples.empty()) {
+    stats.samples = 0;
+    for (float n : film.samples) stats.samples += uint64_t(n);
+  }
   return film;
 }
 

@@ -34,6 +34,11 @@ struct RenderSettings {
   // Independent random points instead of Sobol's (benchmarks: the baseline
   // the sampler's convergence is measured against).
   bool random_sampling = false;
+  // Adaptive sampling: > 0 stops each pixel, at a power-of-two count of at
+  // least 16 samples, once the standard error of its luminance is below
+  // `noise` times its mean (floored at 0.01); `spp` is then the most a pixel
+  // takes. Decided per pixel from its own samples, so still deterministic.
+  float noise = 0;
   // When set and true, tiles not yet started are skipped (the film is then
   // incomplete and must not be written).
   const std::atomic<bool>* cancel = nullptr;
@@ -66,6 +71,7 @@ struct RenderStats {
   uint64_t shadow_rays = 0;
   uint64_t sky_rays = 0;
   uint64_t nonfinite_samples = 0;  // NaN/Inf radiance, dropped (first one reported on stderr)
+  uint64_t samples = 0;            // camera samples taken (pixels × spp unless adaptive)
 
   uint64_t rays() const { return camera_rays + shadow_rays + sky_rays; }
 };

@@ -125,6 +125,8 @@ int run_render(const RenderOptions& o) {
   ToneMap tone;
   if (!parse_tone_map(o.tonemap, tone)) return bad_option("--tonemap expects aces, filmic, shoulder or none, found '" + o.tonemap + "'");
   if (!(std::abs(o.exposure) <= 32)) return bad_option("--exposure must be between -32 and 32 stops");
+  if (!(o.noise >= 0 && o.noise < 10)) return bad_option("--noise must be between 0 (off) and 10");
+  if (!(o.time_limit >= 0 && o.time_limit < 1e7)) return bad_option("--time-limit must be 0 (none) or a number of seconds");
   FilterKind filter;
   if (!parse_filter(o.filter, filter))
     return bad_option("--filter expects box, tent, gaussian or blackman-harris, found '" + o.filter + "'");
@@ -382,6 +384,7 @@ int run_render(const RenderOptions& o) {
   st.shadow_catcher = catcher;
   st.filter = filter;
   st.filter_radius = float(o.filter_width);
+  st.noise = float(o.noise);
   st.cancel = &interrupted;
   st.aovs = exr && !exr_options.aovs.empty();
   if (st.aovs) {
@@ -429,8 +432,24 @@ int run_render(const RenderOptions& o) {
       return bad_option("frame " + std::to_string(f.number) + ": " + err);
 
     RenderStats stats;
+    RenderSettings frame_st = st;
+    if (o.time_limit > 0) {
+      // A 16-spp pilot gives the rate; the frame is then rendered at the
+      // largest power-of-two spp (up to --spp) whose time fits what is left.
+      RenderSettings pilot = st;
+      pilot.spp = std::min(16, st.spp);
+      RenderStats ps;
+      render(sv, pilot, ps);
+      const double per_sample = ps.seconds / pilot.spp, left = o.time_limit - ps.seconds;
+      int spp = 1;
+      while (spp * 2 <= st.spp && per_sample * (spp * 2) <= left) spp *= 2;
+      frame_st.spp = spp;
+      if (!o.quiet)
+        std::fprintf(stderr, "skelray: --time-limit %.3g s: %d spp (pilot %.3f s for %d)\n", o.time_limit, spp,
+                     ps.seconds, pilot.spp);
+    }
     ProgressMeter meter(!o.quiet && !sequence);
-    const Film film = render(sv, st, stats, [&](double fr, uint64_t r) { meter.update(fr, r); });
+    const Film film = render(sv, frame_st, stats, [&](double fr, uint64_t r) { meter.update(fr, r); });
     meter.finish();
     if (interrupted) {
       std::fprintf(stderr, "skelray: %s; frame %d not written, %d frame%s complete\n",
@@ -463,8 +482,13 @@ int run_render(const RenderOptions& o) {
                    static_cast<unsigned long long>(stats.nonfinite_samples));
     if (o.quiet) continue;
     if (!sequence) {
-      std::fprintf(stderr, "skelray: wrote %s (%dx%d, %d spp, %zu joints): %s\n", out_path.c_str(), o.width,
-                   o.height, o.spp, skeleton->joints.size(), rate_summary(stats.seconds, stats.rays()).c_str());
+      char spp_text[64];
+      if (st.noise > 0)
+        std::snprintf(spp_text, sizeof spp_text, "%.1f spp on average, at most %d", double(stats.samples) / (double(o.width) * o.height), frame_st.spp);
+      else
+        std::snprintf(spp_text, sizeof spp_text, "%d spp", frame_st.spp);
+      std::fprintf(stderr, "skelray: wrote %s (%dx%d, %s, %zu joints): %s\n", out_path.c_str(), o.width, o.height,
+                   spp_text, skeleton->joints.size(), rate_summary(stats.seconds, stats.rays()).c_str());
     } else {
       const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
       const double left = elapsed / double(n + 1) * double(frames.size() - n - 1);
