@@ -109,6 +109,7 @@ struct RenderOptions {
   std::string filter = "tent";      // box | tent | gaussian | blackman-harris
   double filter_width = 0;          // filter radius in pixels; 0: the filter's default
   double noise = 0;                 // adaptive sampling threshold (relative error); 0: off
+  int bounces = 0;                  // diffuse bounces (0..4)
   double time_limit = 0;            // seconds; 0: none
 };
 

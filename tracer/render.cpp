@@ -73,7 +73,7 @@ constexpr uint32_t kAdaptiveFirst = 16;
 
 // The scrambles of every pixel of a tile, made once per tile.
 struct TileScrambles {
-  Scramble dim[kDimCount][kTile * kTile];
+  Scramble dim[kDimTotal][kTile * kTile];
 };
 
 struct TileBounds {
@@ -214,7 +214,8 @@ void pick_layers(const TileBounds& b, const TileScrambles& ts, Packet& pk, const
 // vertex normals interpolated, and its light rays start from the
 // shading-normal-curved surface (Hanika 2021, "Hacking the shadow
 // terminator") so that smooth shading shows no faceted shadow line.
-void resolve_hits(const Context& c, const TileBounds& b, const TileScrambles& ts, Packet& pk, bool centre) {
+void resolve_hits(const Context& c, const TileBounds& b, const TileScrambles& ts, Packet& pk, bool centre,
+                  bool bounce = false) {
   const SceneView& view = *c.view;
   const scene::SkeletonScene& sc = *view.scene;
   const unsigned skin_id = sc.skin_geom_id();
@@ -226,7 +227,7 @@ void resolve_hits(const Context& c, const TileBounds& b, const TileScrambles& ts
                  : geom == skin_id && sc.skin                     ? kSkin
                                                                   : kGround;
   }
-  if (c.ghost) pick_layers(b, ts, pk, *c.table, centre);
+  if (c.ghost && !bounce) pick_layers(b, ts, pk, *c.table, centre);  // bounce rays see the character only
   bool any_skin = false;
   for (int k = 0; k < kPacket; ++k) {  // gathers by kind
     glm::vec3 n(0, 1, 0), a(view.ground_albedo);
@@ -306,14 +307,16 @@ void resolve_hits(const Context& c, const TileBounds& b, const TileScrambles& ts
 
 
 // Shadow and sky rays from the camera packet's hits (after resolve_hits).
-void make_light_rays(const Context& c, const TileBounds& b, const TileScrambles& ts, Packet& pk, TileCounts& n) {
+// `depth` is the path vertex (0: the camera ray's hit), which picks the sample dimensions.
+void make_light_rays(const Context& c, const TileBounds& b, const TileScrambles& ts, Packet& pk, TileCounts& n,
+                     int depth = 0) {
   float sun_u[kPacket], sun_v[kPacket], sky_u[kPacket], sky_v[kPacket];
   int hit[kPacket];
   for (int k = 0; k < kPacket; ++k) {  // gathers: samples by pixel
     hit[k] = pk.kind[k] != kMiss;
     const int ti = hit[k] ? tile_index(b, pk.bx, pk.by, k) : 0;
-    const glm::vec2 us = sample_2d(*c.table, ts.dim[kDimSun][ti], pk.sample);
-    const glm::vec2 uk = sample_2d(*c.table, ts.dim[kDimSky][ti], pk.sample);
+    const glm::vec2 us = sample_2d(*c.table, ts.dim[light_dim(depth, 0)][ti], pk.sample);
+    const glm::vec2 uk = sample_2d(*c.table, ts.dim[light_dim(depth, 1)][ti], pk.sample);
     sun_u[k] = us.x;
     sun_v[k] = us.y;
     sky_u[k] = uk.x;
@@ -422,7 +425,11 @@ void add_crypto(CryptoSlots& slots, float id) {
 }
 
 // Adds the shaded samples of a traced packet to the tile's sums.
-void shade(const Context& c, const TileBounds& b, const Packet& pk, TileAccum& acc, TileCounts& n) {
+// `bounce`, with --bounces: the radiance each lane's sky ray brought back
+// (sky where it escaped, the lit surface it met otherwise), replacing the
+// sky term.
+void shade(const Context& c, const TileBounds& b, const Packet& pk, TileAccum& acc, TileCounts& n,
+           const glm::vec3* bounce = nullptr) {
   const SceneView& view = *c.view;
   const RenderSettings& st = *c.settings;
   const scene::Lighting& light = view.lighting;
@@ -444,6 +451,14 @@ void shade(const Context& c, const TileBounds& b, const Packet& pk, TileAccum& a
     out[1][k] = hit ? ag[k] * (sun.g * sun_w[k] + sky.g * sky_w[k]) : background_alpha * (horizon.g + (zenith.g - horizon.g) * up);
     out[2][k] = hit ? ab[k] * (sun.b * sun_w[k] + sky.b * sky_w[k]) : background_alpha * (horizon.b + (zenith.b - horizon.b) * up);
     out[3][k] = hit ? 1.0f : background_alpha;
+  }
+  if (bounce) {
+    for (int k = 0; k < kPacket; ++k) {
+      if (pk.sky_valid[k] == 0) continue;
+      out[0][k] = ar[k] * (sun.r * sun_w[k] + bounce[k].r);
+      out[1][k] = ag[k] * (sun.g * sun_w[k] + bounce[k].g);
+      out[2][k] = ab[k] * (sun.b * sun_w[k] + bounce[k].b);
+    }
   }
   if (view.normals_only) {
     for (int k = 0; k < kPacket; ++k) {
@@ -570,10 +585,66 @@ void make_scrambles(const Context& c, const TileBounds& b, TileScrambles& ts) {
   const RenderSettings& st = *c.settings;
   for (int y = b.y0; y < b.y1; ++y)
     for (int x = b.x0; x < b.x1; ++x)
-      for (uint32_t d = 0; d < kDimCount; ++d) {
+      for (uint32_t d = 0; d < kDimCount + 2 * uint32_t(st.bounces); ++d) {
         if ((d == kDimTime && c.view->scene->time_steps == 1) || (d == kDimLayer && !c.ghost)) continue;
         ts.dim[d][(y - b.y0) * kTile + (x - b.x0)] = scramble_for(st.seed, uint32_t(y * st.width + x), d, uint32_t(st.spp));
       }
+}
+
+// Diffuse bounces: the radiance that comes back along each lane's sky ray
+// of `pk` (already made), following it `left` more times. A ray that
+// escapes brings the sky; one that meets a surface brings that surface's
+// albedo times its sun light and, recursively, what its own sky ray brings
+// (at the last vertex, the sky it sees).
+void trace_bounce(const Context& c, const TileBounds& b, const TileScrambles& ts, RTCScene root,
+                  RTCIntersectContext& incoherent, const Packet& pk, int depth, TileCounts& n, glm::vec3* radiance,
+                  int* escaped = nullptr) {
+  const glm::vec3 sky = c.view->lighting.sky.radiance, sun = c.view->lighting.sun.irradiance / kPi;
+  Packet q;
+  q.bx = pk.bx;
+  q.by = pk.by;
+  q.sample = pk.sample;
+  RTCRay16& r = q.primary.ray;
+  for (int k = 0; k < kPacket; ++k) {
+    q.valid[k] = pk.sky_valid[k];
+    q.shadow_valid[k] = q.sky_valid[k] = 0;
+    r.org_x[k] = pk.sky.org_x[k];
+    r.org_y[k] = pk.sky.org_y[k];
+    r.org_z[k] = pk.sky.org_z[k];
+    r.dir_x[k] = pk.sky.dir_x[k];
+    r.dir_y[k] = pk.sky.dir_y[k];
+    r.dir_z[k] = pk.sky.dir_z[k];
+    r.tnear[k] = 0.0f;
+    r.tfar[k] = q.valid[k] ? INFINITY : -1.0f;
+    r.time[k] = pk.sky.time[k];
+    r.mask[k] = pk.light_mask[k];
+    r.id[k] = unsigned(k);
+    r.flags[k] = 0;
+    q.primary.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+    q.primary.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
+  }
+  rtcIntersect16(q.valid, root, &incoherent, &q.primary);
+  resolve_hits(c, b, ts, q, false, true);
+  make_light_rays(c, b, ts, q, n, depth);
+  rtcOccluded16(q.shadow_valid, root, &incoherent, &q.shadow);
+  glm::vec3 further[kPacket];
+  if (depth < c.settings->bounces) {
+    trace_bounce(c, b, ts, root, incoherent, q, depth + 1, n, further);
+  } else {
+    rtcOccluded16(q.sky_valid, root, &incoherent, &q.sky);
+    for (int k = 0; k < kPacket; ++k) further[k] = q.sky.tfar[k] >= 0 ? sky : glm::vec3(0);
+  }
+  for (int k = 0; k < kPacket; ++k) {
+    if (escaped) escaped[k] = q.valid[k] && q.kind[k] == kMiss;
+    if (!q.valid[k]) {
+      radiance[k] = glm::vec3(0);
+    } else if (q.kind[k] == kMiss) {
+      radiance[k] = sky;
+    } else {
+      const float sun_w = (q.shadow_valid[k] && q.shadow.tfar[k] >= 0) ? q.cos_sun[k] : 0.0f;
+      radiance[k] = glm::vec3(q.ar[k], q.ag[k], q.ab[k]) * (sun * sun_w + further[k]);
+    }
+  }
 }
 
 // True when all pixels of the 4×4 block at (bx, by) are converged or outside.
@@ -639,16 +710,26 @@ TileCounts render_tile(const Context& c, int tile, Film& film) {
     for (int by = b.y0; by < b.y1; by += 4) {
       for (int bx = b.x0; bx < b.x1; bx += 4) {
         if (adaptive && block_done(b, acc, bx, by)) continue;
-        for (uint32_t k = s; k < check; ++k) {
-          make_camera_rays(c, b, ts, k, bx, by, pk, n, false, adaptive ? acc.done : nullptr);
+        for (uint32_t si = s; si < check; ++si) {
+          make_camera_rays(c, b, ts, si, bx, by, pk, n, false, adaptive ? acc.done : nullptr);
           intersect_camera(c, root, ctx.coherent, pk);
           resolve_hits(c, b, ts, pk, false);
           make_light_rays(c, b, ts, pk, n);
-          if (!c.view->normals_only) {
+          if (c.view->normals_only) {
+            shade(c, b, pk, acc, n);
+          } else if (c.settings->bounces > 0) {
+            rtcOccluded16(pk.shadow_valid, root, &ctx.incoherent, &pk.shadow);
+            glm::vec3 bounce[kPacket];
+            int escaped[kPacket];
+            trace_bounce(c, b, ts, root, ctx.incoherent, pk, 1, n, bounce, escaped);
+            // The AO and shadow layers still mean "the sky ray escaped".
+            for (int k = 0; k < kPacket; ++k) pk.sky.tfar[k] = escaped[k] ? 0.0f : -INFINITY;
+            shade(c, b, pk, acc, n, bounce);
+          } else {
             rtcOccluded16(pk.shadow_valid, root, &ctx.incoherent, &pk.shadow);
             rtcOccluded16(pk.sky_valid, root, &ctx.incoherent, &pk.sky);
+            shade(c, b, pk, acc, n);
           }
-          shade(c, b, pk, acc, n);
         }
       }
     }

@@ -39,6 +39,10 @@ struct RenderSettings {
   // `noise` times its mean (floored at 0.01); `spp` is then the most a pixel
   // takes. Decided per pixel from its own samples, so still deterministic.
   float noise = 0;
+  // Diffuse bounces (0..kMaxBounces): 0 lights each hit by the sun and the
+  // sky it sees; N follows the sky ray N times, each vertex lit by the sun,
+  // the last by the sky.
+  int bounces = 0;
   // When set and true, tiles not yet started are skipped (the film is then
   // incomplete and must not be written).
   const std::atomic<bool>* cancel = nullptr;

@@ -126,6 +126,7 @@ int run_render(const RenderOptions& o) {
   if (!parse_tone_map(o.tonemap, tone)) return bad_option("--tonemap expects aces, filmic, shoulder or none, found '" + o.tonemap + "'");
   if (!(std::abs(o.exposure) <= 32)) return bad_option("--exposure must be between -32 and 32 stops");
   if (!(o.noise >= 0 && o.noise < 10)) return bad_option("--noise must be between 0 (off) and 10");
+  if (o.bounces < 0 || o.bounces > kMaxBounces) return bad_option("--bounces must be between 0 and 4");
   if (!(o.time_limit >= 0 && o.time_limit < 1e7)) return bad_option("--time-limit must be 0 (none) or a number of seconds");
   FilterKind filter;
   if (!parse_filter(o.filter, filter))
@@ -385,6 +386,7 @@ int run_render(const RenderOptions& o) {
   st.filter = filter;
   st.filter_radius = float(o.filter_width);
   st.noise = float(o.noise);
+  st.bounces = o.bounces;
   st.cancel = &interrupted;
   st.aovs = exr && !exr_options.aovs.empty();
   if (st.aovs) {

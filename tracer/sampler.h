@@ -66,6 +66,15 @@ inline uint32_t owen_scramble(uint32_t x, uint32_t seed) {
 // drawn over the boxes (which of the two a sample sees).
 enum SampleDim : uint32_t { kDimPixel = 0, kDimSun = 1, kDimSky = 2, kDimTime = 3, kDimLayer = 4, kDimCount = 5 };
 
+// Diffuse bounces (--bounces) draw two more dimensions each, after these.
+constexpr int kMaxBounces = 4;
+constexpr uint32_t kDimTotal = kDimCount + 2 * kMaxBounces;
+// The sun (which 0) and bounce-direction (which 1) dimensions at the path
+// vertex `depth` (0: the camera ray's hit).
+inline uint32_t light_dim(int depth, int which) {
+  return depth == 0 ? (which ? kDimSky : kDimSun) : kDimCount + 2 * uint32_t(depth - 1) + uint32_t(which);
+}
+
 // The scramble of dimension `dim` at `pixel` for a render seeded with `seed`.
 Scramble scramble_for(uint32_t seed, uint32_t pixel, uint32_t dim, uint32_t count);
 
