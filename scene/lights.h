@@ -1,6 +1,8 @@
 // The lights of a skelray scene: a sun with an angular size and a sky dome.
 #pragma once
 
+#include <vector>
+
 #include <glm/vec3.hpp>
 
 namespace scene {
@@ -20,11 +22,20 @@ struct Sky {
   glm::vec3 zenith = {0.42f, 0.52f, 0.68f};
 };
 
-// Everything that lights a scene.
+// Everything that lights a scene: the sun (the key light) and up to two
+// more distant lights (fill, rim), each with its own disc and shadows.
 struct Lighting {
   Sun sun = {};
+  std::vector<Sun> extra = {};
   Sky sky = {};
 };
+
+// The three-point studio preset for a camera looking along `forward` with
+// world up +y: a key 45° to the camera's left and 40° up, a fill 60° to its
+// right and 15° up at a quarter of the key, a rim behind the subject 50°
+// up at 0.6 of the key (warm key and rim, cool fill), and 0.6 of the sky's
+// ambient light. The key replaces `sun`.
+Lighting three_point(const glm::vec3& forward, const Lighting& base);
 
 // Background radiance seen along unit direction `d`: horizon to zenith,
 // mixed by sqrt(max(d.y, 0)) (the tracer inlines the same formula).

@@ -110,6 +110,7 @@ struct RenderOptions {
   double filter_width = 0;          // filter radius in pixels; 0: the filter's default
   double noise = 0;                 // adaptive sampling threshold (relative error); 0: off
   int bounces = 0;                  // diffuse bounces (0..4)
+  std::string lights = "sun";       // sun | three-point
   double time_limit = 0;            // seconds; 0: none
 };
 

@@ -88,6 +88,8 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   render_cmd->add_option("--filter-width", r.filter_width, "Filter radius in pixels (0: box 0.5, tent 1, gaussian 1.5, blackman-harris 2)")
       ->capture_default_str();
+  render_cmd->add_option("--lights", r.lights, "sun (with the sky) | three-point (key, fill and rim set from the camera)")
+      ->capture_default_str();
   render_cmd->add_option("--bounces", r.bounces, "Diffuse bounces of global illumination, 0 to 4 (0: sun and sky only)")
       ->capture_default_str();
   render_cmd->add_option("--noise", r.noise, "Adaptive sampling: stop a pixel once its relative error is below this (e.g. 0.02); --spp is the most")

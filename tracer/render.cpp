@@ -47,8 +47,15 @@ struct Context {
   const SobolTable* table;
   const PixelFilter* filter;
   bool unit_tent;  // the default filter: offsets by a closed form instead of the table
-  glm::vec3 sun_dir, sun_t, sun_b;  // the sun's direction and a basis around it
-  float sun_cos_max;
+  // The distant lights (the sun first): direction, a basis around it, the
+  // cosine of the disc's half-angle, and irradiance / (π · the light's
+  // selection probability). One light is chosen per sample, by power.
+  static constexpr int kMaxLights = 3;
+  int light_count;
+  glm::vec3 light_dir[kMaxLights], light_t[kMaxLights], light_b[kMaxLights];
+  float light_cos_max[kMaxLights];
+  glm::vec3 light_weight[kMaxLights];
+  float light_cdf[kMaxLights];
   float eps;
   int tiles_x;
   bool ghost;  // skin drawn over the boxes: camera rays trace both, and pick one
@@ -95,6 +102,7 @@ struct Packet {
   float ox[kPacket], oy[kPacket], oz[kPacket];
   float ar[kPacket], ag[kPacket], ab[kPacket];
   int joint[kPacket];
+  int light[kPacket];  // the distant light each lane's shadow ray went to
   unsigned light_mask[kPacket];
   int valid[kPacket];
   int shadow_valid[kPacket];
@@ -322,18 +330,34 @@ void make_light_rays(const Context& c, const TileBounds& b, const TileScrambles&
     sky_u[k] = uk.x;
     sky_v[k] = uk.y;
   }
+  // Which light each lane samples (with several), and that light's frame.
+  float ldx[kPacket], ldy[kPacket], ldz[kPacket], ltx[kPacket], lty[kPacket], ltz[kPacket], lbx[kPacket],
+      lby[kPacket], lbz[kPacket], lcos[kPacket];
+  for (int k = 0; k < kPacket; ++k) {
+    int li = 0;
+    if (c.light_count > 1 && hit[k]) {
+      const glm::vec2 uv = sample_2d(*c.table, ts.dim[light_dim(depth, 2)][tile_index(b, pk.bx, pk.by, k)], pk.sample);
+      const float u = depth == 0 ? uv.y : uv.x;
+      while (li + 1 < c.light_count && u >= c.light_cdf[li]) ++li;
+    }
+    pk.light[k] = li;
+    ldx[k] = c.light_dir[li].x, ldy[k] = c.light_dir[li].y, ldz[k] = c.light_dir[li].z;
+    ltx[k] = c.light_t[li].x, lty[k] = c.light_t[li].y, ltz[k] = c.light_t[li].z;
+    lbx[k] = c.light_b[li].x, lby[k] = c.light_b[li].y, lbz[k] = c.light_b[li].z;
+    lcos[k] = c.light_cos_max[li];
+  }
   for (int k = 0; k < kPacket; ++k) {
     const float ax = pk.nx[k], ay = pk.ny[k], az = pk.nz[k];
     const float px = pk.ox[k], py = pk.oy[k], pz = pk.oz[k];
 
-    // Sun: uniform in the cone of the sun's disc.
+    // Sun (or the chosen light): uniform in the cone of its disc.
     float sp, cp;
     sincos_turns(sun_v[k], sp, cp);
-    const float cos_t = 1.0f - sun_u[k] * (1.0f - c.sun_cos_max);
+    const float cos_t = 1.0f - sun_u[k] * (1.0f - lcos[k]);
     const float sin_t = std::sqrt(std::max(0.0f, 1.0f - cos_t * cos_t));
-    const float lx = c.sun_t.x * (sin_t * cp) + c.sun_b.x * (sin_t * sp) + c.sun_dir.x * cos_t;
-    const float ly = c.sun_t.y * (sin_t * cp) + c.sun_b.y * (sin_t * sp) + c.sun_dir.y * cos_t;
-    const float lz = c.sun_t.z * (sin_t * cp) + c.sun_b.z * (sin_t * sp) + c.sun_dir.z * cos_t;
+    const float lx = ltx[k] * (sin_t * cp) + lbx[k] * (sin_t * sp) + ldx[k] * cos_t;
+    const float ly = lty[k] * (sin_t * cp) + lby[k] * (sin_t * sp) + ldy[k] * cos_t;
+    const float lz = ltz[k] * (sin_t * cp) + lbz[k] * (sin_t * sp) + ldz[k] * cos_t;
     pk.cos_sun[k] = ax * lx + ay * ly + az * lz;
     pk.shadow_valid[k] = -int((hit[k] != 0) & (pk.cos_sun[k] > 0));  // no &&: keeps the loop branch-free
     pk.shadow.org_x[k] = px;
@@ -436,10 +460,17 @@ void shade(const Context& c, const TileBounds& b, const Packet& pk, TileAccum& a
   const float* ar = pk.ar;
   const float* ag = pk.ag;
   const float* ab = pk.ab;
-  const glm::vec3 sun = light.sun.irradiance / kPi, sky = light.sky.radiance;
+  const glm::vec3 sky = light.sky.radiance;
   const glm::vec3 horizon = light.sky.horizon, zenith = light.sky.zenith;
   const float background_alpha = (st.transparent || st.shadow_catcher) ? 0.0f : 1.0f;
   float out[4][kPacket], sun_w[kPacket], sky_w[kPacket];
+  float sun_r[kPacket], sun_g[kPacket], sun_b[kPacket];
+  for (int k = 0; k < kPacket; ++k) {  // gather the chosen lights' weights
+    const glm::vec3 w = c.light_weight[pk.light[k]];
+    sun_r[k] = w.r;
+    sun_g[k] = w.g;
+    sun_b[k] = w.b;
+  }
   for (int k = 0; k < kPacket; ++k) {
     // Occluded rays come back with tfar = -inf.
     sun_w[k] = (pk.shadow_valid[k] && pk.shadow.tfar[k] >= 0) ? pk.cos_sun[k] : 0.0f;
@@ -447,17 +478,17 @@ void shade(const Context& c, const TileBounds& b, const Packet& pk, TileAccum& a
     // The background: sky_background() written out for the lane loop.
     const float up = std::sqrt(std::clamp(pk.primary.ray.dir_y[k], 0.0f, 1.0f));
     const bool hit = pk.sky_valid[k] != 0;
-    out[0][k] = hit ? ar[k] * (sun.r * sun_w[k] + sky.r * sky_w[k]) : background_alpha * (horizon.r + (zenith.r - horizon.r) * up);
-    out[1][k] = hit ? ag[k] * (sun.g * sun_w[k] + sky.g * sky_w[k]) : background_alpha * (horizon.g + (zenith.g - horizon.g) * up);
-    out[2][k] = hit ? ab[k] * (sun.b * sun_w[k] + sky.b * sky_w[k]) : background_alpha * (horizon.b + (zenith.b - horizon.b) * up);
+    out[0][k] = hit ? ar[k] * (sun_r[k] * sun_w[k] + sky.r * sky_w[k]) : background_alpha * (horizon.r + (zenith.r - horizon.r) * up);
+    out[1][k] = hit ? ag[k] * (sun_g[k] * sun_w[k] + sky.g * sky_w[k]) : background_alpha * (horizon.g + (zenith.g - horizon.g) * up);
+    out[2][k] = hit ? ab[k] * (sun_b[k] * sun_w[k] + sky.b * sky_w[k]) : background_alpha * (horizon.b + (zenith.b - horizon.b) * up);
     out[3][k] = hit ? 1.0f : background_alpha;
   }
   if (bounce) {
     for (int k = 0; k < kPacket; ++k) {
       if (pk.sky_valid[k] == 0) continue;
-      out[0][k] = ar[k] * (sun.r * sun_w[k] + bounce[k].r);
-      out[1][k] = ag[k] * (sun.g * sun_w[k] + bounce[k].g);
-      out[2][k] = ab[k] * (sun.b * sun_w[k] + bounce[k].b);
+      out[0][k] = ar[k] * (sun_r[k] * sun_w[k] + bounce[k].r);
+      out[1][k] = ag[k] * (sun_g[k] * sun_w[k] + bounce[k].g);
+      out[2][k] = ab[k] * (sun_b[k] * sun_w[k] + bounce[k].b);
     }
   }
   if (view.normals_only) {
@@ -468,7 +499,7 @@ void shade(const Context& c, const TileBounds& b, const Packet& pk, TileAccum& a
       out[2][k] = 0.5f + 0.5f * pk.nz[k];
     }
   }
-  const float sun_y = (sun.r + sun.g + sun.b) / 3.0f, sky_y = (sky.r + sky.g + sky.b) / 3.0f;
+  const float sky_y = (sky.r + sky.g + sky.b) / 3.0f;
   for (int k = 0; k < kPacket; ++k) {
     if (!pk.valid[k]) continue;
     const int ti = tile_index(b, pk.bx, pk.by, k);
@@ -480,6 +511,7 @@ void shade(const Context& c, const TileBounds& b, const Packet& pk, TileAccum& a
     if (ground && (st.aovs || st.shadow_catcher)) {
       // The fraction of the light the ground would get that the skeleton
       // takes away (sun and sky, by luminance).
+      const float sun_y = (sun_r[k] + sun_g[k] + sun_b[k]) / 3.0f;
       const float unblocked = sun_y * std::max(pk.cos_sun[k], 0.0f) + sky_y;
       shadow = unblocked > 0 ? std::clamp(1.0f - (sun_y * sun_w[k] + sky_y * sky_w[k]) / unblocked, 0.0f, 1.0f) : 0.0f;
       if (st.shadow_catcher) sample = glm::vec4(0.0f, 0.0f, 0.0f, shadow);  // premultiplied black: a shadow to lay over a plate
@@ -585,8 +617,9 @@ void make_scrambles(const Context& c, const TileBounds& b, TileScrambles& ts) {
   const RenderSettings& st = *c.settings;
   for (int y = b.y0; y < b.y1; ++y)
     for (int x = b.x0; x < b.x1; ++x)
-      for (uint32_t d = 0; d < kDimCount + 2 * uint32_t(st.bounces); ++d) {
-        if ((d == kDimTime && c.view->scene->time_steps == 1) || (d == kDimLayer && !c.ghost)) continue;
+      for (uint32_t d = 0; d < kDimCount + 3 * uint32_t(st.bounces); ++d) {
+        if ((d == kDimTime && c.view->scene->time_steps == 1) || (d == kDimLayer && !c.ghost && c.light_count == 1))
+          continue;
         ts.dim[d][(y - b.y0) * kTile + (x - b.x0)] = scramble_for(st.seed, uint32_t(y * st.width + x), d, uint32_t(st.spp));
       }
 }
@@ -599,7 +632,7 @@ void make_scrambles(const Context& c, const TileBounds& b, TileScrambles& ts) {
 void trace_bounce(const Context& c, const TileBounds& b, const TileScrambles& ts, RTCScene root,
                   RTCIntersectContext& incoherent, const Packet& pk, int depth, TileCounts& n, glm::vec3* radiance,
                   int* escaped = nullptr) {
-  const glm::vec3 sky = c.view->lighting.sky.radiance, sun = c.view->lighting.sun.irradiance / kPi;
+  const glm::vec3 sky = c.view->lighting.sky.radiance;
   Packet q;
   q.bx = pk.bx;
   q.by = pk.by;
@@ -642,7 +675,7 @@ void trace_bounce(const Context& c, const TileBounds& b, const TileScrambles& ts
       radiance[k] = sky;
     } else {
       const float sun_w = (q.shadow_valid[k] && q.shadow.tfar[k] >= 0) ? q.cos_sun[k] : 0.0f;
-      radiance[k] = glm::vec3(q.ar[k], q.ag[k], q.ab[k]) * (sun * sun_w + further[k]);
+      radiance[k] = glm::vec3(q.ar[k], q.ag[k], q.ab[k]) * (c.light_weight[q.light[k]] * sun_w + further[k]);
     }
   }
 }
@@ -790,9 +823,26 @@ Context make_context(const SceneView& view, const RenderSettings& st, const Sobo
   c.unit_tent = filter.kind() == FilterKind::kTent && filter.radius() == 1.0f;
   c.view = &view;
   c.settings = &st;
-  c.sun_dir = glm::normalize(view.lighting.sun.direction);
-  basis(c.sun_dir, c.sun_t, c.sun_b);
-  c.sun_cos_max = std::cos(0.5f * view.lighting.sun.angle_deg * kPi / 180.0f);
+  std::vector<scene::Sun> lights = {view.lighting.sun};
+  for (const scene::Sun& l : view.lighting.extra)
+    if (int(lights.size()) < Context::kMaxLights) lights.push_back(l);
+  c.light_count = int(lights.size());
+  // Chosen in proportion to power (mean irradiance), so bright lights get
+  // the samples; a light of no power is never chosen (unless all are dark).
+  float total = 0;
+  for (const scene::Sun& l : lights) total += std::max(0.0f, (l.irradiance.r + l.irradiance.g + l.irradiance.b) / 3.0f);
+  float cdf = 0;
+  for (int i = 0; i < c.light_count; ++i) {
+    const scene::Sun& l = lights[size_t(i)];
+    const float power = std::max(0.0f, (l.irradiance.r + l.irradiance.g + l.irradiance.b) / 3.0f);
+    const float p = total > 0 ? power / total : 1.0f / float(c.light_count);
+    cdf += p;
+    c.light_cdf[i] = i + 1 == c.light_count ? 1.0f : cdf;
+    c.light_dir[i] = glm::normalize(l.direction);
+    basis(c.light_dir[i], c.light_t[i], c.light_b[i]);
+    c.light_cos_max[i] = std::cos(0.5f * l.angle_deg * kPi / 180.0f);
+    c.light_weight[i] = p > 0 ? l.irradiance / (kPi * p) : glm::vec3(0);
+  }
   c.eps = 1e-4f * view.scene->scale;
   c.tiles_x = (st.width + kTile - 1) / kTile;
   c.ghost = view.scene->skin && view.scene->has_boxes;

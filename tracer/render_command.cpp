@@ -127,6 +127,8 @@ int run_render(const RenderOptions& o) {
   if (!(std::abs(o.exposure) <= 32)) return bad_option("--exposure must be between -32 and 32 stops");
   if (!(o.noise >= 0 && o.noise < 10)) return bad_option("--noise must be between 0 (off) and 10");
   if (o.bounces < 0 || o.bounces > kMaxBounces) return bad_option("--bounces must be between 0 and 4");
+  if (o.lights != "sun" && o.lights != "three-point")
+    return bad_option("--lights expects sun or three-point, found '" + o.lights + "'");
   if (!(o.time_limit >= 0 && o.time_limit < 1e7)) return bad_option("--time-limit must be 0 (none) or a number of seconds");
   FilterKind filter;
   if (!parse_filter(o.filter, filter))
@@ -432,6 +434,8 @@ int run_render(const RenderOptions& o) {
     const scene::Camera cam = camera_for(f.index);
     if (std::string err = scene::make_camera_frame(cam, o.width, o.height, sv.camera); !err.empty())
       return bad_option("frame " + std::to_string(f.number) + ": " + err);
+    // The studio preset follows the camera (a turntable keeps its lighting).
+    if (o.lights == "three-point") sv.lighting = scene::three_point(sv.camera.forward, lighting);
 
     RenderStats stats;
     RenderSettings frame_st = st;

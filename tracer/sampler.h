@@ -66,13 +66,16 @@ inline uint32_t owen_scramble(uint32_t x, uint32_t seed) {
 // drawn over the boxes (which of the two a sample sees).
 enum SampleDim : uint32_t { kDimPixel = 0, kDimSun = 1, kDimSky = 2, kDimTime = 3, kDimLayer = 4, kDimCount = 5 };
 
-// Diffuse bounces (--bounces) draw two more dimensions each, after these.
+// Diffuse bounces (--bounces) draw three more dimensions each, after these.
 constexpr int kMaxBounces = 4;
-constexpr uint32_t kDimTotal = kDimCount + 2 * kMaxBounces;
-// The sun (which 0) and bounce-direction (which 1) dimensions at the path
-// vertex `depth` (0: the camera ray's hit).
+constexpr uint32_t kDimTotal = kDimCount + 3 * kMaxBounces;
+// The dimensions at the path vertex `depth` (0: the camera ray's hit) of
+// the light's disc (which 0), the bounce direction (1) and, with several
+// lights, the light's choice (2; at the first vertex the y of kDimLayer,
+// whose x picks the ghost layer, elsewhere the x of its own dimension).
 inline uint32_t light_dim(int depth, int which) {
-  return depth == 0 ? (which ? kDimSky : kDimSun) : kDimCount + 2 * uint32_t(depth - 1) + uint32_t(which);
+  if (depth == 0) return which == 0 ? kDimSun : which == 1 ? kDimSky : kDimLayer;
+  return kDimCount + 3 * uint32_t(depth - 1) + uint32_t(which);
 }
 
 // The scramble of dimension `dim` at `pixel` for a render seeded with `seed`.

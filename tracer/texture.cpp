@@ -13,10 +13,23 @@ float srgb_to_linear(float c) {
   return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f);
 }
 
-// Frees the texture system on every path out of load().
+// The process's shared texture system, never destroyed: destroying a
+// private one (create(false)) trips AddressSanitizer's new-delete size
+// check inside OpenImageIO 2.4 (it deletes its implementation through the
+// base type), and the shared one costs nothing until used.
+OIIO::TextureSystem* texture_system() {
+  static OIIO::TextureSystem* ts = OIIO::TextureSystem::create(true);
+  return ts;
+}
+
+// Drops the file from the texture cache on every path out of load(): the
+// texels are copied out, and a file changed on disk must be read afresh.
 struct TextureSystemRef {
-  OIIO::TextureSystem* ts = OIIO::TextureSystem::create(false);
-  ~TextureSystemRef() { OIIO::TextureSystem::destroy(ts); }
+  OIIO::TextureSystem* ts = texture_system();
+  OIIO::ustring name;
+  ~TextureSystemRef() {
+    if (!name.empty()) ts->invalidate(name, true);
+  }
 };
 
 }  // namespace
@@ -24,6 +37,7 @@ struct TextureSystemRef {
 std::unique_ptr<Texture> Texture::load(const std::string& path, std::string& error) {
   TextureSystemRef ref;
   const OIIO::ustring name(path);
+  ref.name = name;
   const OIIO::ImageSpec* spec = ref.ts->imagespec(name);
   if (!spec) {
     error = ref.ts->geterror();

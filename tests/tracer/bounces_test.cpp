@@ -11,6 +11,7 @@
 
 #include "scene/camera.h"
 #include "scene/embree_scene.h"
+#include "scene/lights.h"
 #include "skel/forward_kinematics.h"
 #include "tests/test_support.h"
 #include "tracer/render.h"
@@ -109,5 +110,68 @@ TEST(Bounces, SamePixelsOnOneAndTwoThreads) {
   const tracer::Film a = render(*s, 2, 8, 1), b = render(*s, 2, 8, 2);
   EXPECT_TRUE(std::equal(a.rgba.begin(), a.rgba.end(), b.rgba.begin()));
 }
+
+
+namespace lights_tests {
+
+// Open ground, far from the box: every light and the whole sky are seen,
+// so each pixel is albedo · (Σ E_i max(cos θ_i, 0) / π + L_sky), whichever
+// light each sample picked.
+TEST(Lights, SeveralLightsAddUpOnOpenGround) {
+  auto s = one_box(glm::vec3(0.5f), 0.5f);
+  ASSERT_TRUE(s);
+  scene::Camera cam;
+  cam.position = {20, 3, 20};
+  cam.look_at = {20, 0, 14};  // the ground well away from the box, which is behind the camera
+  ASSERT_EQ(scene::make_camera_frame(cam, 64, 32, s->view.camera), "");
+  scene::Lighting& l = s->view.lighting;
+  l.sun.angle_deg = 0.5f;
+  l.sun.direction = {0, 1, 0};
+  l.sun.irradiance = glm::vec3(2.0f);
+  scene::Sun fill = l.sun, rim = l.sun, below = l.sun;
+  fill.direction = {1, 1, 0};  // 45° up
+  fill.irradiance = glm::vec3(1.0f);
+  rim.direction = {0, 0.5f, -1};
+  rim.irradiance = glm::vec3(0.5f);
+  below.direction = {0, -1, 0.2f};  // under the horizon: lights nothing here
+  l.extra = {fill, rim};
+  const double pi = 3.14159265358979323846;
+  const double cos_fill = 1 / std::sqrt(2.0), cos_rim = 0.5 / std::sqrt(1.25);
+  const double want = 0.5 * ((2.0 * 1 + 1.0 * cos_fill + 0.5 * cos_rim) / pi + l.sky.radiance.r);
+  tracer::RenderSettings st;
+  st.width = 64;
+  st.height = 32;
+  st.spp = 64;
+  tracer::RenderStats stats;
+  const tracer::Film f = tracer::render(s->view, st, stats);
+  double sum = 0;
+  for (const glm::vec4& p : f.rgba) sum += p.r;
+  EXPECT_NEAR(sum / double(f.rgba.size()), want, 0.01 * want);
+  // A light below the horizon adds nothing, though it takes its share of
+  // the samples: the others' weights make up for it (no bias).
+  l.extra = {fill, below};
+  const double want_g = 0.5 * ((2.0 * 1 + 1.0 * cos_fill) / pi + l.sky.radiance.r);
+  const tracer::Film g = tracer::render(s->view, st, stats);
+  double sum_g = 0;
+  for (const glm::vec4& p : g.rgba) sum_g += p.r;
+  EXPECT_NEAR(sum_g / double(g.rgba.size()), want_g, 0.01 * want_g);
+}
+
+TEST(Lights, ThreePointPresetFollowsTheCamera) {
+  scene::Lighting base;
+  const scene::Lighting a = scene::three_point({0, 0, -1}, base);
+  ASSERT_EQ(a.extra.size(), 2u);
+  // The camera looks down -z, so it stands at +z: the key is on the camera's
+  // side (+z), the rim behind the subject (-z), all above the horizon.
+  EXPECT_GT(a.sun.direction.z, 0.3f);
+  EXPECT_LT(a.extra[1].direction.z, -0.3f);
+  for (const scene::Sun& s : {a.sun, a.extra[0], a.extra[1]}) EXPECT_GT(s.direction.y, 0.2f);
+  // Turning the camera 90° turns the lights with it.
+  const scene::Lighting b = scene::three_point({1, 0, 0}, base);
+  EXPECT_NEAR(b.sun.direction.x, -a.sun.direction.z, 1e-5);
+  EXPECT_NEAR(b.sun.direction.y, a.sun.direction.y, 1e-5);
+}
+
+}  // namespace lights_tests
 
 }  // namespace
