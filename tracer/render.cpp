@@ -115,6 +115,43 @@ struct Packet {
 // Index in the tile of lane k of the block at (bx, by).
 inline int tile_index(const TileBounds& b, int bx, int by, int k) { return (by - b.y0 + (k >> 2)) * kTile + (bx - b.x0 + (k & 3)); }
 
+// The 2-D samples of dimension `dim` for the 16 lanes of the block at
+// (bx, by), sample `s` (lanes where `use` is 0 read pixel 0's entry and are
+// ignored). The same numbers as sample_2d, computed as a gather loop and
+// then one branch-free loop over the lanes for the Owen scramble, which
+// the compiler vectorises (it would not with the hash inside the gathers).
+void sample_lanes(const Context& c, const TileBounds& b, const TileScrambles& ts, uint32_t dim, uint32_t s, int bx,
+                  int by, const int* use, float* u, float* v) {
+  uint32_t rx[kPacket], ry[kPacket], sx[kPacket], sy[kPacket];
+  const SobolTable& t = *c.table;
+  for (int k = 0; k < kPacket; ++k) {
+    const Scramble& sc = ts.dim[dim][use[k] ? tile_index(b, bx, by, k) : 0];
+    uint32_t i = s + sc.offset;
+    if (i >= t.count) i -= t.count;
+    rx[k] = t.x_rev[i];
+    ry[k] = t.y_rev[i];
+    sx[k] = sc.x_mask;
+    sy[k] = sc.y_mask;
+  }
+  constexpr float kScale = 1.0f / 16777216.0f;
+  for (int k = 0; k < kPacket; ++k) {
+    // reverse_bits(laine_karras(...)) with the reversal by shifts and masks.
+    uint32_t a = laine_karras(rx[k], sx[k]), q = laine_karras(ry[k], sy[k]);
+    a = ((a >> 1) & 0x55555555u) | ((a & 0x55555555u) << 1);
+    q = ((q >> 1) & 0x55555555u) | ((q & 0x55555555u) << 1);
+    a = ((a >> 2) & 0x33333333u) | ((a & 0x33333333u) << 2);
+    q = ((q >> 2) & 0x33333333u) | ((q & 0x33333333u) << 2);
+    a = ((a >> 4) & 0x0F0F0F0Fu) | ((a & 0x0F0F0F0Fu) << 4);
+    q = ((q >> 4) & 0x0F0F0F0Fu) | ((q & 0x0F0F0F0Fu) << 4);
+    a = ((a >> 8) & 0x00FF00FFu) | ((a & 0x00FF00FFu) << 8);
+    q = ((q >> 8) & 0x00FF00FFu) | ((q & 0x00FF00FFu) << 8);
+    a = (a >> 16) | (a << 16);
+    q = (q >> 16) | (q << 16);
+    u[k] = float(a >> 8) * kScale;
+    v[k] = float(q >> 8) * kScale;
+  }
+}
+
 // Camera rays of sample `s` through the block at (bx, by). The lane loops
 // are kept free of calls and branches so the compiler vectorises them.
 // With `centre`, every ray goes through its pixel's centre (the data layers' ray).
@@ -132,15 +169,24 @@ void make_camera_rays(const Context& c, const TileBounds& b, const TileScrambles
     pk.valid[k] = inside ? -1 : 0;
     pk.shadow_valid[k] = pk.sky_valid[k] = 0;
     n.camera += inside;
-    const glm::vec2 u = (inside && !centre) ? sample_2d(*c.table, ts.dim[kDimPixel][tile_index(b, bx, by, k)], s)
-                                            : glm::vec2(0.5f);  // tent offset 0
-    ux[k] = u.x;
-    uy[k] = u.y;
-    // Motion blur: each camera ray (and the light rays it spawns) at one
-    // time in the shutter, stratified like the other dimensions.
-    ut[k] = !(motion && inside) ? 0.0f
-            : centre ? 0.5f  // the data layers show mid-shutter
-                     : sample_2d(*c.table, ts.dim[kDimTime][tile_index(b, bx, by, k)], s).x;
+  }
+  if (centre) {
+    std::fill(ux, ux + kPacket, 0.5f);  // tent offset 0
+    std::fill(uy, uy + kPacket, 0.5f);
+  } else {
+    sample_lanes(c, b, ts, kDimPixel, s, bx, by, pk.valid, ux, uy);
+  }
+  // Motion blur: each camera ray (and the light rays it spawns) at one
+  // time in the shutter, stratified like the other dimensions; the data
+  // layers show mid-shutter.
+  if (!motion) {
+    std::fill(ut, ut + kPacket, 0.0f);
+  } else if (centre) {
+    for (int k = 0; k < kPacket; ++k) ut[k] = pk.valid[k] ? 0.5f : 0.0f;
+  } else {
+    float unused[kPacket];
+    sample_lanes(c, b, ts, kDimTime, s, bx, by, pk.valid, ut, unused);
+    for (int k = 0; k < kPacket; ++k) ut[k] = pk.valid[k] ? ut[k] : 0.0f;
   }
   const float sx_scale = 2.0f / float(cam.width) * cam.tan_half_fov_y * cam.aspect;
   const float sy_scale = 2.0f / float(cam.height) * cam.tan_half_fov_y;
@@ -320,16 +366,9 @@ void make_light_rays(const Context& c, const TileBounds& b, const TileScrambles&
                      int depth = 0) {
   float sun_u[kPacket], sun_v[kPacket], sky_u[kPacket], sky_v[kPacket];
   int hit[kPacket];
-  for (int k = 0; k < kPacket; ++k) {  // gathers: samples by pixel
-    hit[k] = pk.kind[k] != kMiss;
-    const int ti = hit[k] ? tile_index(b, pk.bx, pk.by, k) : 0;
-    const glm::vec2 us = sample_2d(*c.table, ts.dim[light_dim(depth, 0)][ti], pk.sample);
-    const glm::vec2 uk = sample_2d(*c.table, ts.dim[light_dim(depth, 1)][ti], pk.sample);
-    sun_u[k] = us.x;
-    sun_v[k] = us.y;
-    sky_u[k] = uk.x;
-    sky_v[k] = uk.y;
-  }
+  for (int k = 0; k < kPacket; ++k) hit[k] = pk.kind[k] != kMiss;
+  sample_lanes(c, b, ts, light_dim(depth, 0), pk.sample, pk.bx, pk.by, hit, sun_u, sun_v);
+  sample_lanes(c, b, ts, light_dim(depth, 1), pk.sample, pk.bx, pk.by, hit, sky_u, sky_v);
   // Which light each lane samples (with several), and that light's frame.
   float ldx[kPacket], ldy[kPacket], ldz[kPacket], ltx[kPacket], lty[kPacket], ltz[kPacket], lbx[kPacket],
       lby[kPacket], lbz[kPacket], lcos[kPacket];

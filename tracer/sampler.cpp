@@ -22,6 +22,12 @@ SobolTable::SobolTable(uint32_t n) : count(n), x(n), y(n) {
     x[i] = rx;
     y[i] = ry;
   }
+  x_rev.resize(n);
+  y_rev.resize(n);
+  for (uint32_t i = 0; i < n; ++i) {
+    x_rev[i] = reverse_bits(x[i]);
+    y_rev[i] = reverse_bits(y[i]);
+  }
 }
 
 SobolTable SobolTable::random(uint32_t n, uint32_t seed) {
@@ -29,9 +35,13 @@ SobolTable SobolTable::random(uint32_t n, uint32_t seed) {
   t.count = n;
   t.x.resize(n);
   t.y.resize(n);
+  t.x_rev.resize(n);
+  t.y_rev.resize(n);
   for (uint32_t i = 0; i < n; ++i) {
     t.x[i] = hash_words(seed, i, 0x7a4d0001u);
     t.y[i] = hash_words(seed, i, 0x7a4d0002u);
+    t.x_rev[i] = reverse_bits(t.x[i]);
+    t.y_rev[i] = reverse_bits(t.y[i]);
   }
   return t;
 }

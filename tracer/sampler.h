@@ -24,6 +24,7 @@ struct SobolTable {
   static SobolTable random(uint32_t count, uint32_t seed);
   uint32_t count;
   std::vector<uint32_t> x, y;
+  std::vector<uint32_t> x_rev, y_rev;  // the same, bit-reversed (what the Owen scramble hashes)
 };
 
 // How one pixel draws its points of one sample dimension: an Owen scramble
@@ -38,28 +39,29 @@ struct Scramble {
   uint32_t offset = 0;
 };
 
-// The bits of x in reverse order.
+// The bits of x in reverse order (a byte swap, then the bits within bytes).
 inline uint32_t reverse_bits(uint32_t x) {
-  x = ((x >> 1) & 0x55555555u) | ((x & 0x55555555u) << 1);
-  x = ((x >> 2) & 0x33333333u) | ((x & 0x33333333u) << 2);
+  x = __builtin_bswap32(x);
   x = ((x >> 4) & 0x0F0F0F0Fu) | ((x & 0x0F0F0F0Fu) << 4);
-  x = ((x >> 8) & 0x00FF00FFu) | ((x & 0x00FF00FFu) << 8);
-  return (x >> 16) | (x << 16);
+  x = ((x >> 2) & 0x33333333u) | ((x & 0x33333333u) << 2);
+  return ((x >> 1) & 0x55555555u) | ((x & 0x55555555u) << 1);
 }
 
-// Owen scrambling of a 32-bit fixed-point coordinate by hashing (Burley
-// 2020, "Practical Hash-based Owen Scrambling", after Laine and Karras):
-// with the bits reversed, a hash in which each bit depends only on the
-// bits below it flips each digit by a function of the digits above it.
-inline uint32_t owen_scramble(uint32_t x, uint32_t seed) {
-  x = reverse_bits(x);
+// The Laine-Karras permutation of bit-reversed coordinates (Burley 2020,
+// "Practical Hash-based Owen Scrambling"): each output bit depends only on
+// the input bits below it, so on reversed coordinates each digit is flipped
+// by a function of the digits above it: an Owen scramble.
+inline uint32_t laine_karras(uint32_t x, uint32_t seed) {
   x += seed;
   x ^= x * 0x6c50b47cu;
   x ^= x * 0xb82f1e52u;
   x ^= x * 0xc7afe638u;
   x ^= x * 0x8d22f6e6u;
-  return reverse_bits(x);
+  return x;
 }
+
+// Owen scrambling of a 32-bit fixed-point coordinate.
+inline uint32_t owen_scramble(uint32_t x, uint32_t seed) { return reverse_bits(laine_karras(reverse_bits(x), seed)); }
 
 // The sample dimensions a camera path uses; each gets its own scramble.
 // kDimTime is drawn only with motion blur, kDimLayer only where the skin is
@@ -86,8 +88,9 @@ inline glm::vec2 sample_2d(const SobolTable& table, const Scramble& s, uint32_t 
   uint32_t i = index + s.offset;
   if (i >= table.count) i -= table.count;
   constexpr float kScale = 1.0f / 16777216.0f;  // 24 bits: exact in a float, below 1
-  return {float(owen_scramble(table.x[i], s.x_mask) >> 8) * kScale,
-          float(owen_scramble(table.y[i], s.y_mask) >> 8) * kScale};
+  // The table holds the coordinates already reversed: one reversal each.
+  return {float(reverse_bits(laine_karras(table.x_rev[i], s.x_mask)) >> 8) * kScale,
+          float(reverse_bits(laine_karras(table.y_rev[i], s.y_mask)) >> 8) * kScale};
 }
 
 // Maps u in [0,1) to an offset in [-1, 1] distributed as the tent filter of
