@@ -120,8 +120,12 @@ inline int tile_index(const TileBounds& b, int bx, int by, int k) { return (by -
 // ignored). The same numbers as sample_2d, computed as a gather loop and
 // then one branch-free loop over the lanes for the Owen scramble, which
 // the compiler vectorises (it would not with the hash inside the gathers).
+// Built for AVX2 and SSE4.1 as well as the x86-64 baseline and chosen at
+// load time (GCC's target_clones): SSE2 has no 32-bit vector multiply, so
+// the baseline clone stays scalar. Every clone computes the same bits.
+__attribute__((target_clones("avx2", "sse4.1", "default")))
 void sample_lanes(const Context& c, const TileBounds& b, const TileScrambles& ts, uint32_t dim, uint32_t s, int bx,
-                  int by, const int* use, float* u, float* v) {
+                  int by, const int* use, float* __restrict u, float* __restrict v) {
   uint32_t rx[kPacket], ry[kPacket], sx[kPacket], sy[kPacket];
   const SobolTable& t = *c.table;
   for (int k = 0; k < kPacket; ++k) {
@@ -147,8 +151,8 @@ void sample_lanes(const Context& c, const TileBounds& b, const TileScrambles& ts
     q = ((q >> 8) & 0x00FF00FFu) | ((q & 0x00FF00FFu) << 8);
     a = (a >> 16) | (a << 16);
     q = (q >> 16) | (q << 16);
-    u[k] = float(a >> 8) * kScale;
-    v[k] = float(q >> 8) * kScale;
+    u[k] = float(int32_t(a >> 8)) * kScale;  // 24 bits: exact through a signed convert, which SSE2 has
+    v[k] = float(int32_t(q >> 8)) * kScale;
   }
 }
 
@@ -372,9 +376,18 @@ void make_light_rays(const Context& c, const TileBounds& b, const TileScrambles&
   // Which light each lane samples (with several), and that light's frame.
   float ldx[kPacket], ldy[kPacket], ldz[kPacket], ltx[kPacket], lty[kPacket], ltz[kPacket], lbx[kPacket],
       lby[kPacket], lbz[kPacket], lcos[kPacket];
-  for (int k = 0; k < kPacket; ++k) {
+  if (c.light_count == 1) {  // the usual case: one light, broadcast
+    for (int k = 0; k < kPacket; ++k) {
+      pk.light[k] = 0;
+      ldx[k] = c.light_dir[0].x, ldy[k] = c.light_dir[0].y, ldz[k] = c.light_dir[0].z;
+      ltx[k] = c.light_t[0].x, lty[k] = c.light_t[0].y, ltz[k] = c.light_t[0].z;
+      lbx[k] = c.light_b[0].x, lby[k] = c.light_b[0].y, lbz[k] = c.light_b[0].z;
+      lcos[k] = c.light_cos_max[0];
+    }
+  }
+  for (int k = 0; k < kPacket && c.light_count > 1; ++k) {
     int li = 0;
-    if (c.light_count > 1 && hit[k]) {
+    if (hit[k]) {
       const glm::vec2 uv = sample_2d(*c.table, ts.dim[light_dim(depth, 2)][tile_index(b, pk.bx, pk.by, k)], pk.sample);
       const float u = depth == 0 ? uv.y : uv.x;
       while (li + 1 < c.light_count && u >= c.light_cdf[li]) ++li;
