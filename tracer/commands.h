@@ -111,6 +111,9 @@ struct RenderOptions {
   double noise = 0;                 // adaptive sampling threshold (relative error); 0: off
   int bounces = 0;                  // diffuse bounces (0..4)
   std::string lights = "sun";       // sun | three-point
+  std::string env = {};             // a latitude-longitude environment map (EXR/HDR) as the sky
+  double env_strength = 1;          // its multiplier
+  double sun_strength = 1;          // the sun's (and preset lights') multiplier
   double time_limit = 0;            // seconds; 0: none
 };
 

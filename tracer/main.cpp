@@ -90,6 +90,10 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   render_cmd->add_option("--lights", r.lights, "sun (with the sky) | three-point (key, fill and rim set from the camera)")
       ->capture_default_str();
+  render_cmd->add_option("--env", r.env, "Environment map (latitude-longitude EXR/HDR, linear) as the sky and background");
+  render_cmd->add_option("--env-strength", r.env_strength, "Multiplier of --env")->capture_default_str();
+  render_cmd->add_option("--sun-strength", r.sun_strength, "Multiplier of the sun (and the preset's lights); 0 with --env")
+      ->capture_default_str();
   render_cmd->add_option("--bounces", r.bounces, "Diffuse bounces of global illumination, 0 to 4 (0: sun and sky only)")
       ->capture_default_str();
   render_cmd->add_option("--noise", r.noise, "Adaptive sampling: stop a pixel once its relative error is below this (e.g. 0.02); --spp is the most")

@@ -535,6 +535,26 @@ void shade(const Context& c, const TileBounds& b, const Packet& pk, TileAccum& a
     out[2][k] = hit ? ab[k] * (sun_b[k] * sun_w[k] + sky.b * sky_w[k]) : background_alpha * (horizon.b + (zenith.b - horizon.b) * up);
     out[3][k] = hit ? 1.0f : background_alpha;
   }
+  if (view.environment) {
+    // The map replaces the uniform sky and the gradient background.
+    for (int k = 0; k < kPacket; ++k) {
+      if (!pk.valid[k]) continue;
+      if (pk.sky_valid[k] == 0) {
+        const glm::vec3 e = view.environment->sample(latlong_uv(
+            glm::vec3(pk.primary.ray.dir_x[k], pk.primary.ray.dir_y[k], pk.primary.ray.dir_z[k]))) * view.env_strength;
+        out[0][k] = background_alpha * e.r;
+        out[1][k] = background_alpha * e.g;
+        out[2][k] = background_alpha * e.b;
+      } else if (!bounce) {
+        const glm::vec3 e = sky_w[k] > 0 ? view.environment->sample(latlong_uv(glm::vec3(
+                                               pk.sky.dir_x[k], pk.sky.dir_y[k], pk.sky.dir_z[k]))) * view.env_strength
+                                         : glm::vec3(0);
+        out[0][k] = ar[k] * (sun_r[k] * sun_w[k] + e.r);
+        out[1][k] = ag[k] * (sun_g[k] * sun_w[k] + e.g);
+        out[2][k] = ab[k] * (sun_b[k] * sun_w[k] + e.b);
+      }
+    }
+  }
   if (bounce) {
     for (int k = 0; k < kPacket; ++k) {
       if (pk.sky_valid[k] == 0) continue;
@@ -717,14 +737,23 @@ void trace_bounce(const Context& c, const TileBounds& b, const TileScrambles& ts
     trace_bounce(c, b, ts, root, incoherent, q, depth + 1, n, further);
   } else {
     rtcOccluded16(q.sky_valid, root, &incoherent, &q.sky);
-    for (int k = 0; k < kPacket; ++k) further[k] = q.sky.tfar[k] >= 0 ? sky : glm::vec3(0);
+    for (int k = 0; k < kPacket; ++k) {
+      further[k] = q.sky.tfar[k] < 0 ? glm::vec3(0)
+                   : c.view->environment
+                       ? c.view->environment->sample(latlong_uv(glm::vec3(q.sky.dir_x[k], q.sky.dir_y[k], q.sky.dir_z[k]))) *
+                             c.view->env_strength
+                       : sky;
+    }
   }
   for (int k = 0; k < kPacket; ++k) {
     if (escaped) escaped[k] = q.valid[k] && q.kind[k] == kMiss;
     if (!q.valid[k]) {
       radiance[k] = glm::vec3(0);
     } else if (q.kind[k] == kMiss) {
-      radiance[k] = sky;
+      radiance[k] = c.view->environment
+                        ? c.view->environment->sample(latlong_uv(glm::vec3(r.dir_x[k], r.dir_y[k], r.dir_z[k]))) *
+                              c.view->env_strength
+                        : sky;
     } else {
       const float sun_w = (q.shadow_valid[k] && q.shadow.tfar[k] >= 0) ? q.cos_sun[k] : 0.0f;
       radiance[k] = glm::vec3(q.ar[k], q.ag[k], q.ab[k]) * (c.light_weight[q.light[k]] * sun_w + further[k]);

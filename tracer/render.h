@@ -61,6 +61,11 @@ struct SceneView {
   // The normals material: unlit, every surface shows 0.5 + 0.5·(its world
   // normal, facing the camera); no light rays are traced.
   bool normals_only = false;
+  // An environment map (latitude-longitude, linear): where set, it is the
+  // sky, both what escaping light rays bring (times env_strength) and the
+  // background camera rays see.
+  const Texture* environment = nullptr;
+  float env_strength = 1.0f;
   // Cryptomatte IDs per key (0: joint names, 1: limbs): one per joint (a
   // key left empty gets no coverage), and the ground's (used where the
   // ground is visible).

@@ -127,6 +127,8 @@ int run_render(const RenderOptions& o) {
   if (!(std::abs(o.exposure) <= 32)) return bad_option("--exposure must be between -32 and 32 stops");
   if (!(o.noise >= 0 && o.noise < 10)) return bad_option("--noise must be between 0 (off) and 10");
   if (o.bounces < 0 || o.bounces > kMaxBounces) return bad_option("--bounces must be between 0 and 4");
+  if (!(o.env_strength >= 0 && o.env_strength < 1e6)) return bad_option("--env-strength must be 0 or more");
+  if (!(o.sun_strength >= 0 && o.sun_strength < 1e6)) return bad_option("--sun-strength must be 0 or more");
   if (o.lights != "sun" && o.lights != "three-point")
     return bad_option("--lights expects sun or three-point, found '" + o.lights + "'");
   if (!(o.time_limit >= 0 && o.time_limit < 1e7)) return bad_option("--time-limit must be 0 (none) or a number of seconds");
@@ -174,6 +176,15 @@ int run_render(const RenderOptions& o) {
     if (!parse_vec3(o.sun_dir, d) || glm::length(d) == 0)
       return bad_option("--sun-dir expects a non-zero X,Y,Z, found '" + o.sun_dir + "'");
     lighting.sun.direction = glm::vec3(glm::normalize(d));
+  }
+  lighting.sun.irradiance *= float(o.sun_strength);
+  std::unique_ptr<Texture> environment;
+  if (!o.env.empty()) {
+    std::string why;
+    environment = Texture::load(o.env, why);
+    if (!environment) return bad_option("--env: " + why);
+    if (uint64_t(environment->width()) * uint64_t(environment->height()) * 12u > o.max_memory_bytes)
+      return bad_option("--env '" + o.env + "' needs more than --max-memory");
   }
   scene::Camera camera;
   const bool explicit_camera = !o.camera_pos.empty();
@@ -362,6 +373,8 @@ int run_render(const RenderOptions& o) {
                                                          : scene::joint_albedos(*skeleton, color_mode, glm::vec3(single_color));
   sv.ground_albedo = scene::kGroundAlbedo;
   sv.normals_only = material == scene::Material::kNormals;
+  sv.environment = environment.get();
+  sv.env_strength = float(o.env_strength);
   if (!o.color.empty()) sv.skin_albedo = glm::vec3(single_color);
   else if (material == scene::Material::kClay) sv.skin_albedo = glm::vec3(scene::kClayAlbedo);
   sv.skin_texture = texture.get();
@@ -435,7 +448,11 @@ int run_render(const RenderOptions& o) {
     if (std::string err = scene::make_camera_frame(cam, o.width, o.height, sv.camera); !err.empty())
       return bad_option("frame " + std::to_string(f.number) + ": " + err);
     // The studio preset follows the camera (a turntable keeps its lighting).
-    if (o.lights == "three-point") sv.lighting = scene::three_point(sv.camera.forward, lighting);
+    if (o.lights == "three-point") {
+      sv.lighting = scene::three_point(sv.camera.forward, lighting);
+      sv.lighting.sun.irradiance *= float(o.sun_strength);
+      for (scene::Sun& l : sv.lighting.extra) l.irradiance *= float(o.sun_strength);
+    }
 
     RenderStats stats;
     RenderSettings frame_st = st;

@@ -74,6 +74,11 @@ std::unique_ptr<Texture> Texture::load(const std::string& path, std::string& err
   return std::make_unique<Texture>(w, h, std::move(rgb));
 }
 
+glm::vec2 latlong_uv(const glm::vec3& d) {
+  constexpr float kPi = 3.14159265358979f;
+  return {0.5f + std::atan2(d.x, -d.z) / (2.0f * kPi), 0.5f + std::asin(std::clamp(d.y, -1.0f, 1.0f)) / kPi};
+}
+
 Texture::Texture(int width, int height, std::vector<glm::vec3> texels)
     : width_(width), height_(height), texels_(std::move(texels)) {}
 

@@ -37,6 +37,11 @@ class Texture {
   std::vector<glm::vec3> texels_;
 };
 
+// The latitude-longitude (equirectangular) coordinate of unit direction
+// `d`: u = 0.5 + atan2(x, −z) / 2π (−z, the front camera's view, in the
+// middle), v = 0.5 + asin(y) / π (the zenith on the top row).
+glm::vec2 latlong_uv(const glm::vec3& d);
+
 // The largest texture loaded, in texels (a 16384×16384 image): past it the
 // texture is refused with a warning rather than filling memory.
 constexpr long long kMaxTextureTexels = 16384LL * 16384LL;

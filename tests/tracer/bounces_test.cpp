@@ -5,6 +5,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
+
+#include <OpenImageIO/imageio.h>
 #include <optional>
 #include <string>
 #include <vector>
@@ -15,6 +18,7 @@
 #include "skel/forward_kinematics.h"
 #include "tests/test_support.h"
 #include "tracer/render.h"
+#include "tracer/texture.h"
 
 namespace {
 
@@ -170,6 +174,76 @@ TEST(Lights, ThreePointPresetFollowsTheCamera) {
   const scene::Lighting b = scene::three_point({1, 0, 0}, base);
   EXPECT_NEAR(b.sun.direction.x, -a.sun.direction.z, 1e-5);
   EXPECT_NEAR(b.sun.direction.y, a.sun.direction.y, 1e-5);
+}
+
+TEST(Environment, LatlongMapping) {
+  auto near = [](glm::vec2 a, glm::vec2 b) { return std::abs(a.x - b.x) < 1e-6f && std::abs(a.y - b.y) < 1e-6f; };
+  EXPECT_NEAR(tracer::latlong_uv({0, 1, 0}).y, 1.0f, 1e-6f) << "zenith: top row";
+  EXPECT_NEAR(tracer::latlong_uv({0, -1, 0}).y, 0.0f, 1e-6f) << "nadir: bottom row";
+  EXPECT_TRUE(near(tracer::latlong_uv({0, 0, -1}), {0.5f, 0.5f})) << "the front camera's view: the middle";
+  EXPECT_TRUE(near(tracer::latlong_uv({1, 0, 0}), {0.75f, 0.5f}));
+  EXPECT_TRUE(near(tracer::latlong_uv({-1, 0, 0}), {0.25f, 0.5f}));
+  EXPECT_NEAR(tracer::latlong_uv({0, 0.5f, -std::sqrt(0.75f)}).y, 0.5f + 1.0f / 6.0f, 1e-6f) << "30 degrees up";
+}
+
+// A constant map is the uniform sky: surfaces get the same light, and the
+// background shows the map's colour.
+TEST(Environment, AConstantMapIsTheUniformSky) {
+  auto s = one_box(glm::vec3(0.7f, 0.5f, 0.3f), 0.6f);
+  ASSERT_TRUE(s);
+  const glm::vec3 colour(0.25f, 0.5f, 0.75f);
+  const tracer::Texture env(2, 1, {colour, colour});
+  s->view.lighting.sky.radiance = colour;
+  s->view.lighting.sun.irradiance = glm::vec3(1.5f);
+  scene::Camera cam;
+  cam.position = {2.5, 1.0, 3.0};  // low, so the sky shows behind the box
+  cam.look_at = {0, 0.8, 0};
+  ASSERT_EQ(scene::make_camera_frame(cam, 96, 64, s->view.camera), "");
+  const tracer::Film plain = render(*s, 0, 16);
+  s->view.environment = &env;
+  const tracer::Film mapped = render(*s, 0, 16);
+  int background = 0;
+  for (size_t i = 0; i < plain.rgba.size(); ++i) {
+    // Only pixels whose 5×5 neighbourhood sees one surface (or only sky):
+    // the filter spreads each pixel's samples over about a pixel around it.
+    bool edge = false;
+    const int x = int(i % 96), y = int(i / 96);
+    for (int dy = -2; dy <= 2; ++dy)
+      for (int dx = -2; dx <= 2; ++dx) {
+        const int xx = std::clamp(x + dx, 0, 95), yy = std::clamp(y + dy, 0, 63);
+        edge |= plain.joint_id[size_t(yy * 96 + xx)] != plain.joint_id[i];
+      }
+    if (edge) continue;
+    if (plain.joint_id[i] == tracer::kIdBackground) {
+      ++background;
+      for (int c = 0; c < 3; ++c) EXPECT_NEAR(mapped.rgba[i][c], colour[c], 1e-5) << "background " << i;
+    } else {
+      for (int c = 0; c < 3; ++c) EXPECT_NEAR(mapped.rgba[i][c], plain.rgba[i][c], 1e-5) << "surface " << i;
+    }
+  }
+  EXPECT_GT(background, 100) << "the sky is in the frame";
+}
+
+TEST(Environment, TheProgramRendersWithAMapAndRefusesAMissingOne) {
+  test_support::TempDir dir("skelray_env");
+  const std::string env = dir.file("env.exr"), out = dir.file("o.png"), bad_out = dir.file("bad.png");
+  {
+    const float px[] = {0.3f, 0.5f, 1.0f, 0.3f, 0.5f, 1.0f, 0.1f, 0.05f, 0.02f, 0.1f, 0.05f, 0.02f};
+    auto o = OIIO::ImageOutput::create(env);
+    ASSERT_TRUE(o && o->open(env, OIIO::ImageSpec(2, 2, 3, OIIO::TypeDesc::FLOAT)));
+    ASSERT_TRUE(o->write_image(OIIO::TypeDesc::FLOAT, px));
+    o->close();
+  }
+  const std::string skel = test_support::data_file("test.skel");
+  const auto r = test_support::run_skelray({"render", skel, "--env", env, "--sun-strength", "0", "--width", "32",
+                                            "--height", "24", "--spp", "2", "-o", out, "-q"},
+                                           dir);
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(std::filesystem::exists(out));
+  const auto bad = test_support::run_skelray({"render", skel, "--env", dir.file("none.exr"), "-o", bad_out}, dir);
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("--env"), std::string::npos) << bad.err;
+  EXPECT_FALSE(std::filesystem::exists(bad_out));
 }
 
 }  // namespace lights_tests
