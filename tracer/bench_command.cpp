@@ -14,6 +14,14 @@
 namespace tracer {
 namespace {
 
+// Builds a scene, printing Embree's error (if any) as the bench's; false on error.
+bool build_or_report(const scene::EmbreeDevice& device, const skel::Skeleton& s, const std::vector<glm::dmat4>& world,
+                     const scene::SceneOptions& options, scene::SkeletonScene& out) {
+  const std::string err = scene::build_scene(device, s, world, options, out);
+  if (!err.empty()) std::fprintf(stderr, "skelray bench: error: %s\n", err.c_str());
+  return err.empty();
+}
+
 auto rate = [](const RenderStats& s) { return double(s.rays()) / s.seconds; };
 
 // Renders the view and traces the same rays with plain Embree, alternating
@@ -94,8 +102,8 @@ skel::SkinMesh generate_mesh(const skel::Skeleton& s, const std::vector<glm::dma
 
 // Per-frame skinning and refit of `mesh`: a dynamic scene updated between
 // two poses (the bind pose and the skeleton turned 10 degrees), and a full
-// build of a still scene for comparison.
-void bench_skin_updates(const char* label, const skel::Skeleton& s, const std::vector<glm::dmat4>& world,
+// build of a still scene for comparison. False (reported) if Embree fails.
+bool bench_skin_updates(const char* label, const skel::Skeleton& s, const std::vector<glm::dmat4>& world,
                         const skel::SkinMesh& mesh, int frames) {
   using Clock = std::chrono::steady_clock;
   std::vector<glm::dmat4> turned = world;
@@ -108,7 +116,7 @@ void bench_skin_updates(const char* label, const skel::Skeleton& s, const std::v
   o.dynamic = true;
   scene::SkeletonScene sc;
   auto t0 = Clock::now();
-  scene::build_scene(device, s, world, o, sc);
+  if (!build_or_report(device, s, world, o, sc)) return false;
   const double dynamic_build = std::chrono::duration<double>(Clock::now() - t0).count();
   double skin = 0, refit = 0;
   for (int f = 0; f < frames; ++f) {
@@ -119,12 +127,13 @@ void bench_skin_updates(const char* label, const skel::Skeleton& s, const std::v
   o.dynamic = false;
   scene::SkeletonScene still;
   t0 = Clock::now();
-  scene::build_scene(device, s, world, o, still);
+  if (!build_or_report(device, s, world, o, still)) return false;
   const double still_build = std::chrono::duration<double>(Clock::now() - t0).count();
   std::printf("  %s: %zu vertices, %zu triangles; per frame (mean of %d): skinning %.3f ms, refit + commit %.3f ms; "
               "first build %.1f ms (refittable), %.1f ms (still, full quality)\n",
               label, mesh.positions.size(), mesh.triangles.size(), frames, skin / frames * 1e3, refit / frames * 1e3,
               dynamic_build * 1e3, still_build * 1e3);
+  return true;
 }
 
 // Root-mean-square difference of two films' RGB.
@@ -152,10 +161,7 @@ int run_convergence_bench(const BenchOptions& o) {
     const std::vector<glm::dmat4> world = skel::world_from_joints(*s);
     scene::EmbreeDevice device;
     scene::SkeletonScene sc;
-    if (std::string err = scene::build_scene(device, *s, world, {}, sc); !err.empty()) {
-      std::fprintf(stderr, "skelray bench: error: %s\n", err.c_str());
-      return kExitFailure;
-    }
+    if (!build_or_report(device, *s, world, {}, sc)) return kExitFailure;
     SceneView sv;
     sv.scene = &sc;
     scene::make_camera_frame(scene::frame_points(skel::all_box_corners(*s, world), scene::View::kThreeQuarter, w, h), w,
@@ -255,10 +261,7 @@ int run_bench(const BenchOptions& o) {
   // The boxes, and the skinned mesh if any, under one camera.
   scene::EmbreeDevice device;
   scene::SkeletonScene boxes;
-  if (std::string err = scene::build_scene(device, *skeleton, world, {}, boxes); !err.empty()) {
-    std::fprintf(stderr, "skelray bench: error: %s\n", err.c_str());
-    return kExitFailure;
-  }
+  if (!build_or_report(device, *skeleton, world, {}, boxes)) return kExitFailure;
   SceneView sv;
   sv.scene = &boxes;
   scene::make_camera_frame(scene::frame_points(points, scene::View::kFront, o.width, o.height), o.width, o.height,
@@ -294,19 +297,16 @@ int run_bench(const BenchOptions& o) {
   scene::SceneOptions so;
   so.skin = &*skin;
   so.boxes = false;
-  if (std::string err = scene::build_scene(device, *skeleton, world, so, skinned); !err.empty()) {
-    std::fprintf(stderr, "skelray bench: error: %s\n", err.c_str());
-    return kExitFailure;
-  }
+  if (!build_or_report(device, *skeleton, world, so, skinned)) return kExitFailure;
   sv.scene = &skinned;
   RenderStats skin_render, skin_plain;
   render_and_trace(sv, st, o.repeats, skin_render, skin_plain);
   print_rates("skinned mesh:", skin_render, skin_plain);
   std::printf("  skinned / boxes render time: %.2f\n", skin_render.seconds / best_render.seconds);
-  bench_skin_updates(o.skin.c_str(), *skeleton, world, *skin, 200);
+  if (!bench_skin_updates(o.skin.c_str(), *skeleton, world, *skin, 200)) return kExitFailure;
   if (o.skin_vertices > 0) {
     const skel::SkinMesh big = generate_mesh(*skeleton, world, size_t(o.skin_vertices));
-    bench_skin_updates("generated tube", *skeleton, world, big, 10);
+    if (!bench_skin_updates("generated tube", *skeleton, world, big, 10)) return kExitFailure;
   }
   return kExitOk;
 }

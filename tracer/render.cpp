@@ -139,18 +139,7 @@ void sample_lanes(const Context& c, const TileBounds& b, const TileScrambles& ts
   }
   constexpr float kScale = 1.0f / 16777216.0f;
   for (int k = 0; k < kPacket; ++k) {
-    // reverse_bits(laine_karras(...)) with the reversal by shifts and masks.
-    uint32_t a = laine_karras(rx[k], sx[k]), q = laine_karras(ry[k], sy[k]);
-    a = ((a >> 1) & 0x55555555u) | ((a & 0x55555555u) << 1);
-    q = ((q >> 1) & 0x55555555u) | ((q & 0x55555555u) << 1);
-    a = ((a >> 2) & 0x33333333u) | ((a & 0x33333333u) << 2);
-    q = ((q >> 2) & 0x33333333u) | ((q & 0x33333333u) << 2);
-    a = ((a >> 4) & 0x0F0F0F0Fu) | ((a & 0x0F0F0F0Fu) << 4);
-    q = ((q >> 4) & 0x0F0F0F0Fu) | ((q & 0x0F0F0F0Fu) << 4);
-    a = ((a >> 8) & 0x00FF00FFu) | ((a & 0x00FF00FFu) << 8);
-    q = ((q >> 8) & 0x00FF00FFu) | ((q & 0x00FF00FFu) << 8);
-    a = (a >> 16) | (a << 16);
-    q = (q >> 16) | (q << 16);
+    const uint32_t a = reverse_bits(laine_karras(rx[k], sx[k])), q = reverse_bits(laine_karras(ry[k], sy[k]));
     u[k] = float(int32_t(a >> 8)) * kScale;  // 24 bits: exact through a signed convert, which SSE2 has
     v[k] = float(int32_t(q >> 8)) * kScale;
   }
@@ -465,6 +454,13 @@ struct Contexts {
   }
 };
 
+// The radiance the sky sends along direction (x, y, z): the environment map
+// where there is one, else the uniform sky. What escaping light rays bring.
+glm::vec3 sky_along(const SceneView& view, float x, float y, float z) {
+  if (!view.environment) return view.lighting.sky.radiance;
+  return view.environment->sample(latlong_uv(glm::vec3(x, y, z))) * view.env_strength;
+}
+
 // Up to this many distinct Cryptomatte IDs are counted per pixel; more
 // (17 joints inside one pixel) are rare and lose the smallest share.
 constexpr int kMaxIds = 16;
@@ -540,15 +536,13 @@ void shade(const Context& c, const TileBounds& b, const Packet& pk, TileAccum& a
     for (int k = 0; k < kPacket; ++k) {
       if (!pk.valid[k]) continue;
       if (pk.sky_valid[k] == 0) {
-        const glm::vec3 e = view.environment->sample(latlong_uv(
-            glm::vec3(pk.primary.ray.dir_x[k], pk.primary.ray.dir_y[k], pk.primary.ray.dir_z[k]))) * view.env_strength;
+        const glm::vec3 e = sky_along(view, pk.primary.ray.dir_x[k], pk.primary.ray.dir_y[k], pk.primary.ray.dir_z[k]);
         out[0][k] = background_alpha * e.r;
         out[1][k] = background_alpha * e.g;
         out[2][k] = background_alpha * e.b;
       } else if (!bounce) {
-        const glm::vec3 e = sky_w[k] > 0 ? view.environment->sample(latlong_uv(glm::vec3(
-                                               pk.sky.dir_x[k], pk.sky.dir_y[k], pk.sky.dir_z[k]))) * view.env_strength
-                                         : glm::vec3(0);
+        const glm::vec3 e =
+            sky_w[k] > 0 ? sky_along(view, pk.sky.dir_x[k], pk.sky.dir_y[k], pk.sky.dir_z[k]) : glm::vec3(0);
         out[0][k] = ar[k] * (sun_r[k] * sun_w[k] + e.r);
         out[1][k] = ag[k] * (sun_g[k] * sun_w[k] + e.g);
         out[2][k] = ab[k] * (sun_b[k] * sun_w[k] + e.b);
@@ -704,7 +698,6 @@ void make_scrambles(const Context& c, const TileBounds& b, TileScrambles& ts) {
 void trace_bounce(const Context& c, const TileBounds& b, const TileScrambles& ts, RTCScene root,
                   RTCIntersectContext& incoherent, const Packet& pk, int depth, TileCounts& n, glm::vec3* radiance,
                   int* escaped = nullptr) {
-  const glm::vec3 sky = c.view->lighting.sky.radiance;
   Packet q;
   q.bx = pk.bx;
   q.by = pk.by;
@@ -737,23 +730,15 @@ void trace_bounce(const Context& c, const TileBounds& b, const TileScrambles& ts
     trace_bounce(c, b, ts, root, incoherent, q, depth + 1, n, further);
   } else {
     rtcOccluded16(q.sky_valid, root, &incoherent, &q.sky);
-    for (int k = 0; k < kPacket; ++k) {
-      further[k] = q.sky.tfar[k] < 0 ? glm::vec3(0)
-                   : c.view->environment
-                       ? c.view->environment->sample(latlong_uv(glm::vec3(q.sky.dir_x[k], q.sky.dir_y[k], q.sky.dir_z[k]))) *
-                             c.view->env_strength
-                       : sky;
-    }
+    for (int k = 0; k < kPacket; ++k)
+      further[k] = q.sky.tfar[k] < 0 ? glm::vec3(0) : sky_along(*c.view, q.sky.dir_x[k], q.sky.dir_y[k], q.sky.dir_z[k]);
   }
   for (int k = 0; k < kPacket; ++k) {
     if (escaped) escaped[k] = q.valid[k] && q.kind[k] == kMiss;
     if (!q.valid[k]) {
       radiance[k] = glm::vec3(0);
     } else if (q.kind[k] == kMiss) {
-      radiance[k] = c.view->environment
-                        ? c.view->environment->sample(latlong_uv(glm::vec3(r.dir_x[k], r.dir_y[k], r.dir_z[k]))) *
-                              c.view->env_strength
-                        : sky;
+      radiance[k] = sky_along(*c.view, r.dir_x[k], r.dir_y[k], r.dir_z[k]);
     } else {
       const float sun_w = (q.shadow_valid[k] && q.shadow.tfar[k] >= 0) ? q.cos_sun[k] : 0.0f;
       radiance[k] = glm::vec3(q.ar[k], q.ag[k], q.ab[k]) * (c.light_weight[q.light[k]] * sun_w + further[k]);

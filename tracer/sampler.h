@@ -39,12 +39,14 @@ struct Scramble {
   uint32_t offset = 0;
 };
 
-// The bits of x in reverse order (a byte swap, then the bits within bytes).
+// The bits of x in reverse order, by shifts and masks only (no byte swap),
+// so that lane loops calling it vectorise.
 inline uint32_t reverse_bits(uint32_t x) {
-  x = __builtin_bswap32(x);
-  x = ((x >> 4) & 0x0F0F0F0Fu) | ((x & 0x0F0F0F0Fu) << 4);
+  x = ((x >> 1) & 0x55555555u) | ((x & 0x55555555u) << 1);
   x = ((x >> 2) & 0x33333333u) | ((x & 0x33333333u) << 2);
-  return ((x >> 1) & 0x55555555u) | ((x & 0x55555555u) << 1);
+  x = ((x >> 4) & 0x0F0F0F0Fu) | ((x & 0x0F0F0F0Fu) << 4);
+  x = ((x >> 8) & 0x00FF00FFu) | ((x & 0x00FF00FFu) << 8);
+  return (x >> 16) | (x << 16);
 }
 
 // The Laine-Karras permutation of bit-reversed coordinates (Burley 2020,
