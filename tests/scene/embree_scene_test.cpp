@@ -27,6 +27,7 @@
 
 #include "skel/forward_kinematics.h"
 #include "skel/skeleton.h"
+#include "tests/embree_support.h"
 #include "tests/test_support.h"
 
 namespace {
@@ -91,39 +92,10 @@ struct TestScene {
 // ---------------------------------------------------------------------------
 // Embree queries
 
-struct EmbreeHit {
-  bool hit = false;
-  double t = 0;
-  unsigned geom = RTC_INVALID_GEOMETRY_ID;
-  unsigned inst = RTC_INVALID_GEOMETRY_ID;
-  unsigned prim = RTC_INVALID_GEOMETRY_ID;
-};
+using EmbreeHit = test_support::RayHit;
 
 EmbreeHit intersect(RTCScene s, const glm::dvec3& o, const glm::dvec3& d, float tnear = 0.0f) {
-  RTCIntersectContext ctx;
-  rtcInitIntersectContext(&ctx);
-  RTCRayHit rh{};
-  rh.ray.org_x = float(o.x);
-  rh.ray.org_y = float(o.y);
-  rh.ray.org_z = float(o.z);
-  rh.ray.dir_x = float(d.x);
-  rh.ray.dir_y = float(d.y);
-  rh.ray.dir_z = float(d.z);
-  rh.ray.tnear = tnear;
-  rh.ray.tfar = kInf;
-  rh.ray.mask = ~0u;
-  rh.ray.flags = 0;
-  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-  rh.hit.primID = RTC_INVALID_GEOMETRY_ID;
-  rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-  rtcIntersect1(s, &ctx, &rh);
-  EmbreeHit h;
-  h.hit = rh.hit.geomID != RTC_INVALID_GEOMETRY_ID;
-  h.t = rh.ray.tfar;
-  h.geom = rh.hit.geomID;
-  h.inst = rh.hit.instID[0];
-  h.prim = rh.hit.primID;
-  return h;
+  return test_support::cast_ray(s, glm::vec3(o), glm::vec3(d), tnear);
 }
 
 // True if anything lies on the ray between tnear and tfar.

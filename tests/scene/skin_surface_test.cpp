@@ -18,6 +18,7 @@
 #include "scene/embree_scene.h"
 #include "skel/forward_kinematics.h"
 #include "skel/skin.h"
+#include "tests/embree_support.h"
 #include "tests/test_support.h"
 
 namespace {
@@ -49,36 +50,10 @@ scene::SceneOptions mesh_only(const skel::SkinMesh& mesh, bool dynamic = false) 
   return o;
 }
 
-struct Hit {
-  bool hit = false;
-  float t = 0;
-  unsigned geom = RTC_INVALID_GEOMETRY_ID, prim = RTC_INVALID_GEOMETRY_ID, inst = RTC_INVALID_GEOMETRY_ID;
-};
+using Hit = test_support::RayHit;
 
 Hit trace(RTCScene s, const glm::vec3& org, const glm::vec3& dir, float time = 0, unsigned mask = scene::kMaskAll) {
-  RTCIntersectContext ctx;
-  rtcInitIntersectContext(&ctx);
-  RTCRayHit rh{};
-  rh.ray.org_x = org.x;
-  rh.ray.org_y = org.y;
-  rh.ray.org_z = org.z;
-  rh.ray.dir_x = dir.x;
-  rh.ray.dir_y = dir.y;
-  rh.ray.dir_z = dir.z;
-  rh.ray.tnear = 0;
-  rh.ray.tfar = INFINITY;
-  rh.ray.time = time;
-  rh.ray.mask = mask;
-  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-  rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-  rtcIntersect1(s, &ctx, &rh);
-  Hit h;
-  h.hit = rh.hit.geomID != RTC_INVALID_GEOMETRY_ID;
-  h.t = rh.ray.tfar;
-  h.geom = rh.hit.geomID;
-  h.prim = rh.hit.primID;
-  h.inst = rh.hit.instID[0];
-  return h;
+  return test_support::cast_ray(s, org, dir, 0.0f, time, mask);
 }
 
 // The bind-pose normal of vertex v, skinned: what skin_vertices gives (its
@@ -130,7 +105,7 @@ Aimed aim_at_vertices(RTCScene s, const skel::SkinMesh& mesh, const std::vector<
     const glm::vec3 dir = -n[v];
     const Hit h = trace(s, target - dir * standoff, dir, time);
     ++a.tried;
-    if (!h.hit || glm::length(target - dir * standoff + dir * h.t - target) > tol) continue;
+    if (!h.hit || glm::length(target - dir * standoff + dir * float(h.t) - target) > tol) continue;
     ++a.at_target;
     const auto& hit_tri = mesh.triangles[h.prim];
     const glm::vec3 outward =

@@ -26,6 +26,7 @@
 #include "scene/materials.h"
 #include "skel/forward_kinematics.h"
 #include "skel/skin.h"
+#include "tests/embree_support.h"
 #include "tests/test_support.h"
 #include "tracer/cryptomatte.h"
 #include "tracer/render.h"
@@ -137,21 +138,9 @@ TEST(SkinRender, OneAndTwoThreadsGiveTheSamePixels) {
 
 // The first hit along the camera ray toward `p`: its distance, or infinity.
 float first_hit(const Skinned& s, const glm::vec3& p) {
-  const glm::vec3 o = s.view.camera.origin, d = glm::normalize(p - o);
-  RTCIntersectContext ctx;
-  rtcInitIntersectContext(&ctx);
-  RTCRayHit rh{};
-  rh.ray.org_x = o.x;
-  rh.ray.org_y = o.y;
-  rh.ray.org_z = o.z;
-  rh.ray.dir_x = d.x;
-  rh.ray.dir_y = d.y;
-  rh.ray.dir_z = d.z;
-  rh.ray.tfar = INFINITY;
-  rh.ray.mask = scene::kMaskAll;
-  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-  rtcIntersect1(s.scene.root.get(), &ctx, &rh);
-  return rh.hit.geomID == RTC_INVALID_GEOMETRY_ID ? INFINITY : rh.ray.tfar;
+  const glm::vec3 o = s.view.camera.origin;
+  const test_support::RayHit h = test_support::cast_ray(s.scene.root.get(), o, glm::normalize(p - o));
+  return h.hit ? float(h.t) : INFINITY;
 }
 
 // Vertices bound at least 90% to one joint, facing the camera and in plain
