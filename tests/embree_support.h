@@ -1,14 +1,41 @@
-// One ray through an Embree scene, for the tests that check geometry
-// against their own expectations.
+// Embree scenes for tests: a built, viewable scene of a skeleton, and one
+// ray through a scene for the tests that check geometry against their own
+// expectations.
 #ifndef SKELRAY_TESTS_EMBREE_SUPPORT_H_
 #define SKELRAY_TESTS_EMBREE_SUPPORT_H_
 
 #include <cmath>
+#include <memory>
+#include <utility>
 
 #include <embree3/rtcore.h>
 #include <glm/vec3.hpp>
+#include <gtest/gtest.h>
+
+#include "scene/embree_scene.h"
+#include "skel/forward_kinematics.h"
+#include "tracer/render.h"
 
 namespace test_support {
+
+// A skeleton, its committed scene and a view of it, kept together (the
+// view points into the scene, the scene into the device).
+struct RenderScene {
+  skel::Skeleton skeleton;
+  scene::EmbreeDevice device;
+  scene::SkeletonScene scene;
+  tracer::SceneView view;
+};
+
+// Builds the scene of `skeleton` as posed (default scene options) and
+// points the view at it; the camera, lights and albedos are the caller's.
+inline std::unique_ptr<RenderScene> make_render_scene(skel::Skeleton skeleton) {
+  auto s = std::make_unique<RenderScene>();
+  s->skeleton = std::move(skeleton);
+  EXPECT_EQ(scene::build_scene(s->device, s->skeleton, skel::world_from_joints(s->skeleton), {}, s->scene), "");
+  s->view.scene = &s->scene;
+  return s;
+}
 
 // The first hit of a ray: whether there is one, its distance, and the
 // geometry, primitive and instance (joint) hit.

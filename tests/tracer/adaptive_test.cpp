@@ -17,26 +17,19 @@
 #include "scene/embree_scene.h"
 #include "scene/materials.h"
 #include "skel/forward_kinematics.h"
+#include "tests/embree_support.h"
 #include "tests/test_support.h"
 #include "tracer/render.h"
 
 namespace {
 
-struct Setup {
-  skel::Skeleton skeleton;
-  scene::EmbreeDevice device;
-  scene::SkeletonScene scene;
-  tracer::SceneView view;
-};
+using Setup = test_support::RenderScene;
 
 std::unique_ptr<Setup> setup(int w, int h) {
-  auto s = std::make_unique<Setup>();
   std::optional<skel::Skeleton> sk = test_support::load_sample("test.skel");
   if (!sk) return nullptr;
-  s->skeleton = std::move(*sk);
+  auto s = test_support::make_render_scene(std::move(*sk));
   const auto world = skel::world_from_joints(s->skeleton);
-  EXPECT_EQ(scene::build_scene(s->device, s->skeleton, world, {}, s->scene), "");
-  s->view.scene = &s->scene;
   s->view.joint_albedo = scene::joint_albedos(s->skeleton, scene::ColorMode::kSide);
   EXPECT_EQ(scene::make_camera_frame(scene::frame_points(skel::all_box_corners(s->skeleton, world),
                                                          scene::View::kThreeQuarter, w, h),

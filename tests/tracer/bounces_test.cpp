@@ -16,32 +16,24 @@
 #include "scene/embree_scene.h"
 #include "scene/lights.h"
 #include "skel/forward_kinematics.h"
+#include "tests/embree_support.h"
 #include "tests/test_support.h"
 #include "tracer/render.h"
 #include "tracer/texture.h"
 
 namespace {
 
-struct Setup {
-  skel::Skeleton skeleton;
-  scene::EmbreeDevice device;
-  scene::SkeletonScene scene;
-  tracer::SceneView view;
-};
+using Setup = test_support::RenderScene;
 
 // One big box standing on the ground, seen from the three-quarter view.
 std::unique_ptr<Setup> one_box(const glm::vec3& albedo, float ground_albedo) {
-  auto s = std::make_unique<Setup>();
   test_support::TempDir dir("skelray_bounces");
   const std::string path = dir.file("box.skel");
   test_support::write_bytes(path, "balljoint box { offset 0 0 0 boxmin -0.5 0 -0.5 boxmax 0.5 1.5 0.5 }\n");
   skel::Diagnostics diag;
   std::optional<skel::Skeleton> sk = skel::load_skeleton(path, {}, diag);
   if (!sk) return nullptr;
-  s->skeleton = std::move(*sk);
-  const auto world = skel::world_from_joints(s->skeleton);
-  EXPECT_EQ(scene::build_scene(s->device, s->skeleton, world, {}, s->scene), "");
-  s->view.scene = &s->scene;
+  auto s = test_support::make_render_scene(std::move(*sk));
   s->view.joint_albedo = {albedo};
   s->view.ground_albedo = ground_albedo;
   scene::Camera cam;
