@@ -164,13 +164,13 @@ struct RunResult {
   std::string err;
 };
 
-#ifdef SKELRAY_BINARY
-// Runs skelray with `args`, stdout and stderr captured in files of `logs`.
-inline RunResult run_skelray(const std::vector<std::string>& args, const TempDir& logs) {
+// Runs `program` (a command name or path, quoted here) with `args`, stdout
+// and stderr captured in files of `logs`.
+inline RunResult run_program(const std::string& program, const std::vector<std::string>& args, const TempDir& logs) {
   static std::atomic<int> counter{0};
   const int n = counter++;
   const std::string out = logs.file("stdout" + std::to_string(n)), err = logs.file("stderr" + std::to_string(n));
-  std::string cmd = quote(SKELRAY_BINARY);
+  std::string cmd = quote(program);
   for (const std::string& a : args) cmd += " " + quote(a);
   cmd += " > " + quote(out) + " 2> " + quote(err);
   const int status = std::system(cmd.c_str());
@@ -180,6 +180,12 @@ inline RunResult run_skelray(const std::vector<std::string>& args, const TempDir
   r.out = file_bytes(out);
   r.err = file_bytes(err);
   return r;
+}
+
+#ifdef SKELRAY_BINARY
+// Runs skelray with `args`, stdout and stderr captured in files of `logs`.
+inline RunResult run_skelray(const std::vector<std::string>& args, const TempDir& logs) {
+  return run_program(SKELRAY_BINARY, args, logs);
 }
 #endif
 

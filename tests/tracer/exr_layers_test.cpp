@@ -39,33 +39,8 @@ struct TempDir : test_support::TempDir {
 
 // ---- running the program -------------------------------------------------------
 
-std::string quote(const std::string& s) {
-  std::string out = "'";
-  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return out + "'";
-}
-
-struct RunResult {
-  int exit_code = -1;
-  std::string out, err;
-};
-
-// Runs `program` (already quoted) with `args`, capturing its output in files of `logs`.
-RunResult run_program(const std::string& program, const std::vector<std::string>& args, const TempDir& logs) {
-  static std::atomic<int> counter{0};
-  const int n = counter++;
-  const std::string out = logs.file("stdout" + std::to_string(n)), err = logs.file("stderr" + std::to_string(n));
-  std::string cmd = program;
-  for (const std::string& a : args) cmd += " " + quote(a);
-  cmd += " > " + quote(out) + " 2> " + quote(err);
-  const int status = std::system(cmd.c_str());
-  RunResult r;
-  if (status != -1 && WIFEXITED(status)) r.exit_code = WEXITSTATUS(status);
-  else if (status != -1 && WIFSIGNALED(status)) r.exit_code = 128 + WTERMSIG(status);
-  r.out = test_support::file_bytes(out);
-  r.err = test_support::file_bytes(err);
-  return r;
-}
+using test_support::run_program;
+using test_support::RunResult;
 
 std::vector<std::string> concat(std::vector<std::string> a, const std::vector<std::string>& b) {
   a.insert(a.end(), b.begin(), b.end());
@@ -248,7 +223,7 @@ TEST(exr_json_reader, ParsesObjectsAndRejectsBadOnes) {
 
 class Exr_ : public ::testing::Test {
  protected:
-  RunResult run(const std::vector<std::string>& args) { return run_program(quote(SKELRAY_BINARY), args, logs_); }
+  RunResult run(const std::vector<std::string>& args) { return run_program(SKELRAY_BINARY, args, logs_); }
   // Renders test.skel to `name` in the output folder with `args` (plus -q) and reads it back.
   Exr render(const std::string& name, const std::vector<std::string>& args) {
     const std::string out = dir_.file(name);
