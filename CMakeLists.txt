@@ -25,6 +25,13 @@ find_package(nlohmann_json 3 REQUIRED)
 # with libopencv-dev); its pkg-config file has no such trap.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
+# `skelray view`: a window (GLFW), OpenGL to show the image, and Dear ImGui
+# for its panel (Debian's libimgui-dev: a static library with the GLFW and
+# OpenGL 2 backends, found through pkg-config).
+find_package(glfw3 3.3 REQUIRED)
+set(OpenGL_GL_PREFERENCE GLVND)
+find_package(OpenGL REQUIRED)
+pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
 
 message(STATUS "skelray ${PROJECT_VERSION}: build type ${CMAKE_BUILD_TYPE}")
 message(STATUS "  tests:       ${SKELRAY_BUILD_TESTS}")

@@ -275,4 +275,42 @@ std::string update_scene(const EmbreeDevice& device, const skel::Skeleton& skele
   return device.error();
 }
 
+RayHit cast_ray(RTCScene s, const glm::vec3& org, const glm::vec3& dir, float tnear, float time, unsigned mask) {
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
+  RTCRayHit rh{};
+  rh.ray.org_x = org.x;
+  rh.ray.org_y = org.y;
+  rh.ray.org_z = org.z;
+  rh.ray.dir_x = dir.x;
+  rh.ray.dir_y = dir.y;
+  rh.ray.dir_z = dir.z;
+  rh.ray.tnear = tnear;
+  rh.ray.tfar = INFINITY;
+  rh.ray.time = time;
+  rh.ray.mask = mask;
+  rh.ray.flags = 0;
+  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  rh.hit.primID = RTC_INVALID_GEOMETRY_ID;
+  rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+  rtcIntersect1(s, &ctx, &rh);
+  RayHit h;
+  h.hit = rh.hit.geomID != RTC_INVALID_GEOMETRY_ID;
+  h.t = rh.ray.tfar;
+  h.geom = rh.hit.geomID;
+  h.inst = rh.hit.instID[0];
+  h.prim = rh.hit.primID;
+  h.u = rh.hit.u;
+  h.v = rh.hit.v;
+  return h;
+}
+
+int pick_joint(const SkeletonScene& scene, const glm::vec3& org, const glm::vec3& dir) {
+  const RayHit h = cast_ray(scene.root.get(), org, dir);
+  if (!h.hit) return -1;
+  if (h.inst != RTC_INVALID_GEOMETRY_ID && h.inst < unsigned(scene.joint_count)) return int(h.inst);
+  if (scene.skin && h.geom == scene.skin_geom_id()) return scene.skin->dominant_joint(h.prim, h.u, h.v).joint;
+  return -1;
+}
+
 }  // namespace scene

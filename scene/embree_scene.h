@@ -130,4 +130,25 @@ std::string build_scene(const EmbreeDevice& device, const skel::Skeleton& skelet
 std::string update_scene(const EmbreeDevice& device, const skel::Skeleton& skeleton, const PoseSteps& world,
                          SkeletonScene& scene);
 
+// The first hit of one ray: whether there is one, its distance, the
+// geometry, primitive and instance (joint) hit and the barycentrics.
+struct RayHit {
+  bool hit = false;
+  double t = 0;
+  unsigned geom = RTC_INVALID_GEOMETRY_ID;
+  unsigned inst = RTC_INVALID_GEOMETRY_ID;
+  unsigned prim = RTC_INVALID_GEOMETRY_ID;
+  float u = 0, v = 0;
+};
+
+// Intersects one ray (from `org` along `dir`, beyond `tnear`, at shutter
+// `time`, seeing the geometries `mask` allows) with rtcIntersect1.
+RayHit cast_ray(RTCScene s, const glm::vec3& org, const glm::vec3& dir, float tnear = 0.0f, float time = 0.0f,
+                unsigned mask = ~0u);
+
+// The joint a ray meets first: the joint of the box it hits, or on the
+// skinned mesh the joint that weighs most there; -1 where it meets the
+// ground or nothing (picking in the view).
+int pick_joint(const SkeletonScene& scene, const glm::vec3& org, const glm::vec3& dir);
+
 }  // namespace scene

@@ -170,4 +170,11 @@ std::vector<glm::vec3> joint_albedos(const skel::Skeleton& skeleton, ColorMode m
   return out;
 }
 
+std::vector<glm::vec3> material_albedos(const skel::Skeleton& skeleton, Material material, ColorMode mode,
+                                        const glm::vec3& single) {
+  if (material == Material::kLimits) return limit_albedos(skeleton);
+  if (material == Material::kClay) return joint_albedos(skeleton, ColorMode::kSingle, glm::vec3(kClayAlbedo));
+  return joint_albedos(skeleton, mode, single);
+}
+
 }  // namespace scene

@@ -63,4 +63,9 @@ std::vector<double> limit_closeness(const skel::Skeleton& skeleton);
 // (1); a neutral grey where a joint has no limits.
 std::vector<glm::vec3> limit_albedos(const skel::Skeleton& skeleton);
 
+// Each joint's albedo under `material`: the colour mode's (colour), one
+// clay tone, or the limit closeness (limits); normals shows no albedo.
+std::vector<glm::vec3> material_albedos(const skel::Skeleton& skeleton, Material material, ColorMode mode,
+                                        const glm::vec3& single);
+
 }  // namespace scene

@@ -20,13 +20,20 @@ add_library(tracer STATIC
   generate.cpp
   generate_command.cpp
   scale_bench.cpp
+  viewer.cpp
 )
 target_link_libraries(tracer PUBLIC scene TBB::tbb PRIVATE PkgConfig::OIIO nlohmann_json::nlohmann_json)
 # sqrt without errno has no branch, so the per-lane ray loops vectorise.
 target_compile_options(tracer PRIVATE -fno-math-errno)
 
+# The window of `skelray view`: GLFW, OpenGL (only to show the image) and
+# Dear ImGui, kept out of the tracer library so tests of the view's state
+# and the still renderer need no display.
+add_library(view_app STATIC view_app.cpp)
+target_link_libraries(view_app PUBLIC tracer PRIVATE glfw OpenGL::GL PkgConfig::IMGUI)
+
 add_executable(skelray main.cpp)
-target_link_libraries(skelray PRIVATE tracer CLI11::CLI11)
+target_link_libraries(skelray PRIVATE tracer view_app CLI11::CLI11)
 target_compile_definitions(skelray PRIVATE SKELRAY_DATA_DIR="${SKELRAY_DATA_DIR}")
 
 # `cmake --build build --target bench`: the dragon at 1280×720, 16 spp.

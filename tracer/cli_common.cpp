@@ -1,3 +1,4 @@
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 
@@ -112,6 +113,62 @@ bool parse_vec3(const std::string& text, glm::dvec3& out) {
     out[n++] = v;
   }
   return n == 3 && text.back() != ',';
+}
+
+namespace {
+
+constexpr const char* kDofNames[skel::kDofCount] = {"rotx", "roty", "rotz", "transx", "transy", "transz"};
+
+}  // namespace
+
+bool parse_dof_name(const std::string& name, skel::Dof& out) {
+  std::string lower = name;
+  for (char& ch : lower) ch = char(std::tolower(static_cast<unsigned char>(ch)));
+  for (int d = 0; d < skel::kDofCount; ++d) {
+    if (lower != kDofNames[d]) continue;
+    out = static_cast<skel::Dof>(d);
+    return true;
+  }
+  return false;
+}
+
+const char* dof_name(skel::Dof dof) { return kDofNames[dof]; }
+
+std::string parse_pose_setting(const std::string& text, const skel::Skeleton& skeleton, PoseSetting& out) {
+  const size_t eq = text.rfind('=');
+  const size_t dot = eq == std::string::npos ? std::string::npos : text.rfind('.', eq);
+  if (dot == std::string::npos || dot == 0)
+    return "--pose expects JOINT.DOF=VALUE (DOF: rotx, roty, rotz, transx, transy, transz), found '" + text + "'";
+  const std::string name = text.substr(0, dot);
+  const std::string dof = text.substr(dot + 1, eq - dot - 1);
+  skel::Dof d;
+  if (!parse_dof_name(dof, d))
+    return "--pose: expected a DOF rotx, roty, rotz, transx, transy or transz after '" + name + ".', found '" + dof + "'";
+  double value;
+  if (skel::parse_number(text.substr(eq + 1), value) != skel::NumberParse::kOk || !std::isfinite(value))
+    return "--pose: expected a finite number after '=', found '" + text.substr(eq + 1) + "'";
+  for (size_t j = 0; j < skeleton.joints.size(); ++j) {
+    if (skeleton.joints[j].name != name) continue;
+    if (!skeleton.joints[j].dofs[size_t(d)].active)
+      return "--pose: joint '" + name + "' has no free " + dof_name(d) + " (a DOF its type locks)";
+    out = {int(j), d, value};
+    return {};
+  }
+  return "--pose: no joint named '" + name + "' in " + skeleton.source;
+}
+
+std::vector<std::string> pose_settings_between(const skel::Skeleton& original, const skel::Skeleton& posed) {
+  std::vector<std::string> out;
+  for (size_t j = 0; j < posed.joints.size() && j < original.joints.size(); ++j) {
+    for (int d = 0; d < skel::kDofCount; ++d) {
+      const skel::DofState& now = posed.joints[j].dofs[size_t(d)];
+      if (!now.active || now.value == original.joints[j].dofs[size_t(d)].value) continue;
+      char value[40];
+      std::snprintf(value, sizeof value, "%.17g", now.value);
+      out.push_back(posed.joints[j].name + "." + kDofNames[d] + "=" + value);
+    }
+  }
+  return out;
 }
 
 }  // namespace tracer

@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <glm/vec3.hpp>
 
@@ -44,6 +45,28 @@ bool parse_memory_size(const std::string& text, uint64_t& out);
 
 // Parses "X,Y,Z" into `out`; false if it is not three finite numbers.
 bool parse_vec3(const std::string& text, glm::dvec3& out);
+
+// One DOF set on the command line (`--pose JOINT.DOF=VALUE`).
+struct PoseSetting {
+  int joint = -1;
+  skel::Dof dof = skel::kRotX;
+  double value = 0;
+};
+
+// The DOF named rotx, roty, rotz, transx, transy or transz (any case); false if none.
+bool parse_dof_name(const std::string& name, skel::Dof& out);
+// Its name as parse_dof_name reads it.
+const char* dof_name(skel::Dof dof);
+
+// Parses "JOINT.DOF=VALUE" against `skeleton`: DOF is rotx, roty, rotz,
+// transx, transy or transz (any case), VALUE in the file's units (radians,
+// lengths); the joint name may itself hold dots. Returns "" or what is wrong.
+std::string parse_pose_setting(const std::string& text, const skel::Skeleton& skeleton, PoseSetting& out);
+
+// The "JOINT.DOF=VALUE" settings (values printed to round-trip exactly)
+// that turn `original`'s pose into `posed`'s: one per active DOF whose value
+// differs. Both must be the same skeleton.
+std::vector<std::string> pose_settings_between(const skel::Skeleton& original, const skel::Skeleton& posed);
 
 struct InfoOptions {
   std::string file = {};
@@ -115,6 +138,7 @@ struct RenderOptions {
   double env_strength = 1;          // its multiplier
   double sun_strength = 1;          // the sun's (and preset lights') multiplier
   double time_limit = 0;            // seconds; 0: none
+  std::vector<std::string> pose = {};  // JOINT.DOF=VALUE settings applied over the file's (and --anim's) pose
 };
 
 // `skelray render`: ray-traces the skeleton to an image file.

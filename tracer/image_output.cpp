@@ -32,6 +32,38 @@ std::string date_time_stamp() {
   return buf;
 }
 
+// Writes an image to a temporary file beside `path`, renamed over it once
+// complete; a failure removes the temporary file and leaves `path` as it was.
+std::string write_atomically(const std::string& path, const std::string& ext, const OIIO::ImageSpec& spec,
+                             OIIO::TypeDesc type, const void* data) {
+  const std::filesystem::path target(path);
+  const std::filesystem::path tmp =
+      target.parent_path() / ("." + target.filename().string() + ".tmp" + std::to_string(::getpid()) + ext);
+  std::unique_ptr<OIIO::ImageOutput> out = OIIO::ImageOutput::create(ext.substr(1));
+  if (!out) return "cannot write " + ext + " images: " + OIIO::geterror();
+  if (!out->open(tmp.string(), spec)) {
+    const std::string why = out->geterror();
+    std::error_code ec;
+    std::filesystem::remove(tmp, ec);
+    return "cannot create '" + tmp.string() + "': " + why;
+  }
+  const bool ok = out->write_image(type, data);
+  const bool closed = out->close();
+  if (!ok || !closed) {
+    const std::string why = out->geterror();
+    std::error_code ec;
+    std::filesystem::remove(tmp, ec);
+    return "cannot write '" + path + "': " + why;
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, target, ec);
+  if (ec) {
+    std::filesystem::remove(tmp, ec);
+    return "cannot rename the finished image to '" + path + "': " + ec.message();
+  }
+  return {};
+}
+
 }  // namespace
 
 ImageKind image_kind_for(const std::string& path) {
@@ -143,32 +175,22 @@ std::string write_image(const Film& film, const std::string& path, const ImageOp
   // same file. SOURCE_DATE_EPOCH, the reproducible-builds convention, sets one.
   spec.attribute("DateTime", date_time_stamp());
 
-  const std::filesystem::path target(path);
-  const std::filesystem::path tmp =
-      target.parent_path() / ("." + target.filename().string() + ".tmp" + std::to_string(::getpid()) + ext);
-  std::unique_ptr<OIIO::ImageOutput> out = OIIO::ImageOutput::create(ext.substr(1));
-  if (!out) return "cannot write " + ext + " images: " + OIIO::geterror();
-  if (!out->open(tmp.string(), spec)) {
-    const std::string why = out->geterror();
-    std::error_code ec;
-    std::filesystem::remove(tmp, ec);
-    return "cannot create '" + tmp.string() + "': " + why;
-  }
-  const bool ok = !linear.empty() ? out->write_image(OIIO::TypeDesc::FLOAT, linear.data())
-                                  : out->write_image(OIIO::TypeDesc::UINT16, display.data());
-  const bool closed = out->close();
-  if (!ok || !closed) {
-    const std::string why = out->geterror();
-    std::error_code ec;
-    std::filesystem::remove(tmp, ec);
-    return "cannot write '" + path + "': " + why;
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, target, ec);
-  if (ec) {
-    std::filesystem::remove(tmp, ec);
-    return "cannot rename the finished image to '" + path + "': " + ec.message();
-  }
+  return write_atomically(path, ext, spec, !linear.empty() ? OIIO::TypeDesc::FLOAT : OIIO::TypeDesc::UINT16,
+                          !linear.empty() ? static_cast<const void*>(linear.data()) : display.data());
+}
+
+std::string write_display_pixels(const std::string& path, int width, int height, const std::vector<uint8_t>& rgba) {
+  if (width <= 0 || height <= 0 || rgba.size() != size_t(width) * size_t(height) * 4) return "no pixels to write";
+  const std::string ext = lower_extension(path);
+  if (image_kind_for(path) != ImageKind::kDisplay || ext == ".jpg" || ext == ".jpeg")
+    return "expected a .png or .tif file for pixels with alpha, found '" + path + "'";
+  OIIO::ImageSpec spec(width, height, 4, OIIO::TypeDesc::UINT8);
+  spec.attribute("oiio:ColorSpace", "sRGB");
+  spec.alpha_channel = 3;
+  spec.attribute("oiio:UnassociatedAlpha", 1);
+  spec.attribute("Software", "skelray");
+  spec.attribute("DateTime", date_time_stamp());
+  return write_atomically(path, ext, spec, OIIO::TypeDesc::UINT8, rgba.data());
   return {};
 }
 

@@ -1,7 +1,9 @@
 // Writes a film to disk through OpenImageIO, atomically.
 #pragma once
 
+#include <cstdint>
 #include <string>
+#include <vector>
 
 #include "tracer/exr_layers.h"
 #include "tracer/film.h"
@@ -54,6 +56,11 @@ struct ImageOptions {
 // write leaves any existing file untouched. Returns an empty string or the
 // reason it failed.
 std::string write_image(const Film& film, const std::string& path, const ImageOptions& options);
+
+// Writes 8-bit RGBA pixels that are already display-encoded (top row
+// first, straight alpha) as a .png or .tif, atomically as write_image does:
+// a window's pixels read back for a screenshot.
+std::string write_display_pixels(const std::string& path, int width, int height, const std::vector<uint8_t>& rgba);
 
 // The same with default options but for alpha.
 inline std::string write_image(const Film& film, const std::string& path, bool with_alpha) {

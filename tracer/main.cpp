@@ -1,4 +1,4 @@
-// The skelray program: info, render and bench subcommands.
+// The skelray program: info, render, view, bench and generate subcommands.
 #include <csignal>
 #include <cstdio>
 #include <new>
@@ -7,6 +7,7 @@
 #include <CLI/CLI.hpp>
 
 #include "tracer/commands.h"
+#include "tracer/view_app.h"
 
 #ifndef SKELRAY_DATA_DIR
 #define SKELRAY_DATA_DIR "../shared/data"
@@ -102,6 +103,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   render_cmd->add_option("--material", r.material, "colour (per-joint, by side)|clay|normals|limits (near a DOF limit: red)")
       ->capture_default_str();
+  render_cmd->add_option("--pose", r.pose, "Set a DOF over the file's pose: JOINT.DOF=VALUE (rotx..transz, radians), repeatable; clamped to its limits");
 
   tracer::BenchOptions b;
   b.file = std::string(SKELRAY_DATA_DIR) + "/dragon.skel";
@@ -124,6 +126,27 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   generate_cmd->add_option("--seed", g.seed, "Seed of the limits and poses")->capture_default_str();
   generate_cmd->add_option("-o,--output", g.output, "Output .skel file (written atomically)")->required();
+
+  tracer::ViewOptions v;
+  CLI::App* view_cmd = app.add_subcommand("view", "Show a .skel file in a window, ray-traced progressively; orbit, pose, save");
+  view_cmd->add_option("files", v.files, ".skel files, shown one after another (N / P)")->required();
+  view_cmd->add_option("--width", v.settings.width, "Window width in pixels")->capture_default_str();
+  view_cmd->add_option("--height", v.settings.height, "Window height in pixels")->capture_default_str();
+  view_cmd->add_option("--spp", v.settings.spp, "Samples per pixel the view refines to (and saves with)")->capture_default_str();
+  view_cmd->add_option("--seed", v.settings.seed, "Random seed")->capture_default_str();
+  view_cmd->add_option("--threads", v.settings.threads, "Worker threads (0: all cores)")->capture_default_str();
+  view_cmd->add_option("--material", v.settings.material, "colour|clay|normals|limits")->capture_default_str();
+  view_cmd->add_option("--colors", v.settings.colors, "side|joint|depth|single")->capture_default_str();
+  view_cmd->add_option("--skin", v.settings.skin, "A .skin mesh riding on the skeleton");
+  view_cmd->add_option("--anim", v.settings.anim, "A .anim to play (Space), scrub in the panel");
+  view_cmd->add_option("--preview-scale", v.settings.preview_scale, "After a change, first an image this many times smaller")
+      ->capture_default_str();
+  view_cmd->add_flag("--strict", v.settings.strict, "Treat warnings as errors");
+  view_cmd->add_option("--screenshot", v.screenshot, "Save the window's pixels to this PNG after --after passes, then quit");
+  view_cmd->add_option("--after", v.after, "Progressive passes before --screenshot")->capture_default_str();
+  view_cmd->add_option("--script", v.script, "Run a view script (orbit, view, select, dof, save, screenshot, quit, ...)");
+  view_cmd->add_flag("--no-ui", v.no_ui, "Start with the panel hidden (H shows it)");
+  view_cmd->add_flag("-q,--quiet", v.quiet, "Nothing on stderr but errors");
 
   // A file-size limit (ulimit -f) must fail the write, not kill the
   // program before it can remove its temporary file.
@@ -148,6 +171,7 @@ int main(int argc, char** argv) {
       return tracer::run_render(r);
     }
     if (*bench_cmd) return tracer::run_bench(b);
+    if (*view_cmd) return tracer::run_view(v);
     if (*generate_cmd) return tracer::run_generate(g);
   } catch (const std::bad_alloc&) {
     std::fprintf(stderr, "skelray: error: out of memory (see --max-memory)\n");

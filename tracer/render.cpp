@@ -775,6 +775,20 @@ bool mark_converged(const Context& c, const TileBounds& b, TileAccum& acc) {
   return any_left;
 }
 
+// The samples a render takes of its `spp`-point sequence: all of them, or
+// (progressive display, not adaptive) `sample_count` from `first_sample`.
+struct SampleRange {
+  uint32_t begin = 0;
+  uint32_t end = 0;
+};
+
+SampleRange sample_range(const RenderSettings& st) {
+  const uint32_t spp = uint32_t(st.spp);
+  if (st.noise > 0 || st.sample_count <= 0) return {0, spp};
+  const uint32_t begin = std::min(spp, uint32_t(std::max(0, st.first_sample)));
+  return {begin, std::min(spp, begin + uint32_t(st.sample_count))};
+}
+
 // Renders one tile into the film: block by block, each block's samples in
 // order, so a packet holds 16 neighbouring pixels' same sample and a
 // pixel's sums are added in sample order whatever the schedule. With
@@ -804,8 +818,9 @@ TileCounts render_tile(const Context& c, int tile, Film& film) {
   TileCounts n;
   Packet pk;
   const uint32_t spp = uint32_t(c.settings->spp);
-  uint32_t check = adaptive ? std::min(spp, kAdaptiveFirst) : spp;
-  for (uint32_t s = 0; s < spp;) {
+  const SampleRange range = sample_range(*c.settings);
+  uint32_t check = adaptive ? std::min(spp, kAdaptiveFirst) : range.end;
+  for (uint32_t s = range.begin; s < range.end;) {
     for (int by = b.y0; by < b.y1; by += 4) {
       for (int bx = b.x0; bx < b.x1; bx += 4) {
         if (adaptive && block_done(b, acc, bx, by)) continue;
@@ -926,6 +941,10 @@ RenderStats for_each_tile(const Context& c, int threads, TileFn tile_fn, const P
   auto body = [&](const tbb::blocked_range<int>& r) {
     for (int t = r.begin(); t != r.end(); ++t) {
       if (c.settings->cancel && c.settings->cancel->load()) return;  // Ctrl-C: drop the rest
+      const TileBounds b = tile_bounds(c, t);
+      if (c.settings->row_end > c.settings->row_begin &&
+          (b.y1 <= c.settings->row_begin || b.y0 >= c.settings->row_end))
+        continue;  // outside the band asked for
       const TileCounts n = tile_fn(t);
       camera += n.camera;
       shadow += n.shadow;
@@ -980,7 +999,8 @@ Film render(const SceneView& view, const RenderSettings& settings, RenderStats& 
   const PixelFilter filter = make_filter(settings);
   const Context c = make_context(view, settings, table, filter);
   stats = for_each_tile(c, thread_count(settings), [&](int t) { return render_tile(c, t, film); }, progress);
-  stats.samples = uint64_t(pixels) * uint64_t(settings.spp);
+  const SampleRange range = sample_range(settings);
+  stats.samples = uint64_t(pixels) * uint64_t(range.end - range.begin);
   if (!film.samples.empty()) {
     stats.samples = 0;
     for (float n : film.samples) stats.samples += uint64_t(n);

@@ -43,6 +43,17 @@ struct RenderSettings {
   // sky it sees; N follows the sky ray N times, each vertex lit by the sun,
   // the last by the sky.
   int bounces = 0;
+  // Progressive display: only samples [first_sample, first_sample +
+  // sample_count) of the spp-point sequence (0: all of them; ignored with
+  // adaptive sampling). The film holds their mean, so the count-weighted
+  // mean of films covering 0..spp is the full render.
+  int first_sample = 0;
+  int sample_count = 0;
+  // Only the tiles (16-pixel rows) meeting rows [row_begin, row_end) (both
+  // 0: all); the rest of the film stays 0. The view renders in such bands
+  // so that no pass keeps it from answering input.
+  int row_begin = 0;
+  int row_end = 0;
   // When set and true, tiles not yet started are skipped (the film is then
   // incomplete and must not be written).
   const std::atomic<bool>* cancel = nullptr;

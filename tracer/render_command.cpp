@@ -231,6 +231,13 @@ int run_render(const RenderOptions& o) {
                       std::to_string(need >> 20) + " MiB, more than --max-memory " + std::to_string(max_memory >> 20) +
                       " MiB");
   }
+  std::vector<PoseSetting> pose_settings(o.pose.size());
+  for (size_t i = 0; i < o.pose.size(); ++i)
+    if (std::string err = parse_pose_setting(o.pose[i], *skeleton, pose_settings[i]); !err.empty()) return bad_option(err);
+  auto apply_pose_settings = [&] {
+    for (const PoseSetting& p : pose_settings) skel::set_dof(skeleton->joints[size_t(p.joint)], p.dof, p.value);
+  };
+  apply_pose_settings();
   const int steps = o.shutter > 0 ? kMotionSteps : 1;
   std::optional<skel::SkinMesh> skin;
   std::unique_ptr<Texture> texture;
@@ -293,6 +300,7 @@ int run_render(const RenderOptions& o) {
       if (anim) {
         const double shutter_time = steps > 1 ? o.shutter / o.fps * double(k) / double(steps - 1) : 0.0;
         skel::apply_animation(*anim, t0 + double(index) / o.fps + shutter_time, *skeleton);
+        apply_pose_settings();
       }
       out.push_back(skel::world_from_joints(*skeleton));
     }
@@ -367,10 +375,7 @@ int run_render(const RenderOptions& o) {
   SceneView sv;
   sv.scene = &sc;
   sv.lighting = lighting;
-  sv.joint_albedo = material == scene::Material::kLimits ? scene::limit_albedos(*skeleton)
-                    : material == scene::Material::kClay ? scene::joint_albedos(*skeleton, scene::ColorMode::kSingle,
-                                                                                glm::vec3(scene::kClayAlbedo))
-                                                         : scene::joint_albedos(*skeleton, color_mode, glm::vec3(single_color));
+  sv.joint_albedo = scene::material_albedos(*skeleton, material, color_mode, glm::vec3(single_color));
   sv.ground_albedo = scene::kGroundAlbedo;
   sv.normals_only = material == scene::Material::kNormals;
   sv.environment = environment.get();

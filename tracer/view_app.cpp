@@ -1,0 +1,504 @@
+#include "tracer/view_app.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#define GLFW_INCLUDE_NONE
+#include <GL/gl.h>
+#include <GLFW/glfw3.h>
+#include <backends/imgui_impl_glfw.h>
+#include <backends/imgui_impl_opengl2.h>
+#include <imgui.h>
+
+#include "skel/forward_kinematics.h"
+#include "tracer/image_output.h"
+
+namespace tracer {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+constexpr const char* kHelp =
+    "Drag: orbit   Right/Shift-drag: pan   Wheel: zoom   Click: select a joint\n"
+    "1-6: front back left right top three-quarter   F: frame\n"
+    "C: print camera   S: save PNG+EXR   L: labels   H: panel   Space: play\n"
+    "N/P: next/previous file   R: reload   Q/Esc: quit";
+
+// The next BASE-NNNN that names no existing .png or .exr, so saving never
+// overwrites an earlier save.
+std::string next_save_base(const std::string& file) {
+  const std::string stem = std::filesystem::path(file).stem().string();
+  for (int n = 1;; ++n) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "-%04d", n);
+    const std::string base = stem + buf;
+    std::error_code ec;
+    if (!std::filesystem::exists(base + ".png", ec) && !std::filesystem::exists(base + ".exr", ec)) return base;
+  }
+}
+
+struct App {
+  explicit App(const ViewOptions& o) : options(o), session(o.settings), ui(!o.no_ui) {}
+
+  const ViewOptions& options;
+  ViewSession session;
+  GLFWwindow* window = nullptr;
+  GLuint texture = 0;
+  bool ui = true;
+  bool labels = false;
+  bool playing = false;
+  bool quit = false;
+  int exit_code = kExitOk;
+  size_t file_index = 0;
+  std::vector<std::string> dropped;
+  char path_input[1024] = {};
+  std::string message;  // the last thing done, shown in the panel
+  std::string camera_text;
+
+  // The script, and how many more full passes it waits for.
+  std::vector<ScriptCommand> script;
+  size_t next_command = 0;
+  int waiting = 0;
+  std::string screenshot;  // to be taken of the next frame drawn
+
+  // Dragging, and the time from input to the first image after it.
+  bool dragging = false;
+  double drag_distance = 0;
+  bool latency_pending = false;
+  Clock::time_point input_time;
+  std::vector<double> latencies;
+  int passes = 0;  // progressive passes (sweeps of the whole image) since the last input
+
+  void note_input() {
+    if (!latency_pending) input_time = Clock::now();
+    latency_pending = true;
+    passes = 0;
+  }
+
+  void load(const std::string& path) {
+    if (session.load(path)) {
+      message = "loaded " + path;
+      std::snprintf(path_input, sizeof path_input, "%s", path.c_str());
+      glfwSetWindowTitle(window, ("skelray view: " + path).c_str());
+    } else {
+      message = "kept the last good skeleton";
+      std::fprintf(stderr, "%s\n", session.error().c_str());
+    }
+    note_input();
+  }
+
+  void print_camera() {
+    camera_text = camera_options(session.camera());
+    std::printf("%s\n", camera_text.c_str());
+    std::fflush(stdout);
+  }
+
+  void save(const std::string& base) {
+    const auto t0 = Clock::now();
+    if (std::string err = session.save(base); !err.empty()) {
+      message = err;
+      std::fprintf(stderr, "skelray view: error: %s\n", err.c_str());
+      exit_code = kExitFailure;
+      return;
+    }
+    const double s = std::chrono::duration<double>(Clock::now() - t0).count();
+    message = "saved " + base + ".png and " + base + ".exr";
+    if (!options.quiet) std::fprintf(stderr, "skelray view: %s (%.2f s)\n  %s\n", message.c_str(), s,
+                                     session.render_command(base + ".exr").c_str());
+  }
+
+  // Script commands run until one has to wait for the render (or a frame).
+  void run_script() {
+    while (!quit && waiting == 0 && screenshot.empty() && next_command < script.size()) {
+      const ScriptCommand& c = script[next_command++];
+      auto num = [&](size_t i) { return std::stod(c.args[i]); };
+      auto fail = [&](size_t arg, const std::string& what) {
+        const skel::SourceLoc at = arg < c.arg_locs.size() ? c.arg_locs[arg] : c.loc;
+        std::fprintf(stderr, "%s:%d:%d: error: %s\n", options.script.c_str(), at.line, at.column, what.c_str());
+        exit_code = kExitBadInput;
+        quit = true;
+      };
+      auto joint = [&](size_t arg) {
+        const int j = session.find_joint(c.args[arg]);
+        if (j < 0) fail(arg, "expected a joint of " + session.path() + ", found '" + c.args[arg] + "'");
+        return j;
+      };
+      if (c.verb == "orbit") session.orbit(num(0), num(1)), note_input();
+      else if (c.verb == "pan") session.pan(num(0), num(1)), note_input();
+      else if (c.verb == "zoom") session.zoom(num(0)), note_input();
+      else if (c.verb == "view") {
+        scene::View v;
+        scene::parse_view(c.args[0], v);
+        session.set_view(v);
+        note_input();
+      } else if (c.verb == "frame") session.frame(), note_input();
+      else if (c.verb == "select") {
+        if (const int j = joint(0); j >= 0) session.select(j);
+      } else if (c.verb == "click") {
+        session.select(session.pick(num(0), num(1)));
+      } else if (c.verb == "dof") {
+        skel::Dof d;
+        parse_dof_name(c.args[1], d);
+        if (const int j = joint(0); j >= 0) {
+          if (!session.skeleton().joints[size_t(j)].dofs[d].active)
+            fail(1, "expected a free DOF of joint '" + c.args[0] + "', found " + c.args[1] + " (locked)");
+          else session.set_dof(j, d, num(2)), session.select(j), note_input();
+        }
+      } else if (c.verb == "time") session.set_time(num(0)), note_input();
+      else if (c.verb == "play") playing = true;
+      else if (c.verb == "pause") playing = false;
+      else if (c.verb == "wait") waiting = int(num(0));
+      else if (c.verb == "load") load(c.args[0]);
+      else if (c.verb == "labels") labels = c.args[0] == "on";
+      else if (c.verb == "ui") ui = c.args[0] == "on";
+      else if (c.verb == "camera") print_camera();
+      else if (c.verb == "save") save(c.args[0]);
+      else if (c.verb == "screenshot") screenshot = c.args[0];
+      else if (c.verb == "quit") quit = true;
+    }
+  }
+
+  void handle_mouse() {
+    ImGuiIO& io = ImGui::GetIO();
+    if (io.WantCaptureMouse && !dragging) return;
+    const bool left = ImGui::IsMouseDown(0), right = ImGui::IsMouseDown(1) || ImGui::IsMouseDown(2);
+    if (ImGui::IsMouseClicked(0) || ImGui::IsMouseClicked(1) || ImGui::IsMouseClicked(2)) {
+      dragging = true;
+      drag_distance = 0;
+    }
+    if (dragging && (left || right) && (io.MouseDelta.x != 0 || io.MouseDelta.y != 0)) {
+      drag_distance += std::abs(io.MouseDelta.x) + std::abs(io.MouseDelta.y);
+      if (right || io.KeyShift) {
+        const double h = double(options.settings.height);
+        session.pan(-io.MouseDelta.x / h, io.MouseDelta.y / h);
+      } else {
+        session.orbit(-0.4 * io.MouseDelta.x, 0.4 * io.MouseDelta.y);
+      }
+      note_input();
+    }
+    if (dragging && ImGui::IsMouseReleased(0) && drag_distance < 3) {
+      session.select(session.pick(io.MousePos.x, io.MousePos.y));
+    }
+    if (!left && !right) dragging = false;
+    if (!io.WantCaptureMouse && io.MouseWheel != 0) {
+      session.zoom(std::pow(1.1, double(io.MouseWheel)));
+      note_input();
+    }
+  }
+
+  void handle_keys() {
+    if (ImGui::GetIO().WantCaptureKeyboard) return;
+    static const scene::View views[] = {scene::View::kFront, scene::View::kBack,  scene::View::kLeft,
+                                        scene::View::kRight, scene::View::kTop,   scene::View::kThreeQuarter};
+    for (int k = 0; k < 6; ++k)
+      if (ImGui::IsKeyPressed(GLFW_KEY_1 + k, false)) session.set_view(views[k]), note_input();
+    if (ImGui::IsKeyPressed(GLFW_KEY_F, false)) session.frame(), note_input();
+    if (ImGui::IsKeyPressed(GLFW_KEY_C, false)) print_camera();
+    if (ImGui::IsKeyPressed(GLFW_KEY_S, false)) save(next_save_base(session.path()));
+    if (ImGui::IsKeyPressed(GLFW_KEY_L, false)) labels = !labels;
+    if (ImGui::IsKeyPressed(GLFW_KEY_H, false)) ui = !ui;
+    if (ImGui::IsKeyPressed(GLFW_KEY_SPACE, false) && session.has_animation()) playing = !playing;
+    if (ImGui::IsKeyPressed(GLFW_KEY_R, false) && !session.watched_path().empty()) load(session.watched_path());
+    const size_t n = options.files.size();
+    if (n > 1 && ImGui::IsKeyPressed(GLFW_KEY_N, false)) load(options.files[file_index = (file_index + 1) % n]);
+    if (n > 1 && ImGui::IsKeyPressed(GLFW_KEY_P, false)) load(options.files[file_index = (file_index + n - 1) % n]);
+    if (ImGui::IsKeyPressed(GLFW_KEY_Q, false) || ImGui::IsKeyPressed(GLFW_KEY_ESCAPE, false)) quit = true;
+  }
+
+  void draw_panel() {
+    ImGui::SetNextWindowPos(ImVec2(8, 8), ImGuiCond_FirstUseEver);
+    ImGui::SetNextWindowSizeConstraints(ImVec2(340, 0), ImVec2(340, float(options.settings.height) - 16));
+    ImGui::SetNextWindowBgAlpha(0.8f);
+    ImGui::Begin("skelray view", nullptr, ImGuiWindowFlags_AlwaysAutoResize);
+    ImGui::TextWrapped("%s", session.path().c_str());
+    if (!session.error().empty()) {
+      ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(1.0f, 0.45f, 0.4f, 1.0f));
+      ImGui::TextWrapped("%s", session.error().c_str());
+      ImGui::PopStyleColor();
+    }
+    if (!session.warnings().empty() && ImGui::CollapsingHeader(("Warnings (" + std::to_string(session.warnings().size()) + ")").c_str())) {
+      for (const std::string& w : session.warnings()) ImGui::TextWrapped("%s", w.c_str());
+    }
+    ImGui::Text("%d / %d spp, %.1f ms per pass", session.samples(), session.settings().spp, session.last_pass_seconds() * 1e3);
+    if (!latencies.empty()) ImGui::Text("input to first image: %.1f ms", latencies.back());
+    ImGui::InputText("##path", path_input, sizeof path_input);
+    ImGui::SameLine();
+    if (ImGui::Button("Load")) load(path_input);
+    if (ImGui::Button("Front")) session.set_view(scene::View::kFront), note_input();
+    ImGui::SameLine();
+    if (ImGui::Button("Side")) session.set_view(scene::View::kLeft), note_input();
+    ImGui::SameLine();
+    if (ImGui::Button("Top")) session.set_view(scene::View::kTop), note_input();
+    ImGui::SameLine();
+    if (ImGui::Button("3/4")) session.set_view(scene::View::kThreeQuarter), note_input();
+    ImGui::SameLine();
+    if (ImGui::Button("Frame")) session.frame(), note_input();
+    if (ImGui::Button("Camera")) print_camera();
+    ImGui::SameLine();
+    if (ImGui::Button("Save")) save(next_save_base(session.path()));
+    ImGui::SameLine();
+    ImGui::Checkbox("Labels", &labels);
+    if (!camera_text.empty()) ImGui::TextWrapped("%s", camera_text.c_str());
+    if (!message.empty()) ImGui::TextWrapped("%s", message.c_str());
+
+    if (session.has_animation()) {
+      ImGui::Separator();
+      if (ImGui::Button(playing ? "Pause" : "Play")) playing = !playing;
+      ImGui::SameLine();
+      float t = float(session.time());
+      if (ImGui::SliderFloat("time", &t, float(session.time_start()), float(session.time_end()), "%.3f s"))
+        session.set_time(t), note_input();
+    }
+    if (session.loaded()) {
+      ImGui::Separator();
+      const skel::Skeleton& sk = session.skeleton();
+      const int sel = session.selected();
+      if (ImGui::BeginCombo("joint", sel >= 0 ? sk.joints[size_t(sel)].name.c_str() : "(click a box)")) {
+        for (size_t j = 0; j < sk.joints.size(); ++j)
+          if (ImGui::Selectable(sk.joints[j].name.c_str(), int(j) == sel)) session.select(int(j));
+        ImGui::EndCombo();
+      }
+      if (sel >= 0 && sel < int(sk.joints.size())) {
+        const skel::Joint& j = sk.joints[size_t(sel)];
+        if (j.parent >= 0) ImGui::Text("parent %s", sk.joints[size_t(j.parent)].name.c_str());
+        for (int d = 0; d < skel::kDofCount; ++d) {
+          const skel::DofState& s = j.dofs[size_t(d)];
+          if (!s.active) continue;
+          const bool rot = d < 3;
+          const bool unlimited = s.min <= -skel::kUnlimited || s.max >= skel::kUnlimited;
+          // Sliders span the limits; an unlimited DOF half a turn either
+          // way (a slide one unit).
+          const double span = rot ? 3.14159265358979 : 1.0;
+          const float lo = float(unlimited ? std::max(s.min, s.value - span) : s.min);
+          const float hi = float(unlimited ? std::min(s.max, s.value + span) : s.max);
+          float v = float(s.value);
+          ImGui::PushID(d);
+          if (ImGui::SliderFloat(dof_name(static_cast<skel::Dof>(d)), &v, lo, hi, "%.4f", ImGuiSliderFlags_AlwaysClamp))
+            session.set_dof(sel, static_cast<skel::Dof>(d), double(v)), note_input();
+          ImGui::PopID();
+          if (unlimited) ImGui::TextDisabled("  unlimited");
+          else ImGui::TextDisabled("  limits [%.4g, %.4g]", s.min, s.max);
+        }
+      }
+    }
+    if (ImGui::CollapsingHeader("Keys")) ImGui::TextUnformatted(kHelp);
+    ImGui::End();
+  }
+
+  void draw_labels() {
+    ImDrawList* dl = ImGui::GetForegroundDrawList();
+    const skel::Skeleton& sk = session.skeleton();
+    for (const JointLabel& l : session.labels()) {
+      const bool sel = l.joint == session.selected();
+      const ImVec2 p(l.pixel.x, l.pixel.y);
+      dl->AddCircleFilled(p, 2.5f, sel ? IM_COL32(255, 220, 80, 255) : IM_COL32(255, 255, 255, 220));
+      const char* name = sk.joints[size_t(l.joint)].name.c_str();
+      dl->AddText(ImVec2(p.x + 5, p.y - 7), IM_COL32(0, 0, 0, 200), name);
+      dl->AddText(ImVec2(p.x + 4, p.y - 8), sel ? IM_COL32(255, 220, 80, 255) : IM_COL32(255, 255, 255, 255), name);
+    }
+  }
+
+  // Reads back what the window shows (the back buffer just drawn) and
+  // writes it as a PNG, top row first.
+  void take_screenshot() {
+    int w = 0, h = 0;
+    glfwGetFramebufferSize(window, &w, &h);
+    std::vector<uint8_t> rows(size_t(w) * size_t(h) * 4), flipped(rows.size());
+    glPixelStorei(GL_PACK_ALIGNMENT, 1);
+    glReadBuffer(GL_BACK);
+    glReadPixels(0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, rows.data());
+    for (int y = 0; y < h; ++y)
+      std::copy_n(&rows[size_t(h - 1 - y) * size_t(w) * 4], size_t(w) * 4, &flipped[size_t(y) * size_t(w) * 4]);
+    for (size_t i = 3; i < flipped.size(); i += 4) flipped[i] = 255;
+    if (std::string err = write_display_pixels(screenshot, w, h, flipped); !err.empty()) {
+      std::fprintf(stderr, "skelray view: error: %s\n", err.c_str());
+      exit_code = kExitFailure;
+    } else if (!options.quiet) {
+      std::fprintf(stderr, "skelray view: screenshot %s (%dx%d, %d spp)\n", screenshot.c_str(), w, h, session.samples());
+    }
+    screenshot.clear();
+  }
+
+  // The image under the panel and the labels, drawn into the back buffer.
+  void draw() {
+    const int w = options.settings.width, h = options.settings.height;
+    ImGui::GetBackgroundDrawList()->AddImage(reinterpret_cast<ImTextureID>(static_cast<intptr_t>(texture)), ImVec2(0, 0),
+                                             ImVec2(float(w), float(h)));
+    if (labels && session.loaded()) draw_labels();
+    ImGui::Render();
+    int fw = 0, fh = 0;
+    glfwGetFramebufferSize(window, &fw, &fh);
+    glViewport(0, 0, fw, fh);
+    glClearColor(0.1f, 0.1f, 0.1f, 1.0f);
+    glClear(GL_COLOR_BUFFER_BIT);
+    ImGui_ImplOpenGL2_RenderDrawData(ImGui::GetDrawData());
+  }
+
+  void upload() {
+    const int w = options.settings.width, h = options.settings.height;
+    glBindTexture(GL_TEXTURE_2D, texture);
+    glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+    glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, session.display().data());
+  }
+
+  int run() {
+    const int w = options.settings.width, h = options.settings.height;
+    glfwWindowHint(GLFW_RESIZABLE, GLFW_FALSE);
+    window = glfwCreateWindow(w, h, ("skelray view: " + options.files.front()).c_str(), nullptr, nullptr);
+    if (!window) {
+      std::fprintf(stderr, "skelray view: error: cannot open a %dx%d OpenGL window\n", w, h);
+      return kExitFailure;
+    }
+    glfwMakeContextCurrent(window);
+    glfwSwapInterval(0);
+    glfwSetWindowUserPointer(window, this);
+    glfwSetDropCallback(window, [](GLFWwindow* win, int count, const char** paths) {
+      App* app = static_cast<App*>(glfwGetWindowUserPointer(win));
+      for (int i = 0; i < count; ++i) app->dropped.emplace_back(paths[i]);
+    });
+    IMGUI_CHECKVERSION();
+    ImGui::CreateContext();
+    ImGui::GetIO().IniFilename = nullptr;  // no imgui.ini left in the working folder
+    ImGui::StyleColorsDark();
+    ImGui_ImplGlfw_InitForOpenGL(window, true);
+    ImGui_ImplOpenGL2_Init();
+    glGenTextures(1, &texture);
+    glBindTexture(GL_TEXTURE_2D, texture);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA, w, h, 0, GL_RGBA, GL_UNSIGNED_BYTE, nullptr);
+    std::snprintf(path_input, sizeof path_input, "%s", session.path().c_str());
+
+    auto last_check = Clock::now();
+    auto last_tick = Clock::now();
+    const bool screenshot_mode = !options.screenshot.empty();
+    while (!quit && !glfwWindowShouldClose(window)) {
+      const bool busy = !session.converged() || playing || next_command < script.size() || latency_pending;
+      if (busy) glfwPollEvents();
+      else glfwWaitEventsTimeout(0.25);
+      const auto now = Clock::now();
+      for (const std::string& p : std::exchange(dropped, {})) load(p);
+      if (now - last_check > std::chrono::milliseconds(300)) {
+        last_check = now;
+        if (session.reload_if_changed()) {
+          message = session.error().empty() ? "reloaded " + session.path() : "kept the last good skeleton";
+          if (!session.error().empty()) std::fprintf(stderr, "%s\n", session.error().c_str());
+          note_input();
+        }
+      }
+      if (playing && session.has_animation()) {
+        double t = session.time() + std::chrono::duration<double>(now - last_tick).count();
+        if (t > session.time_end()) t = session.time_start();
+        session.set_time(t);
+      }
+      last_tick = now;
+      run_script();
+      if (quit) break;
+      // Input first, then the pass it asks for, then the frame: a change
+      // is on screen in the same turn of the loop.
+      ImGui_ImplOpenGL2_NewFrame();
+      ImGui_ImplGlfw_NewFrame();
+      ImGui::NewFrame();
+      handle_mouse();
+      handle_keys();
+      if (ui) draw_panel();
+      const bool was_restart = session.restarting();
+      const int before = session.samples();
+      const bool rendered = session.step();
+      if (rendered) upload();
+      if (session.samples() > before) {
+        // A sweep over the whole image finished: one progressive pass.
+        ++passes;
+        if (waiting > 0) --waiting;
+      }
+      if (waiting > 0 && session.converged()) waiting = 0;
+      draw();
+      glFinish();
+      if (rendered && was_restart && latency_pending) {
+        latencies.push_back(std::chrono::duration<double, std::milli>(Clock::now() - input_time).count());
+        latency_pending = false;
+      }
+      if (!screenshot.empty()) take_screenshot();
+      if (screenshot_mode && (passes >= options.after || session.converged()) && next_command >= script.size() &&
+          !latency_pending) {
+        screenshot = options.screenshot;
+        take_screenshot();
+        quit = true;
+      }
+      glfwSwapBuffers(window);
+    }
+    report_latency();
+    glDeleteTextures(1, &texture);
+    ImGui_ImplOpenGL2_Shutdown();
+    ImGui_ImplGlfw_Shutdown();
+    ImGui::DestroyContext();
+    glfwDestroyWindow(window);
+    return exit_code;
+  }
+
+  void report_latency() const {
+    if (options.quiet || latencies.empty()) return;
+    std::vector<double> v = latencies;
+    std::sort(v.begin(), v.end());
+    std::fprintf(stderr, "skelray view: input to first image: median %.1f ms, max %.1f ms over %zu inputs\n",
+                 v[v.size() / 2], v.back(), v.size());
+  }
+};
+
+}  // namespace
+
+int run_view(const ViewOptions& o) {
+  if (o.files.empty()) {
+    std::fprintf(stderr, "skelray view: error: expected a .skel file\n");
+    return kExitBadInput;
+  }
+  App app(o);
+  if (std::string err = app.session.check_settings(); !err.empty()) {
+    std::fprintf(stderr, "skelray view: error: %s\n", err.c_str());
+    return kExitBadInput;
+  }
+  if (o.after < 0) {
+    std::fprintf(stderr, "skelray view: error: --after must be 0 or more passes\n");
+    return kExitBadInput;
+  }
+  if (!o.screenshot.empty() && image_kind_for(o.screenshot) != ImageKind::kDisplay) {
+    std::fprintf(stderr, "skelray view: error: --screenshot expects a .png or .tif file, found '%s'\n", o.screenshot.c_str());
+    return kExitBadInput;
+  }
+  if (!o.script.empty()) {
+    std::ifstream in(o.script, std::ios::binary);
+    if (!in) {
+      std::fprintf(stderr, "%s:1:1: error: cannot read the script\n", o.script.c_str());
+      return kExitBadInput;
+    }
+    std::stringstream text;
+    text << in.rdbuf();
+    skel::Diagnostics diag;
+    std::optional<std::vector<ScriptCommand>> script = parse_view_script(text.str(), o.script, diag);
+    if (!script) {
+      std::fprintf(stderr, "%s\n", skel::format_diagnostic(diag.errors.front()).c_str());
+      return kExitBadInput;
+    }
+    app.script = std::move(*script);
+  }
+  // The first file must load: there is no last good skeleton to keep.
+  if (!app.session.load(o.files.front())) {
+    std::fprintf(stderr, "%s\n", app.session.error().c_str());
+    return kExitBadInput;
+  }
+  for (const std::string& w : app.session.warnings()) std::fprintf(stderr, "%s\n", w.c_str());
+  if (!glfwInit()) {
+    std::fprintf(stderr, "skelray view: error: cannot open a window (no display? set DISPLAY, or run under xvfb-run)\n");
+    return kExitFailure;
+  }
+  const int rc = app.run();
+  glfwTerminate();
+  return rc;
+}
+
+}  // namespace tracer

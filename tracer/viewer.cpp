@@ -1,0 +1,606 @@
+#include "tracer/viewer.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <sstream>
+
+#include <glm/geometric.hpp>
+#include <glm/gtc/matrix_transform.hpp>
+#include <tbb/parallel_for.h>
+
+#include "scene/materials.h"
+#include "skel/forward_kinematics.h"
+#include "skel/text_lexer.h"
+#include "tracer/image_output.h"
+
+namespace tracer {
+namespace {
+
+constexpr double kPiD = 3.14159265358979323846;
+
+// How long one pass of the progressive render may take, and the rows its
+// bands come in (the renderer's tile height).
+constexpr double kPassBudget = 0.012;
+constexpr int kBandRows = 16;
+
+std::string vec_text(const glm::dvec3& v) {
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "%.17g,%.17g,%.17g", v.x, v.y, v.z);
+  return buf;
+}
+
+std::string number_text(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+// The display transform as a table: linear values to 8-bit sRGB through
+// the ACES fit, indexed by sqrt(v / kTableTop) so that the dark end, where
+// the sRGB curve is steep, gets most entries.
+constexpr int kTableSize = 4096;
+constexpr float kTableTop = 64.0f;
+
+const std::vector<uint8_t>& display_table() {
+  static const std::vector<uint8_t> table = [] {
+    std::vector<uint8_t> t(kTableSize);
+    for (int i = 0; i < kTableSize; ++i) {
+      const float s = float(i) / float(kTableSize - 1);
+      t[size_t(i)] = uint8_t(std::lround(std::clamp(display_encode(s * s * kTableTop, ToneMap::kAces), 0.0f, 1.0f) * 255.0f));
+    }
+    return t;
+  }();
+  return table;
+}
+
+uint8_t to_display(float linear) {
+  if (!(linear > 0.0f)) return display_table()[0];
+  const float s = std::sqrt(std::min(linear, kTableTop) / kTableTop);
+  return display_table()[size_t(std::lround(s * float(kTableSize - 1)))];
+}
+
+// `text` as one shell word: as it is if it is plain, else in single quotes.
+std::string shell_word(const std::string& text) {
+  const bool plain = !text.empty() && text.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
+                                                             "0123456789_-+=.,/:@%") == std::string::npos;
+  if (plain) return text;
+  std::string out = "'";
+  for (char ch : text) out += ch == '\'' ? std::string("'\\''") : std::string(1, ch);
+  return out + "'";
+}
+
+}  // namespace
+
+scene::Camera orbit_camera(const scene::Camera& c, double yaw_deg, double pitch_deg) {
+  const glm::dvec3 offset = c.position - c.look_at;
+  const double r = glm::length(offset);
+  if (!(r > 0)) return c;
+  // Spherical angles about world y: elevation from the ground plane.
+  double elevation = std::asin(std::clamp(offset.y / r, -1.0, 1.0)) * 180.0 / kPiD;
+  double azimuth = std::atan2(offset.x, offset.z) * 180.0 / kPiD;
+  azimuth += yaw_deg;
+  elevation = std::clamp(elevation + pitch_deg, -89.0, 89.0);
+  const double el = elevation * kPiD / 180.0, az = azimuth * kPiD / 180.0;
+  scene::Camera out = c;
+  out.position = c.look_at + r * glm::dvec3(std::cos(el) * std::sin(az), std::sin(el), std::cos(el) * std::cos(az));
+  out.up = {0, 1, 0};
+  return out;
+}
+
+scene::Camera pan_camera(const scene::Camera& c, double dx, double dy) {
+  const glm::dvec3 f = c.look_at - c.position;
+  const double r = glm::length(f);
+  if (!(r > 0)) return c;
+  const glm::dvec3 fwd = f / r;
+  glm::dvec3 right = glm::cross(fwd, c.up);
+  if (glm::length(right) == 0) return c;
+  right = glm::normalize(right);
+  const glm::dvec3 up = glm::cross(right, fwd);
+  const double span = 2.0 * r * std::tan(c.fov_y_deg * kPiD / 360.0);
+  const glm::dvec3 move = span * (dx * right + dy * up);
+  scene::Camera out = c;
+  out.position += move;
+  out.look_at += move;
+  return out;
+}
+
+scene::Camera zoom_camera(const scene::Camera& c, double factor) {
+  if (!(factor > 0) || !std::isfinite(factor)) return c;
+  scene::Camera out = c;
+  out.position = c.look_at + (c.position - c.look_at) / factor;
+  return out;
+}
+
+std::string camera_options(const scene::Camera& c) {
+  return "--camera-pos " + vec_text(c.position) + " --look-at " + vec_text(c.look_at) + " --up " + vec_text(c.up) +
+         " --fov " + number_text(c.fov_y_deg);
+}
+
+ViewSession::ViewSession(const ViewSettings& settings)
+    : settings_(settings), device_(std::make_unique<scene::EmbreeDevice>()) {
+  settings_.preview_scale = std::max(1, settings_.preview_scale);
+  display_.assign(size_t(settings_.width) * size_t(settings_.height) * 4, 0);
+}
+
+std::string ViewSession::check_settings() const {
+  scene::Material material;
+  scene::ColorMode mode;
+  if (!scene::parse_material(settings_.material, material))
+    return "--material expects colour, clay, normals or limits, found '" + settings_.material + "'";
+  if (!scene::parse_color_mode(settings_.colors, mode))
+    return "--colors expects side, joint, depth or single, found '" + settings_.colors + "'";
+  if (settings_.width < 16 || settings_.height < 16 || settings_.width > 8192 || settings_.height > 8192)
+    return "--width and --height must be between 16 and 8192";
+  if (settings_.spp < 1 || settings_.spp > 1 << 16) return "--spp must be between 1 and 65536";
+  return {};
+}
+
+bool ViewSession::load(const std::string& path) {
+  std::error_code ec;
+  const auto mtime = std::filesystem::last_write_time(path, ec);
+  skel::Diagnostics diag;
+  std::optional<skel::Skeleton> loaded = skel::load_skeleton(path, {settings_.strict}, diag);
+  std::vector<std::string> warnings;
+  for (const skel::Diagnostic& d : diag.warnings) warnings.push_back(skel::format_diagnostic(d));
+  auto fail = [&](const std::string& message) {
+    error_ = message;
+    warnings_ = warnings;
+    // A file that fails is still the one watched: fixing it reloads it.
+    watch_path_ = path;
+    watch_mtime_ = mtime;
+    return false;
+  };
+  if (!loaded) return fail(diag.errors.empty() ? path + ":1:1: error: cannot load" : skel::format_diagnostic(diag.errors.front()));
+  std::optional<skel::SkinMesh> skin;
+  if (!settings_.skin.empty()) {
+    skel::Diagnostics sd;
+    skin = skel::load_skin(settings_.skin, {settings_.strict}, sd);
+    if (!skin) return fail(sd.errors.empty() ? settings_.skin + ":1:1: error: cannot load" : skel::format_diagnostic(sd.errors.front()));
+    if (std::string err = skel::check_skin(*skin, *loaded); !err.empty())
+      return fail(settings_.skin + ":" + std::to_string(skin->bindings_loc.line) + ":" +
+                  std::to_string(skin->bindings_loc.column) + ": error: " + err);
+  }
+  std::optional<skel::Animation> animation;
+  if (!settings_.anim.empty()) {
+    skel::Diagnostics ad;
+    animation = skel::load_animation(settings_.anim, {settings_.strict}, ad);
+    if (!animation)
+      return fail(ad.errors.empty() ? settings_.anim + ":1:1: error: cannot load" : skel::format_diagnostic(ad.errors.front()));
+    if (std::string err = skel::check_animation(*animation, *loaded); !err.empty())
+      return fail(settings_.anim + ":1:1: error: " + err);
+  }
+  const bool same_file = path == path_ && skeleton_;
+  original_ = *loaded;
+  skeleton_ = std::move(loaded);
+  skin_ = std::move(skin);
+  animation_ = std::move(animation);
+  if (animation_) {
+    time_ = std::clamp(time_, animation_->range_start, animation_->range_end);
+    skel::apply_animation(*animation_, time_, *skeleton_);
+  }
+  path_ = watch_path_ = path;
+  watch_mtime_ = mtime;
+  error_.clear();
+  warnings_ = std::move(warnings);
+  if (selected_ >= int(skeleton_->joints.size())) selected_ = -1;
+  if (std::string err = rebuild(); !err.empty()) {
+    error_ = path + ":1:1: error: " + err;
+    return false;
+  }
+  // A reload of the same file keeps the camera (the person is editing it
+  // from where they look); a new file is framed.
+  if (!same_file) set_view(standard_view_);
+  restart();
+  return true;
+}
+
+bool ViewSession::reload_if_changed() {
+  if (watch_path_.empty()) return false;
+  std::error_code ec;
+  const auto mtime = std::filesystem::last_write_time(watch_path_, ec);
+  if (ec || mtime == watch_mtime_) return false;
+  load(watch_path_);
+  return true;
+}
+
+std::vector<glm::dvec3> ViewSession::visible_points() const {
+  const std::vector<glm::dmat4> world = skel::world_from_joints(*skeleton_);
+  if (!skin_) return skel::all_box_corners(*skeleton_, world);
+  std::vector<glm::vec3> positions, normals;
+  skel::skin_vertices(*skin_, world, positions, normals);
+  std::vector<glm::dvec3> out(positions.begin(), positions.end());
+  return out;
+}
+
+std::string ViewSession::rebuild() {
+  // The scene is built as `skelray render` builds a still of this pose, so
+  // the ground sits where the saved render puts it.
+  scene::SceneOptions options;
+  options.skin = skin_ ? &*skin_ : nullptr;
+  options.boxes = !skin_;
+  skel::Bounds bounds;
+  for (const glm::dvec3& p : visible_points()) bounds.extend(p);
+  options.fit_bounds = bounds;
+  auto sc = std::make_unique<scene::SkeletonScene>();
+  if (std::string err = scene::build_scene(*device_, *skeleton_, skel::world_from_joints(*skeleton_), options, *sc);
+      !err.empty())
+    return err;
+  scene_ = std::move(sc);
+  scene::Material material = scene::Material::kColour;
+  scene::ColorMode mode = scene::ColorMode::kSide;
+  scene::parse_material(settings_.material, material);
+  scene::parse_color_mode(settings_.colors, mode);
+  view_.scene = scene_.get();
+  view_.joint_albedo = scene::material_albedos(*skeleton_, material, mode, glm::vec3(0.70f, 0.66f, 0.60f));
+  view_.ground_albedo = scene::kGroundAlbedo;
+  view_.normals_only = material == scene::Material::kNormals;
+  if (material == scene::Material::kClay) view_.skin_albedo = glm::vec3(scene::kClayAlbedo);
+  scene_dirty_ = false;
+  return {};
+}
+
+void ViewSession::set_camera(const scene::Camera& camera) {
+  scene::CameraFrame frame;
+  if (!scene::make_camera_frame(camera, settings_.width, settings_.height, frame).empty()) return;
+  camera_ = camera;
+  restart();
+}
+
+void ViewSession::set_view(scene::View view) {
+  standard_view_ = view;
+  if (!skeleton_) return;
+  scene::Camera c = scene::frame_points(visible_points(), view, settings_.width, settings_.height, camera_.fov_y_deg);
+  set_camera(c);
+}
+
+void ViewSession::frame() {
+  if (!skeleton_) return;
+  // From where the camera looks now, at the centre of the points, from the
+  // nearest distance (in 5 % steps) that has every point inside 92 % of the
+  // frame.
+  const scene::Camera now = camera_;
+  scene::Camera fitted = scene::frame_points(visible_points(), scene::View::kFront, settings_.width, settings_.height, now.fov_y_deg);
+  const glm::dvec3 dir = glm::normalize(now.position - now.look_at);
+  double dist = 0.3 * glm::length(fitted.position - fitted.look_at);
+  scene::Camera c = now;
+  c.look_at = fitted.look_at;
+  const std::vector<glm::dvec3> pts = visible_points();
+  for (int it = 0; it < 80; ++it) {
+    c.position = c.look_at + dir * dist;
+    scene::CameraFrame f;
+    if (!scene::make_camera_frame(c, settings_.width, settings_.height, f).empty()) break;
+    bool inside = true;
+    for (const glm::dvec3& p : pts) {
+      const glm::dvec3 d = p - glm::dvec3(f.origin);
+      const double z = glm::dot(d, glm::dvec3(f.forward));
+      const double sx = glm::dot(d, glm::dvec3(f.right)) / (z * f.tan_half_fov_y * f.aspect);
+      const double sy = glm::dot(d, glm::dvec3(f.up)) / (z * f.tan_half_fov_y);
+      if (z <= 0 || std::abs(sx) > 0.92 || std::abs(sy) > 0.92) {
+        inside = false;
+        break;
+      }
+    }
+    if (inside) break;
+    dist *= 1.05;
+  }
+  set_camera(c);
+}
+
+int ViewSession::pick(double x, double y) const {
+  if (!scene_) return -1;
+  scene::CameraFrame f;
+  if (!scene::make_camera_frame(camera_, settings_.width, settings_.height, f).empty()) return -1;
+  return scene::pick_joint(*scene_, f.origin, f.direction(float(x), float(y)));
+}
+
+int ViewSession::find_joint(const std::string& name) const {
+  if (!skeleton_) return -1;
+  for (size_t j = 0; j < skeleton_->joints.size(); ++j)
+    if (skeleton_->joints[j].name == name) return int(j);
+  return -1;
+}
+
+void ViewSession::set_dof(int joint, skel::Dof dof, double value) {
+  if (!skeleton_ || joint < 0 || joint >= int(skeleton_->joints.size())) return;
+  skel::Joint& j = skeleton_->joints[size_t(joint)];
+  const double before = j.dofs[dof].value;
+  skel::set_dof(j, dof, value);
+  if (j.dofs[dof].value == before) return;
+  scene_dirty_ = true;
+  restart();
+}
+
+std::vector<JointLabel> ViewSession::labels() const {
+  std::vector<JointLabel> out;
+  if (!skeleton_) return out;
+  scene::CameraFrame f;
+  if (!scene::make_camera_frame(camera_, settings_.width, settings_.height, f).empty()) return out;
+  const std::vector<glm::dmat4> world = skel::world_from_joints(*skeleton_);
+  for (size_t j = 0; j < world.size(); ++j) {
+    const glm::vec3 d = glm::vec3(world[j][3]) - f.origin;
+    const float z = glm::dot(d, f.forward);
+    if (!(z > 0)) continue;
+    const float sx = glm::dot(d, f.right) / (z * f.tan_half_fov_y * f.aspect);
+    const float sy = glm::dot(d, f.up) / (z * f.tan_half_fov_y);
+    out.push_back({int(j), {(sx + 1.0f) * 0.5f * float(f.width), (1.0f - sy) * 0.5f * float(f.height)}});
+  }
+  return out;
+}
+
+void ViewSession::set_time(double t) {
+  if (!animation_ || !skeleton_) return;
+  time_ = std::clamp(t, animation_->range_start, animation_->range_end);
+  skel::apply_animation(*animation_, time_, *skeleton_);
+  scene_dirty_ = true;
+  restart();
+}
+
+bool ViewSession::step() {
+  if (!skeleton_) return false;
+  if (!dirty_ && converged()) return false;
+  const auto start = std::chrono::steady_clock::now();
+  if (scene_dirty_) {
+    if (std::string err = rebuild(); !err.empty()) {
+      error_ = path_ + ":1:1: error: " + err;
+      return false;
+    }
+  }
+  RenderSettings st;
+  st.seed = settings_.seed;
+  st.threads = settings_.threads;
+  RenderStats stats;
+  const int w = settings_.width, h = settings_.height;
+  if (dirty_) {
+    // A small, one-sample picture first, so that dragging stays fluid.
+    const int s = settings_.preview_scale;
+    st.width = std::max(1, (w + s - 1) / s);
+    st.height = std::max(1, (h + s - 1) / s);
+    st.spp = 1;
+    scene::make_camera_frame(camera_, st.width, st.height, view_.camera);
+    preview_ = render(view_, st, stats);
+    sum_.assign(size_t(w) * size_t(h), glm::vec3(0));
+    samples_ = 0;
+    band_row_ = 0;
+    dirty_ = false;
+    update_display(0, h);
+  } else {
+    // A band of rows at a time, sized from the last band's speed to take
+    // about kPassBudget, so that input is answered between bands whatever
+    // the image costs; a sweep over all rows adds `sweep_samples_` samples.
+    // Sweeps grow from 1 sample to 8 as the picture settles (fewer passes).
+    if (band_row_ == 0) sweep_samples_ = std::min({settings_.spp - samples_, 8, std::max(1, samples_ / 4)});
+    const int n = sweep_samples_;
+    int rows = h;
+    if (row_seconds_ > 0) rows = int(kPassBudget / (row_seconds_ * n));
+    rows = std::clamp((rows + kBandRows - 1) / kBandRows * kBandRows, kBandRows, h);
+    st.width = w;
+    st.height = h;
+    st.spp = settings_.spp;
+    st.first_sample = samples_;
+    st.sample_count = n;
+    st.row_begin = band_row_;
+    st.row_end = std::min(h, band_row_ + rows);
+    scene::make_camera_frame(camera_, w, h, view_.camera);
+    const auto t0 = std::chrono::steady_clock::now();
+    const Film film = render(view_, st, stats);
+    const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    row_seconds_ = sec / (double(st.row_end - st.row_begin) * n);
+    const size_t first = size_t(st.row_begin) * size_t(w), last = size_t(st.row_end) * size_t(w);
+    tbb::parallel_for(first, last, [&](size_t i) { sum_[i] += glm::vec3(film.rgba[i]) * float(n); });
+    band_row_ = st.row_end;
+    update_display(st.row_begin, st.row_end);
+    if (band_row_ >= h) {
+      band_row_ = 0;
+      samples_ += n;
+    }
+  }
+  last_pass_seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return true;
+}
+
+std::vector<glm::vec3> ViewSession::linear() const {
+  std::vector<glm::vec3> out;
+  if (samples_ == 0) return out;
+  out.resize(sum_.size());
+  const float inv = 1.0f / float(samples_);
+  for (size_t i = 0; i < sum_.size(); ++i) out[i] = sum_[i] * inv;
+  return out;
+}
+
+void ViewSession::update_display(int row_begin, int row_end) {
+  const int w = settings_.width;
+  display_.resize(size_t(w) * size_t(settings_.height) * 4);
+  const int s = settings_.preview_scale;
+  tbb::parallel_for(row_begin, row_end, [&](int y) {
+    // Rows the current sweep has passed hold its samples too.
+    const int count = samples_ + (y < band_row_ ? sweep_samples_ : 0);
+    const float inv = 1.0f / float(std::max(count, 1));
+    for (int x = 0; x < w; ++x) {
+      const glm::vec3 c = count > 0 ? sum_[size_t(y) * size_t(w) + size_t(x)] * inv
+                                       : glm::vec3(preview_.at(std::min(x / s, preview_.width - 1),
+                                                               std::min(y / s, preview_.height - 1)));
+      uint8_t* p = &display_[(size_t(y) * size_t(w) + size_t(x)) * 4];
+      p[0] = to_display(c.r);
+      p[1] = to_display(c.g);
+      p[2] = to_display(c.b);
+      p[3] = 255;
+    }
+  });
+}
+
+RenderOptions ViewSession::render_options(const std::string& output) const {
+  RenderOptions o;
+  o.file = path_;
+  o.output = output;
+  o.width = settings_.width;
+  o.height = settings_.height;
+  o.spp = settings_.spp;
+  o.seed = settings_.seed;
+  o.threads = settings_.threads;
+  o.material = settings_.material;
+  o.colors = settings_.colors;
+  o.skin = settings_.skin;
+  o.quiet = true;
+  o.max_memory_bytes = default_max_memory();
+  o.camera_pos = vec_text(camera_.position);
+  o.look_at = vec_text(camera_.look_at);
+  o.up = vec_text(camera_.up);
+  o.fov = camera_.fov_y_deg;
+  // The pose (edits and the animation's, at the current time) as settings
+  // over the file's own.
+  if (skeleton_ && original_) o.pose = pose_settings_between(*original_, *skeleton_);
+  o.command_line = render_command(output);
+  return o;
+}
+
+std::string ViewSession::render_command(const std::string& output) const {
+  std::string cmd = "skelray render " + shell_word(path_) + " -o " + shell_word(output) +
+                    " --width " + std::to_string(settings_.width) + " --height " + std::to_string(settings_.height) +
+                    " --spp " + std::to_string(settings_.spp) + " --seed " + std::to_string(settings_.seed);
+  if (settings_.material != "colour") cmd += " --material " + settings_.material;
+  if (settings_.colors != "side") cmd += " --colors " + settings_.colors;
+  if (!settings_.skin.empty()) cmd += " --skin " + shell_word(settings_.skin);
+  cmd += " " + camera_options(camera_);
+  if (skeleton_ && original_)
+    for (const std::string& p : pose_settings_between(*original_, *skeleton_)) cmd += " --pose " + shell_word(p);
+  return cmd;
+}
+
+std::string ViewSession::save(const std::string& base) const {
+  if (!skeleton_) return "nothing loaded";
+  // run_render sets its own Ctrl-C handlers for the length of a render;
+  // the view's are put back after.
+  for (const char* ext : {".png", ".exr"}) {
+    auto old_int = std::signal(SIGINT, SIG_DFL);
+    auto old_term = std::signal(SIGTERM, SIG_DFL);
+    const int rc = run_render(render_options(base + ext));
+    std::signal(SIGINT, old_int);
+    std::signal(SIGTERM, old_term);
+    if (rc != kExitOk) return "cannot write " + base + ext + " (skelray render exit " + std::to_string(rc) + ")";
+  }
+  return {};
+}
+
+namespace {
+
+struct VerbSpec {
+  const char* verb;
+  int args;
+  const char* kinds;  // per argument: n number, s word, d DOF name, v view name, o on/off
+  const char* usage;
+};
+
+constexpr VerbSpec kVerbs[] = {
+    {"orbit", 2, "nn", "orbit YAW PITCH (degrees)"},
+    {"pan", 2, "nn", "pan DX DY (fractions of the view)"},
+    {"zoom", 1, "n", "zoom FACTOR (2: twice as close)"},
+    {"view", 1, "v", "view front|back|left|right|top|three-quarter"},
+    {"frame", 0, "", "frame"},
+    {"select", 1, "s", "select JOINT"},
+    {"click", 2, "nn", "click X Y (window pixels)"},
+    {"dof", 3, "sdn", "dof JOINT rotx|roty|rotz|transx|transy|transz VALUE"},
+    {"time", 1, "n", "time SECONDS"},
+    {"play", 0, "", "play"},
+    {"pause", 0, "", "pause"},
+    {"wait", 1, "n", "wait PASSES"},
+    {"load", 1, "s", "load FILE"},
+    {"labels", 1, "o", "labels on|off"},
+    {"ui", 1, "o", "ui on|off"},
+    {"camera", 0, "", "camera"},
+    {"save", 1, "s", "save BASE (writes BASE.png and BASE.exr)"},
+    {"screenshot", 1, "s", "screenshot FILE.png"},
+    {"quit", 0, "", "quit"},
+};
+
+}  // namespace
+
+std::optional<std::vector<ScriptCommand>> parse_view_script(const std::string& text, const std::string& path,
+                                                            skel::Diagnostics& diag) {
+  std::vector<ScriptCommand> out;
+  int line = 1;
+  size_t pos = 0;
+  while (pos <= text.size()) {
+    size_t end = text.find('\n', pos);
+    if (end == std::string::npos) end = text.size();
+    std::string_view row(text.data() + pos, end - pos);
+    if (!row.empty() && row.back() == '\r') row.remove_suffix(1);
+    // Words and their columns (bytes; scripts are ASCII).
+    std::vector<std::pair<std::string, int>> words;
+    for (size_t i = 0; i < row.size();) {
+      if (row[i] == '#') break;
+      if (row[i] == ' ' || row[i] == '\t') {
+        ++i;
+        continue;
+      }
+      size_t j = i;
+      while (j < row.size() && row[j] != ' ' && row[j] != '\t') ++j;
+      words.emplace_back(std::string(row.substr(i, j - i)), int(i) + 1);
+      i = j;
+    }
+    if (!words.empty()) {
+      ScriptCommand cmd;
+      cmd.verb = words[0].first;
+      cmd.loc = {line, words[0].second};
+      const VerbSpec* spec = nullptr;
+      for (const VerbSpec& v : kVerbs)
+        if (cmd.verb == v.verb) spec = &v;
+      if (!spec) {
+        diag.error(path, cmd.loc, "expected a command (orbit, pan, zoom, view, frame, select, click, dof, time, play, "
+                                  "pause, wait, load, labels, ui, camera, save, screenshot, quit), found '" + cmd.verb + "'");
+        return std::nullopt;
+      }
+      if (int(words.size()) - 1 != spec->args) {
+        const skel::SourceLoc at = int(words.size()) - 1 > spec->args
+                                       ? skel::SourceLoc{line, words[size_t(spec->args) + 1].second}
+                                       : skel::SourceLoc{line, int(row.size()) + 1};
+        diag.error(path, at, std::string("expected ") + spec->usage + ", found " + std::to_string(words.size() - 1) +
+                                 " argument" + (words.size() == 2 ? "" : "s"));
+        return std::nullopt;
+      }
+      for (int a = 0; a < spec->args; ++a) {
+        const std::string& w = words[size_t(a) + 1].first;
+        const skel::SourceLoc at{line, words[size_t(a) + 1].second};
+        const char kind = spec->kinds[a];
+        double v;
+        skel::Dof dof;
+        scene::View view;
+        if (kind == 'n' && (skel::parse_number(w, v) != skel::NumberParse::kOk || !std::isfinite(v))) {
+          diag.error(path, at, std::string("expected a number in ") + spec->usage + ", found '" + w + "'");
+          return std::nullopt;
+        }
+        if (kind == 'd' && !parse_dof_name(w, dof)) {
+          diag.error(path, at, "expected rotx, roty, rotz, transx, transy or transz, found '" + w + "'");
+          return std::nullopt;
+        }
+        if (kind == 'v' && !scene::parse_view(w, view)) {
+          diag.error(path, at, "expected front, back, left, right, top or three-quarter, found '" + w + "'");
+          return std::nullopt;
+        }
+        if (kind == 'o' && w != "on" && w != "off") {
+          diag.error(path, at, "expected on or off, found '" + w + "'");
+          return std::nullopt;
+        }
+        cmd.args.push_back(w);
+        cmd.arg_locs.push_back(at);
+      }
+      if (cmd.verb == "wait" && !(std::stod(cmd.args[0]) >= 0 && std::stod(cmd.args[0]) <= 1e6)) {
+        diag.error(path, cmd.arg_locs[0], "expected a count of passes from 0 to 1000000, found '" + cmd.args[0] + "'");
+        return std::nullopt;
+      }
+      if (cmd.verb == "zoom" && !(std::stod(cmd.args[0]) > 0)) {
+        diag.error(path, cmd.arg_locs[0], "expected a positive zoom factor, found '" + cmd.args[0] + "'");
+        return std::nullopt;
+      }
+      out.push_back(std::move(cmd));
+    }
+    if (end == text.size()) break;
+    pos = end + 1;
+    ++line;
+  }
+  return out;
+}
+
+}  // namespace tracer

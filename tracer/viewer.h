@@ -1,0 +1,199 @@
+// The interactive view's state apart from any window: the loaded skeleton
+// and its scene, an orbiting camera, the pose, picking, the progressive
+// render and the scripts that drive it. `skelray view` (view_app.cpp) shows
+// it in a window; tests drive it directly.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
+
+#include "scene/camera.h"
+#include "scene/embree_scene.h"
+#include "skel/animation.h"
+#include "skel/diagnostic.h"
+#include "skel/skeleton.h"
+#include "skel/skin.h"
+#include "tracer/commands.h"
+#include "tracer/film.h"
+#include "tracer/render.h"
+
+namespace tracer {
+
+// Camera moves of the view, all about the camera's look-at point.
+// Turns the camera `yaw_deg` about the world's y axis and `pitch_deg` about
+// its own right axis (positive: up), keeping its distance; the pitch stops
+// 1° short of straight up or down, where the up vector would be lost.
+scene::Camera orbit_camera(const scene::Camera& camera, double yaw_deg, double pitch_deg);
+// Moves camera and look-at point together by (dx, dy) times the height the
+// view spans at the look-at distance, along the camera's right and up.
+scene::Camera pan_camera(const scene::Camera& camera, double dx, double dy);
+// Divides the distance to the look-at point by `factor` (2: twice as close).
+scene::Camera zoom_camera(const scene::Camera& camera, double factor);
+
+// The `skelray render` options that give `camera`, printed to round-trip
+// exactly: "--camera-pos X,Y,Z --look-at X,Y,Z --up X,Y,Z --fov F".
+std::string camera_options(const scene::Camera& camera);
+
+// What the view shows and how it renders.
+struct ViewSettings {
+  int width = 960;
+  int height = 540;
+  int spp = 64;  // the progressive render stops there; saving renders this many
+  uint32_t seed = 0;
+  int threads = 0;
+  std::string material = "colour";
+  std::string colors = "side";
+  std::string skin = {};   // a .skin mesh on the skeleton
+  std::string anim = {};   // a .anim to play
+  int preview_scale = 4;   // after a change, a first image at 1/4 of the size
+  bool strict = false;
+};
+
+// A joint's name where the view draws it, in window pixels.
+struct JointLabel {
+  int joint = -1;
+  glm::vec2 pixel = {0, 0};
+};
+
+class ViewSession {
+ public:
+  explicit ViewSession(const ViewSettings& settings);
+
+  // Checks the settings (material, colours); "" or what is wrong.
+  std::string check_settings() const;
+
+  // Loads a .skel file (and the settings' skin and animation against it),
+  // frames it and restarts the render. On failure the last good skeleton
+  // stays and error() holds the located diagnostic; returns whether it loaded.
+  bool load(const std::string& path);
+  // Reloads the current file if it changed on disk since it was loaded or
+  // last checked; true if a reload was tried (error() tells how it went).
+  bool reload_if_changed();
+
+  bool loaded() const { return skeleton_.has_value(); }
+  // The file the skeleton shown came from, and the one last asked for
+  // (they differ while a file that failed is shown by its diagnostic).
+  const std::string& path() const { return path_; }
+  const std::string& watched_path() const { return watch_path_; }
+  const std::string& error() const { return error_; }
+  const std::vector<std::string>& warnings() const { return warnings_; }
+  const skel::Skeleton& skeleton() const { return *skeleton_; }
+  const ViewSettings& settings() const { return settings_; }
+
+  // The camera.
+  const scene::Camera& camera() const { return camera_; }
+  void set_camera(const scene::Camera& camera);
+  void orbit(double yaw_deg, double pitch_deg) { set_camera(orbit_camera(camera_, yaw_deg, pitch_deg)); }
+  void pan(double dx, double dy) { set_camera(pan_camera(camera_, dx, dy)); }
+  void zoom(double factor) { set_camera(zoom_camera(camera_, factor)); }
+  // One of the standard views, framed on the skeleton as posed.
+  void set_view(scene::View view);
+  // Frames the skeleton from the current view direction.
+  void frame();
+
+  // Joints.
+  // The joint seen at window pixel (x, y) (centre of a pixel: +0.5), or -1.
+  int pick(double x, double y) const;
+  // The joint of this name, or -1.
+  int find_joint(const std::string& name) const;
+  int selected() const { return selected_; }
+  void select(int joint) { selected_ = joint; }
+  // Sets a DOF, clamped into its limits (an inactive one stays at 0).
+  void set_dof(int joint, skel::Dof dof, double value);
+  // Where each joint's pivot is seen (joints behind the camera left out).
+  std::vector<JointLabel> labels() const;
+
+  // Animation.
+  bool has_animation() const { return animation_.has_value(); }
+  double time() const { return time_; }
+  double time_start() const { return animation_ ? animation_->range_start : 0.0; }
+  double time_end() const { return animation_ ? animation_->range_end : 0.0; }
+  // Poses the skeleton at time t (clamped into the animation's range).
+  void set_time(double t);
+
+  // The progressive render. Renders the next pass: after any change a
+  // preview at 1/preview_scale of the size and 1 sample, then passes of the
+  // full image adding samples of the same spp-point sequence as `skelray
+  // render`, until spp. Returns false when there is nothing left to do.
+  bool step();
+  int samples() const { return samples_; }   // samples every pixel has (0: the preview shows)
+  bool converged() const { return !dirty_ && samples_ >= settings_.spp; }
+  // Whether the next step() starts over with a preview (something changed).
+  bool restarting() const { return dirty_; }
+  double last_pass_seconds() const { return last_pass_seconds_; }
+  // What the window shows: width×height 8-bit sRGB RGBA, top row first,
+  // tone-mapped as `skelray render` maps a PNG (ACES fit), the preview
+  // enlarged by pixel repetition.
+  const std::vector<uint8_t>& display() const { return display_; }
+  // The mean of the samples so far, linear RGB (empty before the first full pass).
+  std::vector<glm::vec3> linear() const;
+
+  // The `skelray render` options that reproduce the view (file, size, spp,
+  // seed, look, camera, and the pose as --pose settings) writing `output`.
+  RenderOptions render_options(const std::string& output) const;
+  // The same as a command line.
+  std::string render_command(const std::string& output) const;
+  // Writes BASE.png and BASE.exr through `skelray render`'s own code
+  // (run_render); "" or what went wrong.
+  std::string save(const std::string& base) const;
+
+ private:
+  std::string rebuild();
+  void restart() { dirty_ = true; }
+  void update_display(int row_begin, int row_end);
+  std::vector<glm::dvec3> visible_points() const;
+
+  ViewSettings settings_;
+  std::string path_;        // the file the skeleton shown came from
+  std::string watch_path_;  // the file last asked for (reloaded when it changes)
+  std::filesystem::file_time_type watch_mtime_ = {};
+  std::string error_;
+  std::vector<std::string> warnings_;
+  std::optional<skel::Skeleton> skeleton_;  // as posed now
+  std::optional<skel::Skeleton> original_;  // as loaded
+  std::optional<skel::SkinMesh> skin_;
+  std::optional<skel::Animation> animation_;
+  double time_ = 0;
+  std::unique_ptr<scene::EmbreeDevice> device_;
+  std::unique_ptr<scene::SkeletonScene> scene_;
+  SceneView view_;
+  scene::Camera camera_;
+  scene::View standard_view_ = scene::View::kFront;
+  int selected_ = -1;
+  bool dirty_ = true;
+  bool scene_dirty_ = false;
+  int samples_ = 0;        // samples every pixel has
+  int band_row_ = 0;       // the current sweep has rendered the rows above this
+  int sweep_samples_ = 1;  // samples the current sweep adds
+  double row_seconds_ = 0; // the last band's time per row and sample
+  double last_pass_seconds_ = 0;
+  std::vector<glm::vec3> sum_;
+  Film preview_;
+  std::vector<uint8_t> display_;
+};
+
+// One line of a view script: a verb and its arguments, where it was written.
+struct ScriptCommand {
+  std::string verb = {};
+  std::vector<std::string> args = {};
+  std::vector<skel::SourceLoc> arg_locs = {};
+  skel::SourceLoc loc = {};
+};
+
+// Parses a view script: one command per line, `#` comments, blank lines.
+// Commands: orbit YAW PITCH | pan DX DY | zoom FACTOR | view NAME | frame |
+// select JOINT | click X Y | dof JOINT DOF VALUE | time T | play | pause |
+// wait PASSES | load FILE | labels on|off | ui on|off | camera | save BASE |
+// screenshot FILE.png | quit. A wrong verb, count or number is a located
+// error in `diag` and nothing is returned.
+std::optional<std::vector<ScriptCommand>> parse_view_script(const std::string& text, const std::string& path,
+                                                            skel::Diagnostics& diag);
+
+}  // namespace tracer
