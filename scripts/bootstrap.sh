@@ -6,7 +6,11 @@ cd "$(dirname "$0")/.."
 
 packages=(build-essential cmake pkg-config libembree-dev libglm-dev libopenimageio-dev
           libopenexr-dev libtbb-dev libcli11-dev libgtest-dev
-          openexr openimageio-tools nlohmann-json3-dev)
+          openexr openimageio-tools nlohmann-json3-dev
+          libglfw3-dev libgl-dev libimgui-dev
+          xvfb xauth libgl1-mesa-dri)
+# (the last line: `skelray view` and its tests, which run it under Xvfb
+# with Mesa's software OpenGL)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -43,3 +43,8 @@ skelray_test(malformed_input_test tracer/malformed_input_test.cpp)
 add_dependencies(malformed_input_test skelray)
 skelray_test(generate_test tracer/generate_test.cpp)
 add_dependencies(generate_test skelray)
+skelray_test(viewer_test tracer/viewer_test.cpp)
+add_dependencies(viewer_test skelray)
+# `skelray view` in a window of a virtual X server (xvfb-run, Mesa's software OpenGL).
+skelray_test(view_test tracer/view_test.cpp)
+add_dependencies(view_test skelray)

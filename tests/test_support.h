@@ -8,7 +8,11 @@
 #include <atomic>
 #include <chrono>
 #include <cstdio>
+#include <array>
+#include <cmath>
+#include <cstring>
 #include <initializer_list>
+#include <map>
 #include <string_view>
 #include <cstdlib>
 #include <cstddef>
@@ -115,6 +119,48 @@ inline Image read_image(const std::string& path) {
   r.format = spec.format;
   r.pixels.resize(size_t(r.width) * r.height * r.channels);
   r.ok = in->read_image(0, 0, 0, r.channels, OIIO::TypeDesc::FLOAT, r.pixels.data());
+  in->close();
+  return r;
+}
+
+// An EXR read back by channel name: every channel as float, and the header.
+struct Exr {
+  bool ok = false;
+  int width = 0, height = 0;
+  OIIO::ImageSpec spec;
+  std::vector<float> pixels;  // every channel as float, interleaved
+  std::map<std::string, int> index;
+
+  bool has(const std::string& name) const { return index.count(name) != 0; }
+  float at(int x, int y, const std::string& name) const {
+    const auto it = index.find(name);
+    if (it == index.end()) {
+      ADD_FAILURE() << "no channel " << name;
+      return NAN;
+    }
+    return pixels[(size_t(y) * width + x) * spec.nchannels + it->second];
+  }
+  OIIO::TypeDesc format(const std::string& name) const { return spec.channelformat(index.at(name)); }
+  std::string string_attr(const std::string& name) const { return spec.get_string_attribute(name); }
+  // A 4×4 matrix attribute as stored (row-major, Imath row vectors), or false if missing.
+  bool matrix(const std::string& name, std::array<float, 16>& m) const {
+    const OIIO::ParamValue* p = spec.find_attribute(name, OIIO::TypeMatrix44);
+    if (!p) return false;
+    std::memcpy(m.data(), p->data(), sizeof(float) * 16);
+    return true;
+  }
+};
+
+inline Exr read_exr(const std::string& path) {
+  Exr r;
+  auto in = OIIO::ImageInput::open(path);
+  if (!in) return r;
+  r.spec = in->spec();
+  r.width = r.spec.width;
+  r.height = r.spec.height;
+  for (int c = 0; c < r.spec.nchannels; ++c) r.index[r.spec.channel_name(c)] = c;
+  r.pixels.resize(size_t(r.width) * r.height * r.spec.nchannels);
+  r.ok = in->read_image(0, 0, 0, r.spec.nchannels, OIIO::TypeDesc::FLOAT, r.pixels.data());
   in->close();
   return r;
 }

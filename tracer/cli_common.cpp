@@ -1,6 +1,7 @@
 #include <cctype>
 #include <cmath>
 #include <filesystem>
+#include <map>
 
 #include <unistd.h>
 #include <cstdio>
@@ -147,25 +148,40 @@ std::string parse_pose_setting(const std::string& text, const skel::Skeleton& sk
   double value;
   if (skel::parse_number(text.substr(eq + 1), value) != skel::NumberParse::kOk || !std::isfinite(value))
     return "--pose: expected a finite number after '=', found '" + text.substr(eq + 1) + "'";
+  // "#N": the joint at index N in file order (names need not be unique).
+  long long index = -1;
+  if (name.size() > 1 && name[0] == '#' && name.find_first_not_of("0123456789", 1) == std::string::npos &&
+      name.size() < 12)
+    index = std::stoll(name.substr(1));
   for (size_t j = 0; j < skeleton.joints.size(); ++j) {
-    if (skeleton.joints[j].name != name) continue;
+    if (index >= 0 ? (long long)j != index : skeleton.joints[j].name != name) continue;
     if (!skeleton.joints[j].dofs[size_t(d)].active)
       return "--pose: joint '" + name + "' has no free " + dof_name(d) + " (a DOF its type locks)";
     out = {int(j), d, value};
     return {};
   }
-  return "--pose: no joint named '" + name + "' in " + skeleton.source;
+  return index >= 0 ? "--pose: no joint " + name + " in " + skeleton.source + " (it has " +
+                          std::to_string(skeleton.joints.size()) + ")"
+                    : "--pose: no joint named '" + name + "' in " + skeleton.source;
 }
 
 std::vector<std::string> pose_settings_between(const skel::Skeleton& original, const skel::Skeleton& posed) {
   std::vector<std::string> out;
+  std::map<std::string, int> uses;
+  for (const skel::Joint& j : posed.joints) ++uses[j.name];
   for (size_t j = 0; j < posed.joints.size() && j < original.joints.size(); ++j) {
+    // A name another joint shares, or one that reads as an index, is
+    // written as the joint's index.
+    const std::string& name = posed.joints[j].name;
+    const std::string who = uses[name] == 1 && name.find('=') == std::string::npos && name.rfind('#', 0) != 0
+                                ? name
+                                : "#" + std::to_string(j);
     for (int d = 0; d < skel::kDofCount; ++d) {
       const skel::DofState& now = posed.joints[j].dofs[size_t(d)];
       if (!now.active || now.value == original.joints[j].dofs[size_t(d)].value) continue;
       char value[40];
       std::snprintf(value, sizeof value, "%.17g", now.value);
-      out.push_back(posed.joints[j].name + "." + kDofNames[d] + "=" + value);
+      out.push_back(who + "." + kDofNames[d] + "=" + value);
     }
   }
   return out;

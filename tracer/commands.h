@@ -1,6 +1,7 @@
 // The skelray subcommands, each a function from parsed options to an exit code.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -60,12 +61,15 @@ const char* dof_name(skel::Dof dof);
 
 // Parses "JOINT.DOF=VALUE" against `skeleton`: DOF is rotx, roty, rotz,
 // transx, transy or transz (any case), VALUE in the file's units (radians,
-// lengths); the joint name may itself hold dots. Returns "" or what is wrong.
+// lengths); JOINT is a name (the first joint of that name; it may itself
+// hold dots) or #N, the joint at index N in file order. Returns "" or what
+// is wrong.
 std::string parse_pose_setting(const std::string& text, const skel::Skeleton& skeleton, PoseSetting& out);
 
 // The "JOINT.DOF=VALUE" settings (values printed to round-trip exactly)
 // that turn `original`'s pose into `posed`'s: one per active DOF whose value
-// differs. Both must be the same skeleton.
+// differs, naming the joint by #index where its name is not unique. Both
+// must be the same skeleton.
 std::vector<std::string> pose_settings_between(const skel::Skeleton& original, const skel::Skeleton& posed);
 
 struct InfoOptions {
@@ -139,6 +143,7 @@ struct RenderOptions {
   double sun_strength = 1;          // the sun's (and preset lights') multiplier
   double time_limit = 0;            // seconds; 0: none
   std::vector<std::string> pose = {};  // JOINT.DOF=VALUE settings applied over the file's (and --anim's) pose
+  double time = std::nan("");          // with --anim: a still of the animation at this time (seconds)
 };
 
 // `skelray render`: ray-traces the skeleton to an image file.

@@ -62,6 +62,7 @@ int main(int argc, char** argv) {
   render_cmd->add_option("--anim", r.anim, "Play a .anim keyframe animation");
   render_cmd->add_option("--fps", r.fps, "Frames per second")->capture_default_str();
   render_cmd->add_option("--time-range", r.time_range, "Animation span T0-T1 in seconds (default: the file's range)");
+  render_cmd->add_option("--time", r.time, "With --anim: one still of the animation at this time in seconds");
   std::string max_memory;
   render_cmd->add_option("--max-memory", max_memory, "Refuse jobs needing more memory than this (e.g. 8G; default 3/4 of RAM)");
   render_cmd->add_option("--contact-sheet", r.contact_sheet, "Also write every frame, small, on one image");
@@ -103,7 +104,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   render_cmd->add_option("--material", r.material, "colour (per-joint, by side)|clay|normals|limits (near a DOF limit: red)")
       ->capture_default_str();
-  render_cmd->add_option("--pose", r.pose, "Set a DOF over the file's pose: JOINT.DOF=VALUE (rotx..transz, radians), repeatable; clamped to its limits");
+  render_cmd->add_option("--pose", r.pose, "Set a DOF over the file's pose: JOINT.DOF=VALUE (JOINT a name or #index; DOF rotx..transz; radians), repeatable; clamped to its limits");
 
   tracer::BenchOptions b;
   b.file = std::string(SKELRAY_DATA_DIR) + "/dragon.skel";

@@ -265,6 +265,11 @@ int run_render(const RenderOptions& o) {
   }
   std::optional<skel::Animation> anim;
   double t0 = 0, t1 = 0;
+  // --time: one still of the animation at that time, not a sequence.
+  const bool still_time = !std::isnan(o.time);
+  if (still_time && o.anim.empty()) return bad_option("--time needs --anim");
+  if (still_time && !std::isfinite(o.time)) return bad_option("--time must be a finite number of seconds");
+  if (still_time && !o.time_range.empty()) return bad_option("--time and --time-range exclude each other");
   if (!o.anim.empty()) {
     anim = load_animation_or_report(o.anim, o.strict, *skeleton);
     if (!anim) return kExitBadInput;
@@ -272,6 +277,7 @@ int run_render(const RenderOptions& o) {
     t1 = anim->range_end;
     if (!o.time_range.empty() && !parse_time_range(o.time_range, t0, t1))
       return bad_option("--time-range expects T0-T1 in seconds, found '" + o.time_range + "'");
+    if (still_time) t0 = t1 = o.time;
   }
   std::optional<CameraPath> path;
   if (!o.camera_path.empty()) {
@@ -288,7 +294,7 @@ int run_render(const RenderOptions& o) {
   else if (anim) count = int(std::floor((t1 - t0) * o.fps + 1e-9)) + 1;
   else if (path) count = int(std::ceil(path->keys.back().frame - 1e-9)) + 1;
   if (count > 1000000) return bad_option("the sequence would have " + std::to_string(count) + " frames (at most 1000000)");
-  const bool sequence = count > 1 || has_frame_pattern(o.output) || o.turntable > 0 || anim || path;
+  const bool sequence = count > 1 || has_frame_pattern(o.output) || o.turntable > 0 || (anim && !still_time) || path;
   std::vector<FrameSpec> frames;
   if (std::string err = select_frames(count, o.start_frame, o.frame_step, o.frames, frames); !err.empty())
     return bad_option(err);
@@ -495,6 +501,8 @@ int run_render(const RenderOptions& o) {
         frame_options.exr.floats.push_back({"skelray/frame", float(f.number)});
         frame_options.exr.floats.push_back({"skelray/time", float(t0 + double(f.index) / o.fps)});
         frame_options.exr.floats.push_back({"framesPerSecond", float(o.fps)});
+      } else if (still_time) {
+        frame_options.exr.floats.push_back({"skelray/time", float(o.time)});
       }
     }
     if (std::string err = write_image(film, out_path, frame_options); !err.empty()) {

@@ -92,6 +92,14 @@ struct App {
     note_input();
   }
 
+  // "selected NAME #INDEX" (or "selected nothing") on stdout.
+  void print_selection() {
+    const int j = session.selected();
+    if (j < 0) std::printf("selected nothing\n");
+    else std::printf("selected %s #%d\n", session.skeleton().joints[size_t(j)].name.c_str(), j);
+    std::fflush(stdout);
+  }
+
   void print_camera() {
     camera_text = camera_options(session.camera());
     std::printf("%s\n", camera_text.c_str());
@@ -141,6 +149,7 @@ struct App {
         if (const int j = joint(0); j >= 0) session.select(j);
       } else if (c.verb == "click") {
         session.select(session.pick(num(0), num(1)));
+        print_selection();
       } else if (c.verb == "dof") {
         skel::Dof d;
         parse_dof_name(c.args[1], d);
@@ -183,6 +192,7 @@ struct App {
     }
     if (dragging && ImGui::IsMouseReleased(0) && drag_distance < 3) {
       session.select(session.pick(io.MousePos.x, io.MousePos.y));
+      print_selection();
     }
     if (!left && !right) dragging = false;
     if (!io.WantCaptureMouse && io.MouseWheel != 0) {

@@ -300,6 +300,11 @@ int ViewSession::find_joint(const std::string& name) const {
   if (!skeleton_) return -1;
   for (size_t j = 0; j < skeleton_->joints.size(); ++j)
     if (skeleton_->joints[j].name == name) return int(j);
+  // "#N": by index (names need not be unique).
+  if (name.size() > 1 && name.size() < 12 && name[0] == '#' && name.find_first_not_of("0123456789", 1) == std::string::npos) {
+    const long long j = std::stoll(name.substr(1));
+    if (j < (long long)skeleton_->joints.size()) return int(j);
+  }
   return -1;
 }
 
@@ -449,9 +454,12 @@ RenderOptions ViewSession::render_options(const std::string& output) const {
   o.look_at = vec_text(camera_.look_at);
   o.up = vec_text(camera_.up);
   o.fov = camera_.fov_y_deg;
-  // The pose (edits and the animation's, at the current time) as settings
-  // over the file's own.
-  if (skeleton_ && original_) o.pose = pose_settings_between(*original_, *skeleton_);
+  // The animation's pose at the current time, and the edits over it.
+  if (animation_) {
+    o.anim = settings_.anim;
+    o.time = time_;
+  }
+  o.pose = pose_settings();
   o.command_line = render_command(output);
   return o;
 }
@@ -463,10 +471,19 @@ std::string ViewSession::render_command(const std::string& output) const {
   if (settings_.material != "colour") cmd += " --material " + settings_.material;
   if (settings_.colors != "side") cmd += " --colors " + settings_.colors;
   if (!settings_.skin.empty()) cmd += " --skin " + shell_word(settings_.skin);
+  if (animation_) cmd += " --anim " + shell_word(settings_.anim) + " --time " + number_text(time_);
   cmd += " " + camera_options(camera_);
-  if (skeleton_ && original_)
-    for (const std::string& p : pose_settings_between(*original_, *skeleton_)) cmd += " --pose " + shell_word(p);
+  for (const std::string& p : pose_settings()) cmd += " --pose " + shell_word(p);
   return cmd;
+}
+
+std::vector<std::string> ViewSession::pose_settings() const {
+  if (!skeleton_ || !original_) return {};
+  // What `skelray render` poses before the settings: the file's pose, or
+  // the animation's at the current time.
+  skel::Skeleton base = *original_;
+  if (animation_) skel::apply_animation(*animation_, time_, base);
+  return pose_settings_between(base, *skeleton_);
 }
 
 std::string ViewSession::save(const std::string& base) const {

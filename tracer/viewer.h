@@ -101,7 +101,7 @@ class ViewSession {
   // Joints.
   // The joint seen at window pixel (x, y) (centre of a pixel: +0.5), or -1.
   int pick(double x, double y) const;
-  // The joint of this name, or -1.
+  // The first joint of this name, or of index N for "#N"; -1 if none.
   int find_joint(const std::string& name) const;
   int selected() const { return selected_; }
   void select(int joint) { selected_ = joint; }
@@ -136,10 +136,14 @@ class ViewSession {
   std::vector<glm::vec3> linear() const;
 
   // The `skelray render` options that reproduce the view (file, size, spp,
-  // seed, look, camera, and the pose as --pose settings) writing `output`.
+  // seed, look, camera, the animation and its time, and the edited pose as
+  // --pose settings) writing `output`.
   RenderOptions render_options(const std::string& output) const;
   // The same as a command line.
   std::string render_command(const std::string& output) const;
+  // The --pose settings of the edits: the pose differences from what the
+  // file (and the animation at the current time) gives.
+  std::vector<std::string> pose_settings() const;
   // Writes BASE.png and BASE.exr through `skelray render`'s own code
   // (run_render); "" or what went wrong.
   std::string save(const std::string& base) const;

@@ -1,0 +1,491 @@
+// Tests of the view's state without a window (tracer/viewer.h): camera
+// moves against hand-worked geometry, standard views, picking at projected
+// box centres, DOF clamping, reload with the last good skeleton kept, the
+// progressive bands against the still render, script parsing, and the
+// --pose settings that carry a view's pose to `skelray render`.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <glm/geometric.hpp>
+
+#include "scene/camera.h"
+#include "skel/forward_kinematics.h"
+#include "tests/embree_support.h"
+#include "tests/test_support.h"
+#include "tracer/commands.h"
+#include "tracer/render.h"
+#include "tracer/viewer.h"
+
+namespace {
+
+using test_support::data_file;
+using test_support::TempDir;
+using test_support::write_bytes;
+
+// ---- camera moves -------------------------------------------------------------------
+
+scene::Camera looking_down_z() {
+  scene::Camera c;
+  c.position = {0, 0, 5};
+  c.look_at = {0, 0, 0};
+  c.up = {0, 1, 0};
+  c.fov_y_deg = 90;
+  return c;
+}
+
+void expect_near(const glm::dvec3& a, const glm::dvec3& b, double tol = 1e-12) {
+  EXPECT_NEAR(a.x, b.x, tol);
+  EXPECT_NEAR(a.y, b.y, tol);
+  EXPECT_NEAR(a.z, b.z, tol);
+}
+
+TEST(ViewCamera, OrbitTurnsAboutTheTargetAtTheSameDistance) {
+  // From +z, a quarter turn of yaw puts the camera on +x (azimuth measured
+  // from +z toward +x); 30° of pitch raises it to y = 5 sin 30° = 2.5.
+  const scene::Camera c = looking_down_z();
+  expect_near(tracer::orbit_camera(c, 90, 0).position, {5, 0, 0});
+  const scene::Camera up = tracer::orbit_camera(c, 0, 30);
+  expect_near(up.position, {0, 2.5, 5 * std::cos(M_PI / 6)});
+  expect_near(up.look_at, c.look_at);
+  // Any orbit keeps the distance.
+  const scene::Camera any = tracer::orbit_camera(tracer::orbit_camera(c, 37, -12), -101, 44);
+  EXPECT_NEAR(glm::length(any.position - any.look_at), 5.0, 1e-12);
+}
+
+TEST(ViewCamera, PitchStopsShortOfThePoles) {
+  const scene::Camera over = tracer::orbit_camera(looking_down_z(), 0, 200);
+  const double elevation = std::asin(over.position.y / 5.0) * 180 / M_PI;
+  EXPECT_NEAR(elevation, 89.0, 1e-9);
+  scene::CameraFrame f;
+  EXPECT_EQ(scene::make_camera_frame(over, 64, 64, f), "") << "the up vector must stay usable";
+}
+
+TEST(ViewCamera, PanMovesCameraAndTargetTogether) {
+  // fov 90° at distance 5: the view spans 2·5·tan 45° = 10 units, so half a
+  // view to the right is 5 units along +x (the camera's right).
+  const scene::Camera p = tracer::pan_camera(looking_down_z(), 0.5, -0.25);
+  expect_near(p.position, {5, -2.5, 5});
+  expect_near(p.look_at, {5, -2.5, 0});
+}
+
+TEST(ViewCamera, ZoomDividesTheDistance) {
+  const scene::Camera z = tracer::zoom_camera(looking_down_z(), 2);
+  expect_near(z.position, {0, 0, 2.5});
+  expect_near(tracer::zoom_camera(looking_down_z(), -1).position, {0, 0, 5});  // a bad factor changes nothing
+}
+
+TEST(ViewCamera, CameraOptionsReadBackExactly) {
+  scene::Camera c;
+  c.position = {0.1, -2.0 / 3.0, 1e-7};
+  c.look_at = {M_PI, 2, -1.0 / 7.0};
+  c.up = {0, 1, 0};
+  c.fov_y_deg = 27.123456789;
+  const std::string text = tracer::camera_options(c);
+  // "--camera-pos X,Y,Z --look-at X,Y,Z --up X,Y,Z --fov F"
+  std::vector<std::string> words;
+  size_t a = 0;
+  while (a < text.size()) {
+    size_t b = text.find(' ', a);
+    if (b == std::string::npos) b = text.size();
+    words.push_back(text.substr(a, b - a));
+    a = b + 1;
+  }
+  ASSERT_EQ(words.size(), 8u) << text;
+  EXPECT_EQ(words[0], "--camera-pos");
+  EXPECT_EQ(words[2], "--look-at");
+  EXPECT_EQ(words[4], "--up");
+  EXPECT_EQ(words[6], "--fov");
+  glm::dvec3 pos, look, up;
+  ASSERT_TRUE(tracer::parse_vec3(words[1], pos));
+  ASSERT_TRUE(tracer::parse_vec3(words[3], look));
+  ASSERT_TRUE(tracer::parse_vec3(words[5], up));
+  EXPECT_EQ(pos, c.position);
+  EXPECT_EQ(look, c.look_at);
+  EXPECT_EQ(up, c.up);
+  EXPECT_EQ(std::stod(words[7]), c.fov_y_deg);
+}
+
+// ---- the session --------------------------------------------------------------------
+
+tracer::ViewSettings small(int spp = 8) {
+  tracer::ViewSettings s;
+  s.width = 96;
+  s.height = 64;
+  s.spp = spp;
+  s.threads = 2;
+  return s;
+}
+
+// Three boxes side by side, well apart: a centre joint and one a unit to
+// each side, so that every box centre is seen unoccluded from the front.
+constexpr const char* kThreeBoxes =
+    "balljoint middle {\n"
+    "  boxmin -0.2 -0.2 -0.2\n  boxmax 0.2 0.2 0.2\n"
+    "  balljoint left { offset -1 0 0 boxmin -0.2 -0.2 -0.2 boxmax 0.2 0.2 0.2 }\n"
+    "  balljoint right { offset 1 0 0 boxmin -0.2 -0.2 -0.2 boxmax 0.2 0.2 0.2 rotzlimit -0.5 0.5 }\n"
+    "}\n";
+
+TEST(ViewSession, StandardViewsFrameTheSkeletonAsRenderDoes) {
+  tracer::ViewSession s(small());
+  ASSERT_TRUE(s.load(data_file("test.skel"))) << s.error();
+  const auto corners = skel::all_box_corners(s.skeleton(), skel::world_from_joints(s.skeleton()));
+  for (scene::View v : {scene::View::kFront, scene::View::kTop, scene::View::kThreeQuarter}) {
+    s.set_view(v);
+    const scene::Camera want = scene::frame_points(corners, v, 96, 64, 35.0);
+    EXPECT_EQ(s.camera().position, want.position);
+    EXPECT_EQ(s.camera().look_at, want.look_at);
+  }
+}
+
+TEST(ViewSession, FrameKeepsTheDirectionAndFitsEveryCorner) {
+  tracer::ViewSession s(small());
+  ASSERT_TRUE(s.load(data_file("dragon.skel"))) << s.error();
+  s.orbit(40, 20);
+  s.zoom(8);  // far too close: parts are out of the frame
+  const glm::dvec3 dir = glm::normalize(s.camera().position - s.camera().look_at);
+  s.frame();
+  EXPECT_NEAR(glm::dot(glm::normalize(s.camera().position - s.camera().look_at), dir), 1.0, 1e-9);
+  scene::CameraFrame f;
+  ASSERT_EQ(scene::make_camera_frame(s.camera(), 96, 64, f), "");
+  for (const glm::dvec3& p : skel::all_box_corners(s.skeleton(), skel::world_from_joints(s.skeleton()))) {
+    const glm::dvec3 d = p - glm::dvec3(f.origin);
+    const double z = glm::dot(d, glm::dvec3(f.forward));
+    ASSERT_GT(z, 0);
+    EXPECT_LE(std::abs(glm::dot(d, glm::dvec3(f.right)) / (z * f.tan_half_fov_y * f.aspect)), 1.0);
+    EXPECT_LE(std::abs(glm::dot(d, glm::dvec3(f.up)) / (z * f.tan_half_fov_y)), 1.0);
+  }
+}
+
+// The pixel where a world point is seen, by the pinhole model written out
+// here (not the camera code's).
+glm::dvec2 project(const scene::Camera& c, int w, int h, const glm::dvec3& p) {
+  const glm::dvec3 fwd = glm::normalize(c.look_at - c.position);
+  const glm::dvec3 right = glm::normalize(glm::cross(fwd, c.up));
+  const glm::dvec3 up = glm::cross(right, fwd);
+  const glm::dvec3 d = p - c.position;
+  const double t = std::tan(c.fov_y_deg * M_PI / 360.0);
+  const double z = glm::dot(d, fwd);
+  const double sx = glm::dot(d, right) / (z * t * double(w) / h), sy = glm::dot(d, up) / (z * t);
+  return {(sx + 1) * 0.5 * w, (1 - sy) * 0.5 * h};
+}
+
+TEST(ViewSession, ClickingABoxCentreSelectsItsJoint) {
+  TempDir dir("viewer_pick");
+  const std::string path = dir.file("three.skel");
+  write_bytes(path, kThreeBoxes);
+  tracer::ViewSession s(small());
+  ASSERT_TRUE(s.load(path)) << s.error();
+  const auto world = skel::world_from_joints(s.skeleton());
+  for (int j = 0; j < 3; ++j) {
+    const glm::dvec2 px = project(s.camera(), 96, 64, glm::dvec3(world[size_t(j)][3]));
+    EXPECT_EQ(s.pick(px.x, px.y), j) << s.skeleton().joints[size_t(j)].name;
+  }
+  // Between the boxes and above them only the sky (or the ground) is seen.
+  const glm::dvec2 gap = project(s.camera(), 96, 64, {0.5, 0.6, 0});
+  EXPECT_EQ(s.pick(gap.x, gap.y), -1);
+  EXPECT_EQ(s.pick(0.5, 0.5), -1);
+}
+
+TEST(ViewSession, DofEditsAreClampedToTheLimits) {
+  TempDir dir("viewer_dof");
+  const std::string path = dir.file("three.skel");
+  write_bytes(path, kThreeBoxes);
+  tracer::ViewSession s(small());
+  ASSERT_TRUE(s.load(path));
+  const int right = s.find_joint("right");
+  ASSERT_EQ(right, 2);
+  s.set_dof(right, skel::kRotZ, 2.0);
+  EXPECT_EQ(s.skeleton().joints[2].dofs[skel::kRotZ].value, 0.5);
+  s.set_dof(right, skel::kRotZ, -0.25);
+  EXPECT_EQ(s.skeleton().joints[2].dofs[skel::kRotZ].value, -0.25);
+  s.set_dof(right, skel::kTransX, 3.0);  // a ball joint does not slide
+  EXPECT_EQ(s.skeleton().joints[2].dofs[skel::kTransX].value, 0.0);
+  EXPECT_EQ(s.find_joint("#1"), 1);
+  EXPECT_EQ(s.find_joint("#3"), -1);
+  EXPECT_EQ(s.find_joint("nobody"), -1);
+}
+
+TEST(ViewSession, LabelsSitOnTheProjectedPivots) {
+  TempDir dir("viewer_labels");
+  const std::string path = dir.file("three.skel");
+  write_bytes(path, kThreeBoxes);
+  tracer::ViewSession s(small());
+  ASSERT_TRUE(s.load(path));
+  const auto labels = s.labels();
+  ASSERT_EQ(labels.size(), 3u);
+  const auto world = skel::world_from_joints(s.skeleton());
+  for (const tracer::JointLabel& l : labels) {
+    const glm::dvec2 px = project(s.camera(), 96, 64, glm::dvec3(world[size_t(l.joint)][3]));
+    EXPECT_NEAR(l.pixel.x, px.x, 1e-3);
+    EXPECT_NEAR(l.pixel.y, px.y, 1e-3);
+  }
+}
+
+// Gives `path` a modification time `seconds` after its current one, so a
+// rewrite is seen as a change whatever the file system's clock resolution.
+void bump_mtime(const std::string& path, int seconds) {
+  std::filesystem::last_write_time(path, std::filesystem::last_write_time(path) + std::chrono::seconds(seconds));
+}
+
+TEST(ViewSession, ABrokenReloadKeepsTheLastGoodSkeletonAndSaysWhere) {
+  TempDir dir("viewer_reload");
+  const std::string path = dir.file("edit.skel");
+  write_bytes(path, kThreeBoxes);
+  tracer::ViewSession s(small());
+  ASSERT_TRUE(s.load(path));
+  EXPECT_FALSE(s.reload_if_changed()) << "nothing changed yet";
+  const scene::Camera camera = s.camera();
+
+  // Line 2 loses a number: boxmin needs three.
+  write_bytes(path, "balljoint middle {\n  boxmin -0.2 -0.2 }\n");
+  bump_mtime(path, 1);
+  EXPECT_TRUE(s.reload_if_changed());
+  EXPECT_NE(s.error().find(path + ":2:"), std::string::npos) << s.error();
+  EXPECT_NE(s.error().find("error"), std::string::npos);
+  ASSERT_TRUE(s.loaded());
+  EXPECT_EQ(s.skeleton().joints.size(), 3u) << "the last good skeleton stays";
+  EXPECT_TRUE(s.step()) << "and is still rendered";
+
+  // Fixed, with a fourth joint: it reloads, keeping the camera.
+  std::string fixed = kThreeBoxes;
+  fixed.insert(fixed.rfind('}'), "  balljoint top { offset 0 1 0 }\n");
+  write_bytes(path, fixed);
+  bump_mtime(path, 2);
+  EXPECT_TRUE(s.reload_if_changed());
+  EXPECT_EQ(s.error(), "");
+  EXPECT_EQ(s.skeleton().joints.size(), 4u);
+  EXPECT_EQ(s.camera().position, camera.position) << "an edit of the same file keeps the view";
+}
+
+TEST(ViewSession, LoadingAnotherFileThatFailsKeepsTheShownOne) {
+  TempDir dir("viewer_load");
+  const std::string bad = dir.file("bad.skel");
+  write_bytes(bad, "balljoint a { offset 1 2 }\n");
+  tracer::ViewSession s(small());
+  ASSERT_TRUE(s.load(data_file("test.skel")));
+  EXPECT_FALSE(s.load(bad));
+  EXPECT_EQ(s.error().rfind(bad + ":1:", 0), 0u) << s.error();
+  EXPECT_EQ(s.path(), data_file("test.skel")) << "what is shown still comes from test.skel";
+  EXPECT_EQ(s.watched_path(), bad) << "the broken file is watched, to reload once fixed";
+  EXPECT_EQ(s.render_options("x.exr").file, data_file("test.skel"));
+}
+
+// ---- progressive rendering ----------------------------------------------------------
+
+TEST(ViewRender, SampleRangesAddUpToTheFullRender) {
+  auto rs = test_support::make_render_scene(*test_support::load_sample("test.skel"));
+  ASSERT_EQ(scene::make_camera_frame(looking_down_z(), 48, 32, rs->view.camera), "");
+  rs->view.joint_albedo.assign(rs->skeleton.joints.size(), glm::vec3(0.6f));
+  tracer::RenderSettings st;
+  st.width = 48;
+  st.height = 32;
+  st.spp = 8;
+  tracer::RenderStats stats;
+  const tracer::Film full = tracer::render(rs->view, st, stats);
+  st.first_sample = 0;
+  st.sample_count = 3;
+  const tracer::Film a = tracer::render(rs->view, st, stats);
+  st.first_sample = 3;
+  st.sample_count = 5;
+  const tracer::Film b = tracer::render(rs->view, st, stats);
+  for (size_t i = 0; i < full.rgba.size(); ++i)
+    for (int ch = 0; ch < 4; ++ch)
+      ASSERT_NEAR((a.rgba[i][ch] * 3 + b.rgba[i][ch] * 5) / 8, full.rgba[i][ch], 1e-5f) << "pixel " << i;
+}
+
+TEST(ViewRender, ABandRendersOnlyItsRowsAndThoseExactly) {
+  auto rs = test_support::make_render_scene(*test_support::load_sample("test.skel"));
+  ASSERT_EQ(scene::make_camera_frame(looking_down_z(), 40, 48, rs->view.camera), "");
+  rs->view.joint_albedo.assign(rs->skeleton.joints.size(), glm::vec3(0.6f));
+  tracer::RenderSettings st;
+  st.width = 40;
+  st.height = 48;
+  st.spp = 4;
+  tracer::RenderStats stats;
+  const tracer::Film full = tracer::render(rs->view, st, stats);
+  st.row_begin = 16;
+  st.row_end = 32;
+  const tracer::Film band = tracer::render(rs->view, st, stats);
+  for (int y = 0; y < 48; ++y)
+    for (int x = 0; x < 40; ++x) {
+      const bool inside = y >= 16 && y < 32;
+      ASSERT_EQ(band.at(x, y), inside ? full.at(x, y) : glm::vec4(0)) << x << "," << y;
+    }
+}
+
+TEST(ViewRender, TheProgressiveImageConvergesToTheSavedStill) {
+  TempDir dir("viewer_progressive");
+  tracer::ViewSession s(small(8));
+  ASSERT_TRUE(s.load(data_file("test.skel")));
+  s.orbit(25, 10);
+  int steps = 0;
+  while (s.step()) ++steps;
+  EXPECT_TRUE(s.converged());
+  EXPECT_EQ(s.samples(), 8);
+  EXPECT_GE(steps, 4) << "a preview, then samples 1, 1, ... in passes";
+  // The still renderer, through the code `skelray render` runs, with the
+  // options the view gives it.
+  const std::string base = dir.file("still");
+  ASSERT_EQ(s.save(base), "");
+  const test_support::Image still = test_support::read_image(base + ".exr");
+  ASSERT_TRUE(still.ok);
+  ASSERT_EQ(still.width, 96);
+  const std::vector<glm::vec3> view = s.linear();
+  ASSERT_EQ(view.size(), size_t(96 * 64));
+  for (int y = 0; y < 64; ++y)
+    for (int x = 0; x < 96; ++x)
+      for (int ch = 0; ch < 3; ++ch) {
+        const float want = still.at(x, y, ch), got = view[size_t(y) * 96 + size_t(x)][ch];
+        // The EXR holds half floats (11 bits): 2^-10 relative, and the
+        // passes' sums are added in another order.
+        ASSERT_NEAR(got, want, 1e-3f * std::max(1.0f, want)) << x << "," << y << " channel " << ch;
+      }
+  const test_support::Image png = test_support::read_image(base + ".png");
+  ASSERT_TRUE(png.ok);
+  // The window's 8-bit pixels are the PNG's but for its ±1 level dither
+  // and the view's tabulated tone curve (half a level).
+  int worst = 0;
+  double total = 0;
+  for (int y = 0; y < 64; ++y)
+    for (int x = 0; x < 96; ++x)
+      for (int ch = 0; ch < 3; ++ch) {
+        const int d = std::abs(int(s.display()[(size_t(y) * 96 + size_t(x)) * 4 + size_t(ch)]) -
+                               int(std::lround(png.at(x, y, ch) * 255)));
+        worst = std::max(worst, d);
+        total += d;
+      }
+  EXPECT_LE(worst, 2);
+  EXPECT_LT(total / (96 * 64 * 3), 0.6) << "mean difference in levels";
+}
+
+TEST(ViewRender, TheSameViewGivesTheSamePixelsOnOneThreadOrTwo) {
+  tracer::ViewSettings one = small(4), two = small(4);
+  one.threads = 1;
+  tracer::ViewSession a(one), b(two);
+  ASSERT_TRUE(a.load(data_file("test.skel")));
+  ASSERT_TRUE(b.load(data_file("test.skel")));
+  while (a.step()) {
+  }
+  while (b.step()) {
+  }
+  EXPECT_EQ(a.display(), b.display());
+}
+
+// ---- the pose, as render options ----------------------------------------------------
+
+TEST(PoseSettings, ReadBackExactlyAndNameDuplicatesByIndex) {
+  auto original = test_support::load_sample("dragon.skel");
+  ASSERT_TRUE(original);
+  skel::Skeleton posed = *original;
+  // dragon.skel repeats names: find a joint whose name another one shares.
+  int dup = -1;
+  for (size_t i = 0; i < posed.joints.size() && dup < 0; ++i)
+    for (size_t k = 0; k < i; ++k)
+      if (posed.joints[k].name == posed.joints[i].name) dup = int(i);
+  ASSERT_GE(dup, 0);
+  skel::set_dof(posed.joints[0], skel::kRotX, 0.1 + posed.joints[0].dofs[0].value * 0.5);
+  skel::set_dof(posed.joints[size_t(dup)], skel::kRotY, posed.joints[size_t(dup)].dofs[1].min * 0.3 + posed.joints[size_t(dup)].dofs[1].max * 0.7);
+  const std::vector<std::string> settings = tracer::pose_settings_between(*original, posed);
+  ASSERT_FALSE(settings.empty());
+  skel::Skeleton again = *original;
+  for (const std::string& text : settings) {
+    tracer::PoseSetting p;
+    ASSERT_EQ(tracer::parse_pose_setting(text, again, p), "") << text;
+    skel::set_dof(again.joints[size_t(p.joint)], p.dof, p.value);
+  }
+  for (size_t j = 0; j < posed.joints.size(); ++j)
+    for (int d = 0; d < skel::kDofCount; ++d)
+      EXPECT_EQ(again.joints[j].dofs[size_t(d)].value, posed.joints[j].dofs[size_t(d)].value) << j << " " << d;
+  bool by_index = false;
+  for (const std::string& t : settings) by_index |= t.rfind("#" + std::to_string(dup) + ".", 0) == 0;
+  EXPECT_TRUE(by_index) << "a shared name is ambiguous: the index is written";
+}
+
+TEST(PoseSettings, WrongSettingsSayWhatIsWrong) {
+  auto sk = test_support::load_sample("test.skel");
+  ASSERT_TRUE(sk);
+  tracer::PoseSetting p;
+  EXPECT_NE(tracer::parse_pose_setting("knee_r", *sk, p).find("JOINT.DOF=VALUE"), std::string::npos);
+  EXPECT_NE(tracer::parse_pose_setting("knee_r.rotw=1", *sk, p).find("'rotw'"), std::string::npos);
+  EXPECT_NE(tracer::parse_pose_setting("knee_r.rotx=abc", *sk, p).find("'abc'"), std::string::npos);
+  EXPECT_NE(tracer::parse_pose_setting("elbow.rotx=1", *sk, p).find("no joint named 'elbow'"), std::string::npos);
+  EXPECT_NE(tracer::parse_pose_setting("knee_r.transx=1", *sk, p).find("no free transx"), std::string::npos);
+  EXPECT_NE(tracer::parse_pose_setting("#6.rotx=1", *sk, p).find("no joint #6"), std::string::npos);
+  ASSERT_EQ(tracer::parse_pose_setting("#5.RotX=-0.5", *sk, p), "");
+  EXPECT_EQ(p.joint, 5);
+  EXPECT_EQ(p.dof, skel::kRotX);
+  EXPECT_EQ(p.value, -0.5);
+}
+
+TEST(PoseSettings, RenderPoseIsClampedLikeTheFile) {
+  // test.skel's knee_r has rotx limits [-2, 0]: -5 renders as -2, and -1
+  // differently.
+  TempDir dir("viewer_pose_cli");
+  auto render = [&](const std::string& pose, const std::string& name) {
+    const std::string out = dir.file(name);
+    const auto r = test_support::run_skelray({"render", data_file("test.skel"), "-o", out, "--width", "48", "--height",
+                                              "32", "--spp", "2", "-q", "--aov", "none", "--pose", pose},
+                                             dir);
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    return test_support::read_image(out).pixels;
+  };
+  const auto clamped = render("knee_r.rotx=-5", "a.exr"), limit = render("knee_r.rotx=-2", "b.exr"),
+             other = render("knee_r.rotx=-1", "c.exr");
+  EXPECT_EQ(clamped, limit);
+  EXPECT_NE(clamped, other);
+  const auto bad = test_support::run_skelray(
+      {"render", data_file("test.skel"), "-o", dir.file("d.png"), "--pose", "knee_q.rotx=1"}, dir);
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("no joint named 'knee_q'"), std::string::npos) << bad.err;
+  EXPECT_FALSE(std::filesystem::exists(dir.file("d.png")));
+}
+
+// ---- scripts ------------------------------------------------------------------------
+
+TEST(ViewScript, ParsesCommandsWithTheirPlaces) {
+  skel::Diagnostics diag;
+  const auto script = tracer::parse_view_script(
+      "# a demo\norbit 30 -5\n\n  view three-quarter  # the usual\ndof knee_l RotX 0.5\nsave out/a\nquit\n", "s.txt",
+      diag);
+  ASSERT_TRUE(script) << test_support::all_messages(diag);
+  ASSERT_EQ(script->size(), 5u);
+  EXPECT_EQ((*script)[0].verb, "orbit");
+  EXPECT_EQ((*script)[0].args, (std::vector<std::string>{"30", "-5"}));
+  EXPECT_EQ((*script)[1].verb, "view");
+  EXPECT_EQ((*script)[1].loc.line, 4);
+  EXPECT_EQ((*script)[1].loc.column, 3);
+  EXPECT_EQ((*script)[2].arg_locs[2].column, 17);
+  EXPECT_EQ((*script)[4].verb, "quit");
+}
+
+TEST(ViewScript, ErrorsNameLineAndColumn) {
+  struct Case {
+    const char* text;
+    int line, column;
+    const char* part;
+  };
+  const Case cases[] = {
+      {"orbit 1 2\nspin 3\n", 2, 1, "found 'spin'"},
+      {"orbit 1\n", 1, 8, "orbit YAW PITCH"},
+      {"orbit 1 2 3\n", 1, 11, "found 3 arguments"},
+      {"zoom x2\n", 1, 6, "expected a number"},
+      {"zoom 0\n", 1, 6, "positive"},
+      {"view side\n", 1, 6, "three-quarter"},
+      {"dof knee rot 1\n", 1, 10, "rotx"},
+      {"labels yes\n", 1, 8, "on or off"},
+      {"wait -1\n", 1, 6, "count of passes"},
+  };
+  for (const Case& c : cases) {
+    skel::Diagnostics diag;
+    EXPECT_TRUE(test_support::single_error_at(tracer::parse_view_script(c.text, "s.txt", diag).has_value(), diag,
+                                              "s.txt", c.line, c.column, {c.part}))
+        << c.text;
+  }
+}
+
+}  // namespace
