@@ -27,7 +27,7 @@ constexpr const char* kHelp =
     "Drag: orbit   Right/Shift-drag: pan   Wheel: zoom   Click: select a joint\n"
     "1-6: front back left right top three-quarter   F: frame\n"
     "C: print camera   S: save PNG+EXR   L: labels   H: panel   Space: play\n"
-    "N/P: next/previous file   R: reload   Q/Esc: quit";
+    "O: open a path   N/P: next/previous file   R: reload   Q/Esc: quit";
 
 // The next BASE-NNNN that names no existing .png or .exr, so saving never
 // overwrites an earlier save.
@@ -57,6 +57,7 @@ struct App {
   size_t file_index = 0;
   std::vector<std::string> dropped;
   char path_input[1024] = {};
+  bool focus_path = false;  // O: type a path to load
   std::string message;  // the last thing done, shown in the panel
   std::string camera_text;
 
@@ -211,6 +212,7 @@ struct App {
     if (ImGui::IsKeyPressed(GLFW_KEY_C, false)) print_camera();
     if (ImGui::IsKeyPressed(GLFW_KEY_S, false)) save(next_save_base(session.path()));
     if (ImGui::IsKeyPressed(GLFW_KEY_L, false)) labels = !labels;
+    if (ImGui::IsKeyPressed(GLFW_KEY_O, false)) ui = focus_path = true;
     if (ImGui::IsKeyPressed(GLFW_KEY_H, false)) ui = !ui;
     if (ImGui::IsKeyPressed(GLFW_KEY_SPACE, false) && session.has_animation()) playing = !playing;
     if (ImGui::IsKeyPressed(GLFW_KEY_R, false) && !session.watched_path().empty()) load(session.watched_path());
@@ -236,9 +238,13 @@ struct App {
     }
     ImGui::Text("%d / %d spp, %.1f ms per pass", session.samples(), session.settings().spp, session.last_pass_seconds() * 1e3);
     if (!latencies.empty()) ImGui::Text("input to first image: %.1f ms", latencies.back());
-    ImGui::InputText("##path", path_input, sizeof path_input);
+    if (focus_path) {
+      ImGui::SetKeyboardFocusHere();
+      focus_path = false;
+    }
+    const bool entered = ImGui::InputText("##path", path_input, sizeof path_input, ImGuiInputTextFlags_EnterReturnsTrue);
     ImGui::SameLine();
-    if (ImGui::Button("Load")) load(path_input);
+    if (ImGui::Button("Load") || entered) load(path_input);
     if (ImGui::Button("Front")) session.set_view(scene::View::kFront), note_input();
     ImGui::SameLine();
     if (ImGui::Button("Side")) session.set_view(scene::View::kLeft), note_input();
