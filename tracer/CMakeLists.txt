@@ -30,7 +30,7 @@ target_compile_options(tracer PRIVATE -fno-math-errno)
 # Dear ImGui, kept out of the tracer library so tests of the view's state
 # and the still renderer need no display.
 add_library(view_app STATIC view_app.cpp)
-target_link_libraries(view_app PUBLIC tracer PRIVATE glfw OpenGL::GL PkgConfig::IMGUI)
+target_link_libraries(view_app PUBLIC tracer PRIVATE glfw OpenGL::GL PkgConfig::IMGUI ${CMAKE_DL_LIBS})
 
 add_executable(skelray main.cpp)
 target_link_libraries(skelray PRIVATE tracer view_app CLI11::CLI11)

@@ -4,9 +4,13 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+
+#include <dlfcn.h>
+#include <link.h>
 
 #define GLFW_INCLUDE_NONE
 #include <GL/gl.h>
@@ -40,6 +44,21 @@ std::string next_save_base(const std::string& file) {
     std::error_code ec;
     if (!std::filesystem::exists(base + ".png", ec) && !std::filesystem::exists(base + ".exr", ec)) return base;
   }
+}
+
+// Keeps the loaded OpenGL drivers (Mesa's .../dri/*_dri.so) in memory
+// until the process exits. glfwTerminate unloads them, and blocks that only
+// the driver's globals pointed to then look leaked, with no symbols to say
+// whose, to LeakSanitizer; left loaded, they stay reachable. Harmless
+// otherwise: the program exits right after.
+void pin_gl_drivers() {
+  dl_iterate_phdr(
+      [](struct dl_phdr_info* info, size_t, void*) {
+        if (info->dlpi_name && std::strstr(info->dlpi_name, "/dri/") && std::strstr(info->dlpi_name, "_dri.so"))
+          dlopen(info->dlpi_name, RTLD_NOW | RTLD_NOLOAD | RTLD_NODELETE);
+        return 0;
+      },
+      nullptr);
 }
 
 struct App {
@@ -371,6 +390,7 @@ struct App {
       return kExitFailure;
     }
     glfwMakeContextCurrent(window);
+    pin_gl_drivers();
     glfwSwapInterval(0);
     glfwSetWindowUserPointer(window, this);
     glfwSetDropCallback(window, [](GLFWwindow* win, int count, const char** paths) {
