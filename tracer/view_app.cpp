@@ -92,9 +92,12 @@ struct App {
   bool latency_pending = false;
   Clock::time_point input_time;
   std::vector<double> latencies;
+  bool started = false;  // a first frame has been shown
   int passes = 0;  // progressive passes (sweeps of the whole image) since the last input
 
   void note_input() {
+    // Before the first frame is shown the time would be the start-up's.
+    if (!started) return;
     if (!latency_pending) input_time = Clock::now();
     latency_pending = true;
     passes = 0;
@@ -181,7 +184,10 @@ struct App {
       } else if (c.verb == "time") session.set_time(num(0)), note_input();
       else if (c.verb == "play") playing = true;
       else if (c.verb == "pause") playing = false;
-      else if (c.verb == "wait") waiting = int(num(0));
+      else if (c.verb == "wait") {
+        waiting = int(num(0));
+        if (waiting == 0) return;  // wait 0: this frame is drawn before the next command
+      }
       else if (c.verb == "load") load(c.args[0]);
       else if (c.verb == "labels") labels = c.args[0] == "on";
       else if (c.verb == "ui") ui = c.args[0] == "on";
@@ -326,10 +332,12 @@ struct App {
   }
 
   void draw_labels() {
-    ImDrawList* dl = ImGui::GetForegroundDrawList();
+    // Over the image, under the panel.
+    ImDrawList* dl = ImGui::GetBackgroundDrawList();
     const skel::Skeleton& sk = session.skeleton();
     for (const JointLabel& l : session.labels()) {
       const bool sel = l.joint == session.selected();
+      if (!labels && !sel) continue;  // the selected joint is always named
       const ImVec2 p(l.pixel.x, l.pixel.y);
       dl->AddCircleFilled(p, 2.5f, sel ? IM_COL32(255, 220, 80, 255) : IM_COL32(255, 255, 255, 220));
       const char* name = sk.joints[size_t(l.joint)].name.c_str();
@@ -364,7 +372,7 @@ struct App {
     const int w = options.settings.width, h = options.settings.height;
     ImGui::GetBackgroundDrawList()->AddImage(reinterpret_cast<ImTextureID>(static_cast<intptr_t>(texture)), ImVec2(0, 0),
                                              ImVec2(float(w), float(h)));
-    if (labels && session.loaded()) draw_labels();
+    if (session.loaded() && (labels || session.selected() >= 0)) draw_labels();
     ImGui::Render();
     int fw = 0, fh = 0;
     glfwGetFramebufferSize(window, &fw, &fh);
@@ -467,6 +475,7 @@ struct App {
         quit = true;
       }
       glfwSwapBuffers(window);
+      started = true;
     }
     report_latency();
     glDeleteTextures(1, &texture);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cctype>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
@@ -547,7 +548,8 @@ std::optional<std::vector<ScriptCommand>> parse_view_script(const std::string& t
     // Words and their columns (bytes; scripts are ASCII).
     std::vector<std::pair<std::string, int>> words;
     for (size_t i = 0; i < row.size();) {
-      if (row[i] == '#') break;
+      // A word starting with # begins a comment, but for #N (a joint index).
+      if (row[i] == '#' && !(i + 1 < row.size() && std::isdigit(static_cast<unsigned char>(row[i + 1])))) break;
       if (row[i] == ' ' || row[i] == '\t') {
         ++i;
         continue;

@@ -191,10 +191,12 @@ struct ScriptCommand {
   skel::SourceLoc loc = {};
 };
 
-// Parses a view script: one command per line, `#` comments, blank lines.
+// Parses a view script: one command per line, blank lines, and comments
+// from a word starting with `#` (but for #N, a joint by index) to the end
+// of the line.
 // Commands: orbit YAW PITCH | pan DX DY | zoom FACTOR | view NAME | frame |
-// select JOINT | click X Y | dof JOINT DOF VALUE | time T | play | pause |
-// wait PASSES | load FILE | labels on|off | ui on|off | camera | save BASE |
+// select JOINT | click X Y | dof JOINT DOF VALUE (JOINT: a name or #N) | time T | play | pause |
+// wait PASSES (0: the next frame) | load FILE | labels on|off | ui on|off | camera | save BASE |
 // screenshot FILE.png | quit. A wrong verb, count or number is a located
 // error in `diag` and nothing is returned.
 std::optional<std::vector<ScriptCommand>> parse_view_script(const std::string& text, const std::string& path,

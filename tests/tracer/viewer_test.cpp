@@ -450,17 +450,18 @@ TEST(PoseSettings, RenderPoseIsClampedLikeTheFile) {
 TEST(ViewScript, ParsesCommandsWithTheirPlaces) {
   skel::Diagnostics diag;
   const auto script = tracer::parse_view_script(
-      "# a demo\norbit 30 -5\n\n  view three-quarter  # the usual\ndof knee_l RotX 0.5\nsave out/a\nquit\n", "s.txt",
+      "# a demo\norbit 30 -5\n\n  view three-quarter  # the usual\ndof knee_l RotX 0.5\nsave out/a\nselect #3 #the knee\nquit\n", "s.txt",
       diag);
   ASSERT_TRUE(script) << test_support::all_messages(diag);
-  ASSERT_EQ(script->size(), 5u);
+  ASSERT_EQ(script->size(), 6u);
   EXPECT_EQ((*script)[0].verb, "orbit");
   EXPECT_EQ((*script)[0].args, (std::vector<std::string>{"30", "-5"}));
   EXPECT_EQ((*script)[1].verb, "view");
   EXPECT_EQ((*script)[1].loc.line, 4);
   EXPECT_EQ((*script)[1].loc.column, 3);
   EXPECT_EQ((*script)[2].arg_locs[2].column, 17);
-  EXPECT_EQ((*script)[4].verb, "quit");
+  EXPECT_EQ((*script)[4].args, std::vector<std::string>{"#3"}) << "#N is a joint index, #word a comment";
+  EXPECT_EQ((*script)[5].verb, "quit");
 }
 
 TEST(ViewScript, ErrorsNameLineAndColumn) {
