@@ -78,9 +78,15 @@ struct TileCounts {
 // doubling (Sobol points are balanced at powers of two).
 constexpr uint32_t kAdaptiveFirst = 16;
 
-// The scrambles of every pixel of a tile, made once per tile.
+// The scrambles of every pixel of a tile, made once per tile, stored by
+// 4×4 block (block_lane): a packet's 16 lanes read 16 neighbouring words of
+// each array, so the lane loops load them as vectors.
 struct TileScrambles {
-  Scramble dim[kDimTotal][kTile * kTile];
+  uint32_t x_mask[kDimTotal][kTile * kTile];
+  uint32_t y_mask[kDimTotal][kTile * kTile];
+  uint32_t offset[kDimTotal][kTile * kTile];
+
+  Scramble at(uint32_t dim, int i) const { return {x_mask[dim][i], y_mask[dim][i], offset[dim][i]}; }
 };
 
 struct TileBounds {
@@ -115,9 +121,15 @@ struct Packet {
 // Index in the tile of lane k of the block at (bx, by).
 inline int tile_index(const TileBounds& b, int bx, int by, int k) { return (by - b.y0 + (k >> 2)) * kTile + (bx - b.x0 + (k & 3)); }
 
+// Index in TileScrambles of lane k of the block at (bx, by): blocks in row
+// order, 16 lanes each.
+inline int block_lane(const TileBounds& b, int bx, int by, int k) {
+  return (((by - b.y0) >> 2) * (kTile >> 2) + ((bx - b.x0) >> 2)) * kPacket + k;
+}
+
 // The 2-D samples of dimension `dim` for the 16 lanes of the block at
-// (bx, by), sample `s` (lanes where `use` is 0 read pixel 0's entry and are
-// ignored). The same numbers as sample_2d, computed as a gather loop and
+// (bx, by), sample `s` (lanes outside the image get numbers, unused). The
+// same numbers as sample_2d, computed as a gather loop and
 // then one branch-free loop over the lanes for the Owen scramble, which
 // the compiler vectorises (it would not with the hash inside the gathers).
 // Built for AVX2 and SSE4.1 as well as the x86-64 baseline and chosen at
@@ -125,17 +137,20 @@ inline int tile_index(const TileBounds& b, int bx, int by, int k) { return (by -
 // the baseline clone stays scalar. Every clone computes the same bits.
 __attribute__((target_clones("avx2", "sse4.1", "default")))
 void sample_lanes(const Context& c, const TileBounds& b, const TileScrambles& ts, uint32_t dim, uint32_t s, int bx,
-                  int by, const int* use, float* __restrict u, float* __restrict v) {
-  uint32_t rx[kPacket], ry[kPacket], sx[kPacket], sy[kPacket];
+                  int by, float* __restrict u, float* __restrict v) {
+  uint32_t rx[kPacket], ry[kPacket];
   const SobolTable& t = *c.table;
+  const int first = block_lane(b, bx, by, 0);
+  const uint32_t* __restrict offset = &ts.offset[dim][first];
+  const uint32_t* __restrict sx = &ts.x_mask[dim][first];
+  const uint32_t* __restrict sy = &ts.y_mask[dim][first];
+  const uint32_t* __restrict xr = t.x_rev.data();
+  const uint32_t* __restrict yr = t.y_rev.data();
   for (int k = 0; k < kPacket; ++k) {
-    const Scramble& sc = ts.dim[dim][use[k] ? tile_index(b, bx, by, k) : 0];
-    uint32_t i = s + sc.offset;
-    if (i >= t.count) i -= t.count;
-    rx[k] = t.x_rev[i];
-    ry[k] = t.y_rev[i];
-    sx[k] = sc.x_mask;
-    sy[k] = sc.y_mask;
+    uint32_t i = s + offset[k];
+    i -= i >= t.count ? t.count : 0u;
+    rx[k] = xr[i];
+    ry[k] = yr[i];
   }
   constexpr float kScale = 1.0f / 16777216.0f;
   for (int k = 0; k < kPacket; ++k) {
@@ -148,6 +163,7 @@ void sample_lanes(const Context& c, const TileBounds& b, const TileScrambles& ts
 // Camera rays of sample `s` through the block at (bx, by). The lane loops
 // are kept free of calls and branches so the compiler vectorises them.
 // With `centre`, every ray goes through its pixel's centre (the data layers' ray).
+__attribute__((target_clones("avx2", "default")))
 void make_camera_rays(const Context& c, const TileBounds& b, const TileScrambles& ts, uint32_t s, int bx, int by,
                       Packet& pk, TileCounts& n, bool centre = false, const uint8_t* done = nullptr) {
   const scene::CameraFrame& cam = c.view->camera;
@@ -167,7 +183,7 @@ void make_camera_rays(const Context& c, const TileBounds& b, const TileScrambles
     std::fill(ux, ux + kPacket, 0.5f);  // tent offset 0
     std::fill(uy, uy + kPacket, 0.5f);
   } else {
-    sample_lanes(c, b, ts, kDimPixel, s, bx, by, pk.valid, ux, uy);
+    sample_lanes(c, b, ts, kDimPixel, s, bx, by, ux, uy);
   }
   // Motion blur: each camera ray (and the light rays it spawns) at one
   // time in the shutter, stratified like the other dimensions; the data
@@ -178,7 +194,7 @@ void make_camera_rays(const Context& c, const TileBounds& b, const TileScrambles
     for (int k = 0; k < kPacket; ++k) ut[k] = pk.valid[k] ? 0.5f : 0.0f;
   } else {
     float unused[kPacket];
-    sample_lanes(c, b, ts, kDimTime, s, bx, by, pk.valid, ut, unused);
+    sample_lanes(c, b, ts, kDimTime, s, bx, by, ut, unused);
     for (int k = 0; k < kPacket; ++k) ut[k] = pk.valid[k] ? ut[k] : 0.0f;
   }
   const float sx_scale = 2.0f / float(cam.width) * cam.tan_half_fov_y * cam.aspect;
@@ -240,7 +256,7 @@ void pick_layers(const TileBounds& b, const TileScrambles& ts, Packet& pk, const
     if (centre || !pk.valid[k] || bh.geomID[k] == RTC_INVALID_GEOMETRY_ID) continue;
     const bool nearer = h.geomID[k] == RTC_INVALID_GEOMETRY_ID || pk.boxes.ray.tfar[k] < pk.primary.ray.tfar[k];
     if (!nearer && pk.kind[k] != kSkin) continue;  // a box under the ground
-    const float u = sample_2d(table, ts.dim[kDimLayer][tile_index(b, pk.bx, pk.by, k)], pk.sample).x;
+    const float u = sample_2d(table, ts.at(kDimLayer, block_lane(b, pk.bx, pk.by, k)), pk.sample).x;
     const bool take = nearer ? u < kGhostBoxOpacity : u >= kGhostSkinOpacity;
     if (!take) continue;
     pk.primary.ray.tfar[k] = pk.boxes.ray.tfar[k];
@@ -261,6 +277,7 @@ void pick_layers(const TileBounds& b, const TileScrambles& ts, Packet& pk, const
 // vertex normals interpolated, and its light rays start from the
 // shading-normal-curved surface (Hanika 2021, "Hacking the shadow
 // terminator") so that smooth shading shows no faceted shadow line.
+__attribute__((target_clones("avx2", "default")))
 void resolve_hits(const Context& c, const TileBounds& b, const TileScrambles& ts, Packet& pk, bool centre,
                   bool bounce = false) {
   const SceneView& view = *c.view;
@@ -355,13 +372,14 @@ void resolve_hits(const Context& c, const TileBounds& b, const TileScrambles& ts
 
 // Shadow and sky rays from the camera packet's hits (after resolve_hits).
 // `depth` is the path vertex (0: the camera ray's hit), which picks the sample dimensions.
+__attribute__((target_clones("avx2", "default")))
 void make_light_rays(const Context& c, const TileBounds& b, const TileScrambles& ts, Packet& pk, TileCounts& n,
                      int depth = 0) {
   float sun_u[kPacket], sun_v[kPacket], sky_u[kPacket], sky_v[kPacket];
   int hit[kPacket];
   for (int k = 0; k < kPacket; ++k) hit[k] = pk.kind[k] != kMiss;
-  sample_lanes(c, b, ts, light_dim(depth, 0), pk.sample, pk.bx, pk.by, hit, sun_u, sun_v);
-  sample_lanes(c, b, ts, light_dim(depth, 1), pk.sample, pk.bx, pk.by, hit, sky_u, sky_v);
+  sample_lanes(c, b, ts, light_dim(depth, 0), pk.sample, pk.bx, pk.by, sun_u, sun_v);
+  sample_lanes(c, b, ts, light_dim(depth, 1), pk.sample, pk.bx, pk.by, sky_u, sky_v);
   // Which light each lane samples (with several), and that light's frame.
   float ldx[kPacket], ldy[kPacket], ldz[kPacket], ltx[kPacket], lty[kPacket], ltz[kPacket], lbx[kPacket],
       lby[kPacket], lbz[kPacket], lcos[kPacket];
@@ -377,7 +395,7 @@ void make_light_rays(const Context& c, const TileBounds& b, const TileScrambles&
   for (int k = 0; k < kPacket && c.light_count > 1; ++k) {
     int li = 0;
     if (hit[k]) {
-      const glm::vec2 uv = sample_2d(*c.table, ts.dim[light_dim(depth, 2)][tile_index(b, pk.bx, pk.by, k)], pk.sample);
+      const glm::vec2 uv = sample_2d(*c.table, ts.at(light_dim(depth, 2), block_lane(b, pk.bx, pk.by, k)), pk.sample);
       const float u = depth == 0 ? uv.y : uv.x;
       while (li + 1 < c.light_count && u >= c.light_cdf[li]) ++li;
     }
@@ -500,6 +518,7 @@ void add_crypto(CryptoSlots& slots, float id) {
 // `bounce`, with --bounces: the radiance each lane's sky ray brought back
 // (sky where it escaped, the lit surface it met otherwise), replacing the
 // sky term.
+__attribute__((target_clones("avx2", "default")))
 void shade(const Context& c, const TileBounds& b, const Packet& pk, TileAccum& acc, TileCounts& n,
            const glm::vec3* bounce = nullptr) {
   const SceneView& view = *c.view;
@@ -563,6 +582,22 @@ void shade(const Context& c, const TileBounds& b, const Packet& pk, TileAccum& a
       out[0][k] = 0.5f + 0.5f * pk.nx[k];
       out[1][k] = 0.5f + 0.5f * pk.ny[k];
       out[2][k] = 0.5f + 0.5f * pk.nz[k];
+    }
+  }
+  // The common case (no data layers, adaptive sampling or shadow catcher,
+  // every lane finite): add the lanes without branches, invalid ones as
+  // zeros (their tile slots exist: blocks never leave the tile).
+  if (!st.aovs && !(st.noise > 0) && !st.shadow_catcher) {
+    bool finite = true;
+    for (int k = 0; k < kPacket; ++k) finite &= std::isfinite(out[0][k] + out[1][k] + out[2][k] + out[3][k]);
+    if (finite) {
+      for (int k = 0; k < kPacket; ++k) {
+        const int ti = tile_index(b, pk.bx, pk.by, k);
+        const float w = pk.valid[k] ? 1.0f : 0.0f;
+        acc.beauty[ti] += glm::vec4(out[0][k] * w, out[1][k] * w, out[2][k] * w, out[3][k] * w);
+        acc.count[ti] += pk.valid[k] ? 1u : 0u;
+      }
+      return;
     }
   }
   const float sky_y = (sky.r + sky.g + sky.b) / 3.0f;
@@ -681,13 +716,23 @@ TileBounds tile_bounds(const Context& c, int tile) {
 
 void make_scrambles(const Context& c, const TileBounds& b, TileScrambles& ts) {
   const RenderSettings& st = *c.settings;
-  for (int y = b.y0; y < b.y1; ++y)
-    for (int x = b.x0; x < b.x1; ++x)
-      for (uint32_t d = 0; d < kDimCount + 3 * uint32_t(st.bounces); ++d) {
-        if ((d == kDimTime && c.view->scene->time_steps == 1) || (d == kDimLayer && !c.ghost && c.light_count == 1))
-          continue;
-        ts.dim[d][(y - b.y0) * kTile + (x - b.x0)] = scramble_for(st.seed, uint32_t(y * st.width + x), d, uint32_t(st.spp));
-      }
+  // Whole 4×4 blocks, lanes beyond the image's edge included (their rays
+  // are never traced), so every lane a packet reads is set.
+  const int y_end = b.y0 + ((b.y1 - b.y0 + 3) & ~3), x_end = b.x0 + ((b.x1 - b.x0 + 3) & ~3);
+  for (uint32_t d = 0; d < kDimCount + 3 * uint32_t(st.bounces); ++d) {
+    if ((d == kDimTime && c.view->scene->time_steps == 1) || (d == kDimLayer && !c.ghost && c.light_count == 1))
+      continue;
+    for (int by = b.y0; by < y_end; by += 4)
+      for (int bx = b.x0; bx < x_end; bx += 4)
+        for (int k = 0; k < kPacket; ++k) {
+          const int x = bx + (k & 3), y = by + (k >> 2);
+          const Scramble sc = scramble_for(st.seed, uint32_t(y * st.width + x), d, uint32_t(st.spp));
+          const int i = block_lane(b, bx, by, k);
+          ts.x_mask[d][i] = sc.x_mask;
+          ts.y_mask[d][i] = sc.y_mask;
+          ts.offset[d][i] = sc.offset;
+        }
+  }
 }
 
 // Diffuse bounces: the radiance that comes back along each lane's sky ray
