@@ -10,8 +10,8 @@
 # at SPP samples and the noise: the RMS difference of two renders with
 # different seeds over sqrt(2) (the noise of one), relative to the image's
 # mean, so neither needs a converged reference. Then the fewest skelray
-# samples (a power of two) whose noise is at most Cycles' at SPP, and what
-# that costs: the time-to-equal-noise ratio.
+# samples whose noise is at most Cycles' at SPP, and what that costs: the
+# time-to-equal-noise ratio.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 skel=${1:-../shared/data/dragon.skel}
@@ -64,17 +64,29 @@ echo "  skelray $spp spp: ${s1} s, ${s2} s; noise $sn"
 best_c=$(awk -v a="$c1" -v b="$c2" 'BEGIN {print (a < b ? a : b)}')
 best_s=$(awk -v a="$s1" -v b="$s2" 'BEGIN {print (a < b ? a : b)}')
 awk -v c="$best_c" -v s="$best_s" 'BEGIN {printf "  same samples: skelray %.2fx faster\n", c / s}'
-# The fewest samples at which skelray's noise is no more than Cycles'.
-for n in 1 2 4 8 16 32 64 128 256; do
-  t1=$(skelray_render "$n" 1 "$work/n1.exr")
-  t2=$(skelray_render "$n" 2 "$work/n2.exr")
-  nn=$(noise "$work/n1.exr" "$work/n2.exr")
-  echo "  skelray $n spp: ${t1} s; noise $nn"
-  if awk -v a="$nn" -v b="$cn" 'BEGIN {exit !(a <= b)}'; then
-    t=$(awk -v a="$t1" -v b="$t2" 'BEGIN {print (a < b ? a : b)}')
-    awk -v c="$best_c" -v s="$t" -v n="$n" -v spp="$spp" \
-      'BEGIN {printf "  equal noise: skelray at %d spp matches Cycles at %d spp, %.2fx faster\n", n, spp, c / s}'
-    exit 0
-  fi
+# The fewest samples at which skelray's noise is no more than Cycles': the
+# first power of two, then a bisection between it and its half.
+measure() {  # SPP -> "seconds noise"
+  local t1 t2
+  t1=$(skelray_render "$1" 1 "$work/n1.exr")
+  t2=$(skelray_render "$1" 2 "$work/n2.exr")
+  echo "$(awk -v a="$t1" -v b="$t2" 'BEGIN {print (a < b ? a : b)}') $(noise "$work/n1.exr" "$work/n2.exr")"
+}
+below() { awk -v a="$1" -v b="$cn" 'BEGIN {exit !(a <= b)}'; }
+lo=0
+hi=""
+for n in 1 2 4 8 16 32 64 128 256 512; do
+  read -r t nn < <(measure "$n")
+  echo "  skelray $n spp: ${t} s; noise $nn"
+  if below "$nn"; then hi=$n; hi_t=$t; break; fi
+  lo=$n
 done
-echo "  equal noise: not reached up to 256 spp"
+[ -n "$hi" ] || { echo "  equal noise: not reached up to 512 spp"; exit 0; }
+while ((hi - lo > 1)); do
+  mid=$(((lo + hi) / 2))
+  read -r t nn < <(measure "$mid")
+  echo "  skelray $mid spp: ${t} s; noise $nn"
+  if below "$nn"; then hi=$mid; hi_t=$t; else lo=$mid; fi
+done
+awk -v c="$best_c" -v s="$hi_t" -v n="$hi" -v spp="$spp" \
+  'BEGIN {printf "  equal noise: skelray at %d spp matches Cycles at %d spp, %.2fx faster\n", n, spp, c / s}'
