@@ -187,9 +187,13 @@ std::string build_scene(const EmbreeDevice& device, const skel::Skeleton& skelet
   for (int a = 0; a < 3; ++a) out.prototypes[1 + a] = unit_square(dev, a);
   out.root = SceneHandle(rtcNewScene(dev));
   RTCScene root = out.root.get();
+  // Sequences rebuild the top level every frame: a fast, low-quality
+  // dynamic build. A still is built once: the best tree Embree makes.
   if (options.dynamic) {
     rtcSetSceneFlags(root, RTC_SCENE_FLAG_DYNAMIC);
     rtcSetSceneBuildQuality(root, RTC_BUILD_QUALITY_LOW);
+  } else {
+    rtcSetSceneBuildQuality(root, RTC_BUILD_QUALITY_HIGH);
   }
   out.joint_count = static_cast<int>(skeleton.joints.size());
   out.time_steps = int(world.size());

@@ -291,6 +291,36 @@ int run_bench(const BenchOptions& o) {
     std::printf("  thread scaling: 1 thread %.3f s, %s threads %.3f s: %.2fx\n", a.seconds,
                 o.threads ? std::to_string(o.threads).c_str() : "all", b.seconds, a.seconds / b.seconds);
   }
+  {
+    // The top level's build quality: high for stills (built once), low and
+    // dynamic for sequences (rebuilt every frame): build, per-frame update
+    // and render time of each, under the same camera and rays.
+    using Clock = std::chrono::steady_clock;
+    scene::SceneOptions dyn;
+    dyn.dynamic = true;
+    double build[2] = {1e300, 1e300}, update = 1e300, seconds[2] = {1e300, 1e300};
+    for (int r = 0; r < std::max(1, o.repeats); ++r) {
+      for (int q = 0; q < 2; ++q) {
+        scene::SkeletonScene sc;
+        const auto t0 = Clock::now();
+        if (!build_or_report(device, *skeleton, world, q ? dyn : scene::SceneOptions{}, sc)) return kExitFailure;
+        build[q] = std::min(build[q], std::chrono::duration<double>(Clock::now() - t0).count());
+        if (q) {
+          const auto t1 = Clock::now();
+          scene::update_scene(device, *skeleton, {world}, sc);
+          update = std::min(update, std::chrono::duration<double>(Clock::now() - t1).count());
+        }
+        SceneView v = sv;
+        v.scene = &sc;
+        RenderStats rs;
+        render(v, st, rs);
+        seconds[q] = std::min(seconds[q], rs.seconds);
+      }
+    }
+    std::printf("  top level: high quality (stills) build %.2f ms, render %.3f s; low, dynamic (sequences) build "
+                "%.2f ms, update %.2f ms a frame, render %.3f s\n",
+                build[0] * 1e3, seconds[0], build[1] * 1e3, update * 1e3, seconds[1]);
+  }
   if (!skin) return kExitOk;
 
   scene::SkeletonScene skinned;
