@@ -44,21 +44,28 @@ void report_diagnostics(const skel::Diagnostics& diag, const std::string& path) 
   if (!diag.errors.empty()) std::fprintf(stderr, "%s\n", skel::format_diagnostic(diag.errors.front()).c_str());
 }
 
-namespace {
-
 // Parsing takes about this many bytes of memory per byte of text (the
 // text, its tokens, the tree or arrays), measured on .skel and .skin files.
 constexpr uint64_t kParseBytesPerByte = 48;
 
-// False (and a located error) if `path` is too large to parse within `max_memory`.
-bool fits_memory(const std::string& path, uint64_t max_memory) {
+std::string too_large_to_parse(const std::string& path, uint64_t max_memory) {
   std::error_code ec;
   const auto size = std::filesystem::file_size(path, ec);
-  if (ec || size <= max_memory / kParseBytesPerByte) return true;
-  std::fprintf(stderr, "%s:1:1: error: expected a file of at most %llu MiB for --max-memory %llu MiB, found %llu MiB\n",
-               path.c_str(), static_cast<unsigned long long>((max_memory / kParseBytesPerByte) >> 20),
-               static_cast<unsigned long long>(max_memory >> 20), static_cast<unsigned long long>(size >> 20));
-  return false;
+  if (ec || size <= max_memory / kParseBytesPerByte) return {};
+  char buf[160];
+  std::snprintf(buf, sizeof buf, ":1:1: error: expected a file of at most %llu MiB for --max-memory %llu MiB, found %llu MiB",
+                static_cast<unsigned long long>((max_memory / kParseBytesPerByte) >> 20),
+                static_cast<unsigned long long>(max_memory >> 20), static_cast<unsigned long long>(size >> 20));
+  return path + buf;
+}
+
+namespace {
+
+// False (and a located error) if `path` is too large to parse within `max_memory`.
+bool fits_memory(const std::string& path, uint64_t max_memory) {
+  const std::string err = too_large_to_parse(path, max_memory);
+  if (!err.empty()) std::fprintf(stderr, "%s\n", err.c_str());
+  return err.empty();
 }
 
 }  // namespace

@@ -26,6 +26,10 @@ constexpr int kExitInterrupted = 130;  // Ctrl-C (128 + SIGINT), only whole fram
 // text: the text, its tokens, the tree) is refused before it is read.
 std::optional<skel::Skeleton> load_or_report(const std::string& path, bool strict, uint64_t max_memory = ~uint64_t{0});
 
+// "FILE:1:1: error: ..." if `path` is too large to parse within
+// `max_memory` (about 48 bytes per byte of text), else "".
+std::string too_large_to_parse(const std::string& path, uint64_t max_memory);
+
 // Prints a load's warnings (and how many were dropped) and its first error to stderr.
 void report_diagnostics(const skel::Diagnostics& diag, const std::string& path);
 

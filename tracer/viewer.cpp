@@ -142,8 +142,13 @@ std::string ViewSession::check_settings() const {
 bool ViewSession::load(const std::string& path) {
   std::error_code ec;
   const auto mtime = std::filesystem::last_write_time(path, ec);
+  // The memory guard `render` has: a file too large to parse is refused unread.
+  const uint64_t max_memory = default_max_memory();
+  std::string too_large = too_large_to_parse(path, max_memory);
+  if (too_large.empty() && !settings_.skin.empty()) too_large = too_large_to_parse(settings_.skin, max_memory);
   skel::Diagnostics diag;
-  std::optional<skel::Skeleton> loaded = skel::load_skeleton(path, {settings_.strict}, diag);
+  std::optional<skel::Skeleton> loaded;
+  if (too_large.empty()) loaded = skel::load_skeleton(path, {settings_.strict}, diag);
   std::vector<std::string> warnings;
   for (const skel::Diagnostic& d : diag.warnings) warnings.push_back(skel::format_diagnostic(d));
   auto fail = [&](const std::string& message) {
@@ -154,6 +159,7 @@ bool ViewSession::load(const std::string& path) {
     watch_mtime_ = mtime;
     return false;
   };
+  if (!too_large.empty()) return fail(too_large);
   if (!loaded) return fail(diag.errors.empty() ? path + ":1:1: error: cannot load" : skel::format_diagnostic(diag.errors.front()));
   std::optional<skel::SkinMesh> skin;
   if (!settings_.skin.empty()) {

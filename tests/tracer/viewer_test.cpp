@@ -275,6 +275,16 @@ TEST(ViewSession, LoadingAnotherFileThatFailsKeepsTheShownOne) {
   EXPECT_EQ(s.render_options("x.exr").file, data_file("test.skel"));
 }
 
+TEST(ViewSession, TooLargeToParseIsALocatedError) {
+  // 48 bytes of memory a byte of text: a 4096-byte file needs ~192 KiB.
+  TempDir dir("viewer_large");
+  const std::string path = dir.file("big.skel");
+  write_bytes(path, std::string(4096, ' '));
+  EXPECT_EQ(tracer::too_large_to_parse(path, 4096 * 48), "");
+  const std::string err = tracer::too_large_to_parse(path, 4096 * 47);
+  EXPECT_EQ(err.rfind(path + ":1:1: error: expected a file of at most", 0), 0u) << err;
+}
+
 // ---- progressive rendering ----------------------------------------------------------
 
 TEST(ViewRender, SampleRangesAddUpToTheFullRender) {
