@@ -209,7 +209,7 @@ struct App {
     if (dragging && (left || right) && (io.MouseDelta.x != 0 || io.MouseDelta.y != 0)) {
       drag_distance += std::abs(io.MouseDelta.x) + std::abs(io.MouseDelta.y);
       if (right || io.KeyShift) {
-        const double h = double(options.settings.height);
+        const double h = double(session.settings().height);
         session.pan(-io.MouseDelta.x / h, io.MouseDelta.y / h);
       } else {
         session.orbit(-0.4 * io.MouseDelta.x, 0.4 * io.MouseDelta.y);
@@ -249,7 +249,7 @@ struct App {
 
   void draw_panel() {
     ImGui::SetNextWindowPos(ImVec2(8, 8), ImGuiCond_FirstUseEver);
-    ImGui::SetNextWindowSizeConstraints(ImVec2(340, 0), ImVec2(340, float(options.settings.height) - 16));
+    ImGui::SetNextWindowSizeConstraints(ImVec2(340, 0), ImVec2(340, float(session.settings().height) - 16));
     ImGui::SetNextWindowBgAlpha(0.8f);
     ImGui::Begin("skelray view", nullptr, ImGuiWindowFlags_AlwaysAutoResize);
     ImGui::TextWrapped("%s", session.path().c_str());
@@ -369,7 +369,7 @@ struct App {
 
   // The image under the panel and the labels, drawn into the back buffer.
   void draw() {
-    const int w = options.settings.width, h = options.settings.height;
+    const int w = session.settings().width, h = session.settings().height;
     ImGui::GetBackgroundDrawList()->AddImage(reinterpret_cast<ImTextureID>(static_cast<intptr_t>(texture)), ImVec2(0, 0),
                                              ImVec2(float(w), float(h)));
     if (session.loaded() && (labels || session.selected() >= 0)) draw_labels();
@@ -383,7 +383,7 @@ struct App {
   }
 
   void upload() {
-    const int w = options.settings.width, h = options.settings.height;
+    const int w = session.settings().width, h = session.settings().height;
     glBindTexture(GL_TEXTURE_2D, texture);
     glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
     glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, session.display().data());
@@ -391,7 +391,6 @@ struct App {
 
   int run() {
     const int w = options.settings.width, h = options.settings.height;
-    glfwWindowHint(GLFW_RESIZABLE, GLFW_FALSE);
     window = glfwCreateWindow(w, h, ("skelray view: " + options.files.front()).c_str(), nullptr, nullptr);
     if (!window) {
       std::fprintf(stderr, "skelray view: error: cannot open a %dx%d OpenGL window\n", w, h);
@@ -443,6 +442,16 @@ struct App {
       last_tick = now;
       run_script();
       if (quit) break;
+      // A resized window renders at its new size (in window units, so a
+      // HiDPI screen does not quadruple the work).
+      int ww = 0, wh = 0;
+      glfwGetWindowSize(window, &ww, &wh);
+      if (ww >= 16 && wh >= 16 && (ww != session.settings().width || wh != session.settings().height)) {
+        session.resize(ww, wh);
+        glBindTexture(GL_TEXTURE_2D, texture);
+        glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA, ww, wh, 0, GL_RGBA, GL_UNSIGNED_BYTE, nullptr);
+        note_input();
+      }
       // Input first, then the pass it asks for, then the frame: a change
       // is on screen in the same turn of the loop.
       ImGui_ImplOpenGL2_NewFrame();

@@ -296,6 +296,17 @@ void ViewSession::frame() {
   set_camera(c);
 }
 
+void ViewSession::resize(int width, int height) {
+  if (width < 1 || height < 1 || (width == settings_.width && height == settings_.height)) return;
+  settings_.width = width;
+  settings_.height = height;
+  display_.assign(size_t(width) * size_t(height) * 4, 0);
+  sum_.clear();
+  samples_ = 0;
+  band_row_ = 0;
+  restart();
+}
+
 int ViewSession::pick(double x, double y) const {
   if (!scene_) return -1;
   scene::CameraFrame f;

@@ -97,6 +97,9 @@ class ViewSession {
   void set_view(scene::View view);
   // Frames the skeleton from the current view direction.
   void frame();
+  // A new image size (a resized window): the camera keeps its vertical
+  // field of view, and the render restarts.
+  void resize(int width, int height);
 
   // Joints.
   // The joint seen at window pixel (x, y) (centre of a pixel: +0.5), or -1.

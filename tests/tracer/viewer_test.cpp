@@ -275,6 +275,30 @@ TEST(ViewSession, LoadingAnotherFileThatFailsKeepsTheShownOne) {
   EXPECT_EQ(s.render_options("x.exr").file, data_file("test.skel"));
 }
 
+TEST(ViewSession, AResizeRestartsAtTheNewSizeWithTheSameVerticalView) {
+  tracer::ViewSession s(small(2));
+  ASSERT_TRUE(s.load(data_file("test.skel")));
+  while (s.step()) {
+  }
+  const scene::Camera camera = s.camera();
+  s.resize(128, 48);
+  EXPECT_FALSE(s.converged());
+  EXPECT_EQ(s.display().size(), size_t(128 * 48 * 4));
+  while (s.step()) {
+  }
+  EXPECT_EQ(s.samples(), 2);
+  EXPECT_EQ(s.linear().size(), size_t(128 * 48));
+  EXPECT_EQ(s.camera().position, camera.position);
+  EXPECT_EQ(s.camera().fov_y_deg, camera.fov_y_deg);
+  // Labels are placed in the new frame.
+  const auto world = skel::world_from_joints(s.skeleton());
+  for (const tracer::JointLabel& l : s.labels()) {
+    const glm::dvec2 px = project(s.camera(), 128, 48, glm::dvec3(world[size_t(l.joint)][3]));
+    EXPECT_NEAR(l.pixel.x, px.x, 1e-3);
+    EXPECT_NEAR(l.pixel.y, px.y, 1e-3);
+  }
+}
+
 TEST(ViewSession, TooLargeToParseIsALocatedError) {
   // 48 bytes of memory a byte of text: a 4096-byte file needs ~192 KiB.
   TempDir dir("viewer_large");
