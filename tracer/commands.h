@@ -9,6 +9,7 @@
 
 #include <glm/vec3.hpp>
 
+#include "scene/lights.h"
 #include "skel/animation.h"
 #include "skel/skeleton.h"
 #include "skel/skin.h"
@@ -152,6 +153,13 @@ struct RenderOptions {
 
 // `skelray render`: ray-traces the skeleton to an image file.
 int run_render(const RenderOptions& options);
+
+// The lighting the options ask for (--sun-dir, --sun-angle, --sun-strength;
+// --lights is checked): "" or what is wrong.
+std::string parse_lighting(const RenderOptions& options, scene::Lighting& out);
+// The lighting for a camera looking along `forward`: `base`, or with
+// --lights three-point the studio preset set from that camera.
+scene::Lighting camera_lighting(const RenderOptions& options, const scene::Lighting& base, const glm::vec3& forward);
 
 struct BenchOptions {
   std::string file = {};

@@ -138,6 +138,11 @@ int main(int argc, char** argv) {
   view_cmd->add_option("--threads", v.settings.threads, "Worker threads (0: all cores)")->capture_default_str();
   view_cmd->add_option("--material", v.settings.material, "colour|clay|normals|limits")->capture_default_str();
   view_cmd->add_option("--colors", v.settings.colors, "side|joint|depth|single")->capture_default_str();
+  view_cmd->add_option("--lights", v.settings.lights, "sun | three-point (set from the camera as it moves)")
+      ->capture_default_str();
+  view_cmd->add_option("--bounces", v.settings.bounces, "Diffuse bounces, 0 to 4")->capture_default_str();
+  view_cmd->add_option("--sun-angle", v.settings.sun_angle, "Apparent diameter of the sun in degrees")->capture_default_str();
+  view_cmd->add_option("--sun-dir", v.settings.sun_dir, "Direction toward the sun X,Y,Z");
   view_cmd->add_option("--skin", v.settings.skin, "A .skin mesh riding on the skeleton");
   view_cmd->add_option("--anim", v.settings.anim, "A .anim to play (Space), scrub in the panel");
   view_cmd->add_option("--preview-scale", v.settings.preview_scale, "After a change, first an image this many times smaller")

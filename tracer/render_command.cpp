@@ -101,6 +101,31 @@ int bad_option(const std::string& message) {
 
 }  // namespace
 
+std::string parse_lighting(const RenderOptions& o, scene::Lighting& out) {
+  if (!(o.sun_strength >= 0 && o.sun_strength < 1e6)) return "--sun-strength must be 0 or more";
+  if (o.lights != "sun" && o.lights != "three-point")
+    return "--lights expects sun or three-point, found '" + o.lights + "'";
+  if (!(o.sun_angle >= 0 && o.sun_angle < 90)) return "--sun-angle must be in [0, 90) degrees";
+  out = scene::Lighting{};
+  out.sun.angle_deg = float(o.sun_angle);
+  if (!o.sun_dir.empty()) {
+    glm::dvec3 d;
+    if (!parse_vec3(o.sun_dir, d) || glm::length(d) == 0) return "--sun-dir expects a non-zero X,Y,Z, found '" + o.sun_dir + "'";
+    out.sun.direction = glm::vec3(glm::normalize(d));
+  }
+  out.sun.irradiance *= float(o.sun_strength);
+  return {};
+}
+
+scene::Lighting camera_lighting(const RenderOptions& o, const scene::Lighting& base, const glm::vec3& forward) {
+  if (o.lights != "three-point") return base;
+  // The preset sets its lights' irradiance itself: scale what it made.
+  scene::Lighting l = scene::three_point(forward, base);
+  l.sun.irradiance *= float(o.sun_strength);
+  for (scene::Sun& e : l.extra) e.irradiance *= float(o.sun_strength);
+  return l;
+}
+
 int run_render(const RenderOptions& o) {
   // Check every option before loading or writing anything.
   if (o.width < 1 || o.height < 1 || o.width > 32768 || o.height > 32768)
@@ -128,9 +153,7 @@ int run_render(const RenderOptions& o) {
   if (!(o.noise >= 0 && o.noise < 10)) return bad_option("--noise must be between 0 (off) and 10");
   if (o.bounces < 0 || o.bounces > kMaxBounces) return bad_option("--bounces must be between 0 and 4");
   if (!(o.env_strength >= 0 && o.env_strength < 1e6)) return bad_option("--env-strength must be 0 or more");
-  if (!(o.sun_strength >= 0 && o.sun_strength < 1e6)) return bad_option("--sun-strength must be 0 or more");
-  if (o.lights != "sun" && o.lights != "three-point")
-    return bad_option("--lights expects sun or three-point, found '" + o.lights + "'");
+
   if (!(o.time_limit >= 0 && o.time_limit < 1e7)) return bad_option("--time-limit must be 0 (none) or a number of seconds");
   FilterKind filter;
   if (!parse_filter(o.filter, filter))
@@ -169,15 +192,7 @@ int run_render(const RenderOptions& o) {
     color_mode = scene::ColorMode::kSingle;
   }
   scene::Lighting lighting;
-  lighting.sun.angle_deg = float(o.sun_angle);
-  if (!(o.sun_angle >= 0 && o.sun_angle < 90)) return bad_option("--sun-angle must be in [0, 90) degrees");
-  if (!o.sun_dir.empty()) {
-    glm::dvec3 d;
-    if (!parse_vec3(o.sun_dir, d) || glm::length(d) == 0)
-      return bad_option("--sun-dir expects a non-zero X,Y,Z, found '" + o.sun_dir + "'");
-    lighting.sun.direction = glm::vec3(glm::normalize(d));
-  }
-  lighting.sun.irradiance *= float(o.sun_strength);
+  if (std::string err = parse_lighting(o, lighting); !err.empty()) return bad_option(err);
   std::unique_ptr<Texture> environment;
   if (!o.env.empty()) {
     std::string why;
@@ -459,11 +474,7 @@ int run_render(const RenderOptions& o) {
     if (std::string err = scene::make_camera_frame(cam, o.width, o.height, sv.camera); !err.empty())
       return bad_option("frame " + std::to_string(f.number) + ": " + err);
     // The studio preset follows the camera (a turntable keeps its lighting).
-    if (o.lights == "three-point") {
-      sv.lighting = scene::three_point(sv.camera.forward, lighting);
-      sv.lighting.sun.irradiance *= float(o.sun_strength);
-      for (scene::Sun& l : sv.lighting.extra) l.irradiance *= float(o.sun_strength);
-    }
+    sv.lighting = camera_lighting(o, lighting, sv.camera.forward);
 
     RenderStats stats;
     RenderSettings frame_st = st;

@@ -16,6 +16,7 @@
 #include "skel/forward_kinematics.h"
 #include "skel/text_lexer.h"
 #include "tracer/image_output.h"
+#include "tracer/sampler.h"
 
 namespace tracer {
 namespace {
@@ -136,7 +137,9 @@ std::string ViewSession::check_settings() const {
   if (settings_.width < 16 || settings_.height < 16 || settings_.width > 8192 || settings_.height > 8192)
     return "--width and --height must be between 16 and 8192";
   if (settings_.spp < 1 || settings_.spp > 1 << 16) return "--spp must be between 1 and 65536";
-  return {};
+  if (settings_.bounces < 0 || settings_.bounces > kMaxBounces) return "--bounces must be between 0 and 4";
+  scene::Lighting lighting;
+  return parse_lighting(render_options(""), lighting);
 }
 
 bool ViewSession::load(const std::string& path) {
@@ -241,6 +244,7 @@ std::string ViewSession::rebuild() {
   scene::parse_material(settings_.material, material);
   scene::parse_color_mode(settings_.colors, mode);
   view_.scene = scene_.get();
+  parse_lighting(render_options(""), base_lighting_);
   view_.joint_albedo = scene::material_albedos(*skeleton_, material, mode, glm::vec3(0.70f, 0.66f, 0.60f));
   view_.ground_albedo = scene::kGroundAlbedo;
   view_.normals_only = material == scene::Material::kNormals;
@@ -374,6 +378,13 @@ bool ViewSession::step() {
   RenderSettings st;
   st.seed = settings_.seed;
   st.threads = settings_.threads;
+  st.bounces = settings_.bounces;
+  {
+    // The studio preset follows the camera.
+    scene::CameraFrame f;
+    scene::make_camera_frame(camera_, settings_.width, settings_.height, f);
+    view_.lighting = camera_lighting(render_options(""), base_lighting_, f.forward);
+  }
   RenderStats stats;
   const int w = settings_.width, h = settings_.height;
   if (dirty_) {
@@ -465,6 +476,10 @@ RenderOptions ViewSession::render_options(const std::string& output) const {
   o.threads = settings_.threads;
   o.material = settings_.material;
   o.colors = settings_.colors;
+  o.lights = settings_.lights;
+  o.bounces = settings_.bounces;
+  o.sun_angle = settings_.sun_angle;
+  o.sun_dir = settings_.sun_dir;
   o.skin = settings_.skin;
   o.quiet = true;
   o.max_memory_bytes = default_max_memory();
@@ -488,6 +503,10 @@ std::string ViewSession::render_command(const std::string& output) const {
                     " --spp " + std::to_string(settings_.spp) + " --seed " + std::to_string(settings_.seed);
   if (settings_.material != "colour") cmd += " --material " + settings_.material;
   if (settings_.colors != "side") cmd += " --colors " + settings_.colors;
+  if (settings_.lights != "sun") cmd += " --lights " + settings_.lights;
+  if (settings_.bounces != 0) cmd += " --bounces " + std::to_string(settings_.bounces);
+  if (settings_.sun_angle != 3.0) cmd += " --sun-angle " + number_text(settings_.sun_angle);
+  if (!settings_.sun_dir.empty()) cmd += " --sun-dir " + shell_word(settings_.sun_dir);
   if (!settings_.skin.empty()) cmd += " --skin " + shell_word(settings_.skin);
   if (animation_) cmd += " --anim " + shell_word(settings_.anim) + " --time " + number_text(time_);
   cmd += " " + camera_options(camera_);

@@ -50,6 +50,10 @@ struct ViewSettings {
   int threads = 0;
   std::string material = "colour";
   std::string colors = "side";
+  std::string lights = "sun";  // sun | three-point (set from the camera as it moves)
+  int bounces = 0;             // diffuse bounces, 0..4
+  double sun_angle = 3.0;      // degrees
+  std::string sun_dir = {};    // X,Y,Z toward the sun; empty: the default
   std::string skin = {};   // a .skin mesh on the skeleton
   std::string anim = {};   // a .anim to play
   int preview_scale = 4;   // after a change, a first image at 1/4 of the size
@@ -171,6 +175,7 @@ class ViewSession {
   std::unique_ptr<scene::EmbreeDevice> device_;
   std::unique_ptr<scene::SkeletonScene> scene_;
   SceneView view_;
+  scene::Lighting base_lighting_;  // from the settings; the preset is set per camera
   scene::Camera camera_;
   scene::View standard_view_ = scene::View::kFront;
   int selected_ = -1;

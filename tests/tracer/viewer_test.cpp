@@ -352,15 +352,17 @@ TEST(ViewRender, ABandRendersOnlyItsRowsAndThoseExactly) {
     }
 }
 
-TEST(ViewRender, TheProgressiveImageConvergesToTheSavedStill) {
+// Renders `settings` progressively to convergence after an orbit, saves it
+// through run_render, and compares: linear pixels to the EXR, 8-bit to the PNG.
+void expect_converges_to_saved_still(const tracer::ViewSettings& settings) {
   TempDir dir("viewer_progressive");
-  tracer::ViewSession s(small(8));
+  tracer::ViewSession s(settings);
   ASSERT_TRUE(s.load(data_file("test.skel")));
   s.orbit(25, 10);
   int steps = 0;
   while (s.step()) ++steps;
   EXPECT_TRUE(s.converged());
-  EXPECT_EQ(s.samples(), 8);
+  EXPECT_EQ(s.samples(), settings.spp);
   EXPECT_GE(steps, 4) << "a preview, then samples 1, 1, ... in passes";
   // The still renderer, through the code `skelray render` runs, with the
   // options the view gives it.
@@ -395,6 +397,17 @@ TEST(ViewRender, TheProgressiveImageConvergesToTheSavedStill) {
       }
   EXPECT_LE(worst, 2);
   EXPECT_LT(total / (96 * 64 * 3), 0.6) << "mean difference in levels";
+}
+
+TEST(ViewRender, TheProgressiveImageConvergesToTheSavedStill) { expect_converges_to_saved_still(small(8)); }
+
+TEST(ViewRender, TheStudioLookConvergesToTheSavedStillToo) {
+  // Three-point lights follow the camera (the orbit turns them), one bounce.
+  tracer::ViewSettings st = small(4);
+  st.lights = "three-point";
+  st.bounces = 1;
+  st.sun_angle = 5;
+  expect_converges_to_saved_still(st);
 }
 
 TEST(ViewRender, TheSameViewGivesTheSamePixelsOnOneThreadOrTwo) {
