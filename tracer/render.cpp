@@ -1,6 +1,9 @@
 #include "tracer/render.h"
 
 #include <algorithm>
+#if defined(__SSE__) || defined(__x86_64__)
+#include <xmmintrin.h>
+#endif
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -975,6 +978,19 @@ Context make_context(const SceneView& view, const RenderSettings& st, const Sobo
   return c;
 }
 
+// Flush-to-zero and denormals-are-zero for the life of the object, as
+// Embree asks of every thread that calls it (denormals make its traversal
+// slow); the thread's previous mode comes back after. Every tile runs under
+// it, on whichever thread, so the pixels do not depend on the schedule.
+struct FlushDenormals {
+#if defined(__SSE__) || defined(__x86_64__)
+  FlushDenormals() : saved(_mm_getcsr()) { _mm_setcsr(saved | kFlushToZero | kDenormalsAreZero); }
+  ~FlushDenormals() { _mm_setcsr(saved); }
+  static constexpr unsigned kFlushToZero = 0x8000, kDenormalsAreZero = 0x0040;
+  unsigned saved;
+#endif
+};
+
 // Runs `tile_fn(tile)` -> TileCounts over all tiles on `threads` threads
 // (1: the serial path) and sums the counts.
 template <typename TileFn>
@@ -984,6 +1000,7 @@ RenderStats for_each_tile(const Context& c, int threads, TileFn tile_fn, const P
   std::atomic<int> done{0};
   const auto start = std::chrono::steady_clock::now();
   auto body = [&](const tbb::blocked_range<int>& r) {
+    const FlushDenormals flush;
     for (int t = r.begin(); t != r.end(); ++t) {
       if (c.settings->cancel && c.settings->cancel->load()) return;  // Ctrl-C: drop the rest
       const TileBounds b = tile_bounds(c, t);
