@@ -143,6 +143,14 @@ int main(int argc, char** argv) {
   view_cmd->add_option("--bounces", v.settings.bounces, "Diffuse bounces, 0 to 4")->capture_default_str();
   view_cmd->add_option("--sun-angle", v.settings.sun_angle, "Apparent diameter of the sun in degrees")->capture_default_str();
   view_cmd->add_option("--sun-dir", v.settings.sun_dir, "Direction toward the sun X,Y,Z");
+  view_cmd->add_option("--sun-strength", v.settings.sun_strength, "Multiplier of the sun (and the preset's lights)")
+      ->capture_default_str();
+  view_cmd->add_option("--env", v.settings.env, "Environment map (latitude-longitude EXR/HDR, linear) as the sky");
+  view_cmd->add_option("--env-strength", v.settings.env_strength, "Multiplier of --env")->capture_default_str();
+  view_cmd->add_option("--tonemap", v.settings.tonemap, "Tone curve of the window and the saved PNG: aces|filmic|shoulder|none")
+      ->capture_default_str();
+  view_cmd->add_option("--exposure", v.settings.exposure, "Exposure in stops (the window and the saved PNG)")
+      ->capture_default_str();
   view_cmd->add_option("--skin", v.settings.skin, "A .skin mesh riding on the skeleton");
   view_cmd->add_option("--anim", v.settings.anim, "A .anim to play (Space), scrub in the panel");
   view_cmd->add_option("--preview-scale", v.settings.preview_scale, "After a change, first an image this many times smaller")

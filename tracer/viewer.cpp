@@ -17,6 +17,7 @@
 #include "skel/text_lexer.h"
 #include "tracer/image_output.h"
 #include "tracer/sampler.h"
+#include "tracer/texture.h"
 
 namespace tracer {
 namespace {
@@ -40,28 +41,25 @@ std::string number_text(double v) {
   return buf;
 }
 
-// The display transform as a table: linear values to 8-bit sRGB through
-// the ACES fit, indexed by sqrt(v / kTableTop) so that the dark end, where
-// the sRGB curve is steep, gets most entries.
+// The display transform as a table: linear values (after the exposure) to
+// 8-bit sRGB through the tone curve, indexed by sqrt(v / kTableTop) so that
+// the dark end, where the sRGB curve is steep, gets most entries.
 constexpr int kTableSize = 4096;
 constexpr float kTableTop = 64.0f;
 
-const std::vector<uint8_t>& display_table() {
-  static const std::vector<uint8_t> table = [] {
-    std::vector<uint8_t> t(kTableSize);
-    for (int i = 0; i < kTableSize; ++i) {
-      const float s = float(i) / float(kTableSize - 1);
-      t[size_t(i)] = uint8_t(std::lround(std::clamp(display_encode(s * s * kTableTop, ToneMap::kAces), 0.0f, 1.0f) * 255.0f));
-    }
-    return t;
-  }();
-  return table;
+std::vector<uint8_t> make_display_table(ToneMap tone) {
+  std::vector<uint8_t> t(kTableSize);
+  for (int i = 0; i < kTableSize; ++i) {
+    const float s = float(i) / float(kTableSize - 1);
+    t[size_t(i)] = uint8_t(std::lround(std::clamp(display_encode(s * s * kTableTop, tone), 0.0f, 1.0f) * 255.0f));
+  }
+  return t;
 }
 
-uint8_t to_display(float linear) {
-  if (!(linear > 0.0f)) return display_table()[0];
+uint8_t to_display(const std::vector<uint8_t>& table, float linear) {
+  if (!(linear > 0.0f)) return table[0];
   const float s = std::sqrt(std::min(linear, kTableTop) / kTableTop);
-  return display_table()[size_t(std::lround(s * float(kTableSize - 1)))];
+  return table[size_t(std::lround(s * float(kTableSize - 1)))];
 }
 
 // `text` as one shell word: as it is if it is plain, else in single quotes.
@@ -125,6 +123,11 @@ ViewSession::ViewSession(const ViewSettings& settings)
     : settings_(settings), device_(std::make_unique<scene::EmbreeDevice>()) {
   settings_.preview_scale = std::max(1, settings_.preview_scale);
   display_.assign(size_t(settings_.width) * size_t(settings_.height) * 4, 0);
+  // As `render` writes a PNG: the normals material shows data, no curve.
+  ToneMap tone = ToneMap::kAces;
+  parse_tone_map(settings_.tonemap, tone);
+  table_ = make_display_table(settings_.material == "normals" ? ToneMap::kClip : tone);
+  exposure_ = float(std::exp2(settings_.exposure));
 }
 
 std::string ViewSession::check_settings() const {
@@ -138,6 +141,11 @@ std::string ViewSession::check_settings() const {
     return "--width and --height must be between 16 and 8192";
   if (settings_.spp < 1 || settings_.spp > 1 << 16) return "--spp must be between 1 and 65536";
   if (settings_.bounces < 0 || settings_.bounces > kMaxBounces) return "--bounces must be between 0 and 4";
+  ToneMap tone;
+  if (!parse_tone_map(settings_.tonemap, tone))
+    return "--tonemap expects aces, filmic, shoulder or none, found '" + settings_.tonemap + "'";
+  if (!(std::abs(settings_.exposure) <= 32)) return "--exposure must be between -32 and 32 stops";
+  if (!(settings_.env_strength >= 0 && settings_.env_strength < 1e6)) return "--env-strength must be 0 or more";
   scene::Lighting lighting;
   return parse_lighting(render_options(""), lighting);
 }
@@ -181,6 +189,11 @@ bool ViewSession::load(const std::string& path) {
       return fail(ad.errors.empty() ? settings_.anim + ":1:1: error: cannot load" : skel::format_diagnostic(ad.errors.front()));
     if (std::string err = skel::check_animation(*animation, *loaded); !err.empty())
       return fail(settings_.anim + ":1:1: error: " + err);
+  }
+  if (!settings_.env.empty() && !environment_) {
+    std::string why;
+    environment_ = Texture::load(settings_.env, why);
+    if (!environment_) return fail("--env: " + why);
   }
   const bool same_file = path == path_ && skeleton_;
   original_ = *loaded;
@@ -248,6 +261,8 @@ std::string ViewSession::rebuild() {
   view_.joint_albedo = scene::material_albedos(*skeleton_, material, mode, glm::vec3(0.70f, 0.66f, 0.60f));
   view_.ground_albedo = scene::kGroundAlbedo;
   view_.normals_only = material == scene::Material::kNormals;
+  view_.environment = environment_.get();
+  view_.env_strength = float(settings_.env_strength);
   if (material == scene::Material::kClay) view_.skin_albedo = glm::vec3(scene::kClayAlbedo);
   scene_dirty_ = false;
   return {};
@@ -457,9 +472,9 @@ void ViewSession::update_display(int row_begin, int row_end) {
                                        : glm::vec3(preview_.at(std::min(x / s, preview_.width - 1),
                                                                std::min(y / s, preview_.height - 1)));
       uint8_t* p = &display_[(size_t(y) * size_t(w) + size_t(x)) * 4];
-      p[0] = to_display(c.r);
-      p[1] = to_display(c.g);
-      p[2] = to_display(c.b);
+      p[0] = to_display(table_, c.r * exposure_);
+      p[1] = to_display(table_, c.g * exposure_);
+      p[2] = to_display(table_, c.b * exposure_);
       p[3] = 255;
     }
   });
@@ -480,6 +495,11 @@ RenderOptions ViewSession::render_options(const std::string& output) const {
   o.bounces = settings_.bounces;
   o.sun_angle = settings_.sun_angle;
   o.sun_dir = settings_.sun_dir;
+  o.sun_strength = settings_.sun_strength;
+  o.env = settings_.env;
+  o.env_strength = settings_.env_strength;
+  o.tonemap = settings_.tonemap;
+  o.exposure = settings_.exposure;
   o.skin = settings_.skin;
   o.quiet = true;
   o.max_memory_bytes = default_max_memory();
@@ -507,6 +527,11 @@ std::string ViewSession::render_command(const std::string& output) const {
   if (settings_.bounces != 0) cmd += " --bounces " + std::to_string(settings_.bounces);
   if (settings_.sun_angle != 3.0) cmd += " --sun-angle " + number_text(settings_.sun_angle);
   if (!settings_.sun_dir.empty()) cmd += " --sun-dir " + shell_word(settings_.sun_dir);
+  if (settings_.sun_strength != 1.0) cmd += " --sun-strength " + number_text(settings_.sun_strength);
+  if (!settings_.env.empty()) cmd += " --env " + shell_word(settings_.env);
+  if (settings_.env_strength != 1.0) cmd += " --env-strength " + number_text(settings_.env_strength);
+  if (settings_.tonemap != "aces") cmd += " --tonemap " + settings_.tonemap;
+  if (settings_.exposure != 0.0) cmd += " --exposure " + number_text(settings_.exposure);
   if (!settings_.skin.empty()) cmd += " --skin " + shell_word(settings_.skin);
   if (animation_) cmd += " --anim " + shell_word(settings_.anim) + " --time " + number_text(time_);
   cmd += " " + camera_options(camera_);

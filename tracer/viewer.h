@@ -23,6 +23,7 @@
 #include "tracer/commands.h"
 #include "tracer/film.h"
 #include "tracer/render.h"
+#include "tracer/texture.h"
 
 namespace tracer {
 
@@ -54,6 +55,11 @@ struct ViewSettings {
   int bounces = 0;             // diffuse bounces, 0..4
   double sun_angle = 3.0;      // degrees
   std::string sun_dir = {};    // X,Y,Z toward the sun; empty: the default
+  double sun_strength = 1.0;   // the sun's (and the preset's lights') multiplier
+  std::string env = {};        // a latitude-longitude map (EXR/HDR) as the sky
+  double env_strength = 1.0;
+  std::string tonemap = "aces";  // the window's (and the PNG's) tone curve
+  double exposure = 0.0;         // stops
   std::string skin = {};   // a .skin mesh on the skeleton
   std::string anim = {};   // a .anim to play
   int preview_scale = 4;   // after a change, a first image at 1/4 of the size
@@ -136,8 +142,8 @@ class ViewSession {
   bool restarting() const { return dirty_; }
   double last_pass_seconds() const { return last_pass_seconds_; }
   // What the window shows: width×height 8-bit sRGB RGBA, top row first,
-  // tone-mapped as `skelray render` maps a PNG (ACES fit), the preview
-  // enlarged by pixel repetition.
+  // with the exposure and tone curve `skelray render` gives a PNG, the
+  // preview enlarged by pixel repetition.
   const std::vector<uint8_t>& display() const { return display_; }
   // The mean of the samples so far, linear RGB (empty before the first full pass).
   std::vector<glm::vec3> linear() const;
@@ -175,6 +181,9 @@ class ViewSession {
   std::unique_ptr<scene::EmbreeDevice> device_;
   std::unique_ptr<scene::SkeletonScene> scene_;
   SceneView view_;
+  std::unique_ptr<Texture> environment_;
+  std::vector<uint8_t> table_;  // linear to 8-bit display values (display_table)
+  float exposure_ = 1.0f;
   scene::Lighting base_lighting_;  // from the settings; the preset is set per camera
   scene::Camera camera_;
   scene::View standard_view_ = scene::View::kFront;

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include <glm/geometric.hpp>
+#include <OpenImageIO/imageio.h>
 
 #include "scene/camera.h"
 #include "skel/forward_kinematics.h"
@@ -421,6 +422,48 @@ TEST(ViewRender, TheSameViewGivesTheSamePixelsOnOneThreadOrTwo) {
   while (b.step()) {
   }
   EXPECT_EQ(a.display(), b.display());
+}
+
+TEST(ViewRender, AnEnvironmentToneAndExposureConvergeToTheSavedStillToo) {
+  // A 4×2 latitude-longitude map: a bright upper half and a dark ground.
+  TempDir dir("viewer_env");
+  const std::string env = dir.file("env.exr");
+  {
+    std::vector<float> px;
+    for (int y = 0; y < 2; ++y)
+      for (int x = 0; x < 4; ++x)
+        for (float c : y == 0 ? std::vector<float>{1.2f, 1.1f, 0.9f} : std::vector<float>{0.1f, 0.08f, 0.05f})
+          px.push_back(c);
+    auto o = OIIO::ImageOutput::create(env);
+    ASSERT_TRUE(o && o->open(env, OIIO::ImageSpec(4, 2, 3, OIIO::TypeDesc::FLOAT)));
+    ASSERT_TRUE(o->write_image(OIIO::TypeDesc::FLOAT, px.data()));
+    o->close();
+  }
+  tracer::ViewSettings st = small(4);
+  st.env = env;
+  st.env_strength = 0.8;
+  st.sun_strength = 0.5;
+  st.tonemap = "filmic";
+  st.exposure = 0.7;
+  st.material = "clay";
+  expect_converges_to_saved_still(st);
+}
+
+TEST(ViewRender, BadLookSettingsAreRefused) {
+  tracer::ViewSettings st = small();
+  st.tonemap = "sepia";
+  EXPECT_NE(tracer::ViewSession(st).check_settings().find("'sepia'"), std::string::npos);
+  st = small();
+  st.lights = "four-point";
+  EXPECT_NE(tracer::ViewSession(st).check_settings().find("'four-point'"), std::string::npos);
+  st = small();
+  st.bounces = 5;
+  EXPECT_NE(tracer::ViewSession(st).check_settings().find("--bounces"), std::string::npos);
+  st = small();
+  st.env = "/nonexistent/env.exr";
+  tracer::ViewSession s(st);
+  EXPECT_FALSE(s.load(data_file("test.skel")));
+  EXPECT_NE(s.error().find("--env"), std::string::npos) << s.error();
 }
 
 // ---- the pose, as render options ----------------------------------------------------
