@@ -142,6 +142,17 @@ bool parse_dof_name(const std::string& name, skel::Dof& out) {
 
 const char* dof_name(skel::Dof dof) { return kDofNames[dof]; }
 
+int find_joint(const skel::Skeleton& skeleton, const std::string& name) {
+  // "#N": the joint at index N in file order (names need not be unique).
+  if (name.size() > 1 && name.size() < 12 && name[0] == '#' && name.find_first_not_of("0123456789", 1) == std::string::npos) {
+    const long long j = std::stoll(name.substr(1));
+    return j < (long long)skeleton.joints.size() ? int(j) : -1;
+  }
+  for (size_t j = 0; j < skeleton.joints.size(); ++j)
+    if (skeleton.joints[j].name == name) return int(j);
+  return -1;
+}
+
 std::string parse_pose_setting(const std::string& text, const skel::Skeleton& skeleton, PoseSetting& out) {
   const size_t eq = text.rfind('=');
   const size_t dot = eq == std::string::npos ? std::string::npos : text.rfind('.', eq);
@@ -155,21 +166,15 @@ std::string parse_pose_setting(const std::string& text, const skel::Skeleton& sk
   double value;
   if (skel::parse_number(text.substr(eq + 1), value) != skel::NumberParse::kOk || !std::isfinite(value))
     return "--pose: expected a finite number after '=', found '" + text.substr(eq + 1) + "'";
-  // "#N": the joint at index N in file order (names need not be unique).
-  long long index = -1;
-  if (name.size() > 1 && name[0] == '#' && name.find_first_not_of("0123456789", 1) == std::string::npos &&
-      name.size() < 12)
-    index = std::stoll(name.substr(1));
-  for (size_t j = 0; j < skeleton.joints.size(); ++j) {
-    if (index >= 0 ? (long long)j != index : skeleton.joints[j].name != name) continue;
-    if (!skeleton.joints[j].dofs[size_t(d)].active)
-      return "--pose: joint '" + name + "' has no free " + dof_name(d) + " (a DOF its type locks)";
-    out = {int(j), d, value};
-    return {};
-  }
-  return index >= 0 ? "--pose: no joint " + name + " in " + skeleton.source + " (it has " +
-                          std::to_string(skeleton.joints.size()) + ")"
-                    : "--pose: no joint named '" + name + "' in " + skeleton.source;
+  const int j = find_joint(skeleton, name);
+  if (j < 0)
+    return name[0] == '#' ? "--pose: no joint " + name + " in " + skeleton.source + " (it has " +
+                                std::to_string(skeleton.joints.size()) + ")"
+                          : "--pose: no joint named '" + name + "' in " + skeleton.source;
+  if (!skeleton.joints[size_t(j)].dofs[size_t(d)].active)
+    return "--pose: joint '" + name + "' has no free " + dof_name(d) + " (a DOF its type locks)";
+  out = {j, d, value};
+  return {};
 }
 
 std::vector<std::string> pose_settings_between(const skel::Skeleton& original, const skel::Skeleton& posed) {

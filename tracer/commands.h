@@ -64,6 +64,10 @@ bool parse_dof_name(const std::string& name, skel::Dof& out);
 // Its name as parse_dof_name reads it.
 const char* dof_name(skel::Dof dof);
 
+// The joint JOINT names: #N is the joint at index N in file order (names
+// need not be unique), anything else the first joint of that name; -1 if none.
+int find_joint(const skel::Skeleton& skeleton, const std::string& name);
+
 // Parses "JOINT.DOF=VALUE" against `skeleton`: DOF is rotx, roty, rotz,
 // transx, transy or transz (any case), VALUE in the file's units (radians,
 // lengths); JOINT is a name (the first joint of that name; it may itself

@@ -72,6 +72,32 @@ std::string shell_word(const std::string& text) {
   return out + "'";
 }
 
+// The `skelray render` command line that `o` stands for: the file, output,
+// size, samples and seed, each look option that differs from render's
+// default, the animation's time, `camera` (its options) and the pose.
+std::string command_line_of(const RenderOptions& o, const std::string& camera) {
+  const RenderOptions d;
+  std::string cmd = "skelray render " + shell_word(o.file) + " -o " + shell_word(o.output) + " --width " +
+                    std::to_string(o.width) + " --height " + std::to_string(o.height) + " --spp " +
+                    std::to_string(o.spp) + " --seed " + std::to_string(o.seed);
+  if (o.material != d.material) cmd += " --material " + o.material;
+  if (o.colors != d.colors) cmd += " --colors " + o.colors;
+  if (o.lights != d.lights) cmd += " --lights " + o.lights;
+  if (o.bounces != d.bounces) cmd += " --bounces " + std::to_string(o.bounces);
+  if (o.sun_angle != d.sun_angle) cmd += " --sun-angle " + number_text(o.sun_angle);
+  if (!o.sun_dir.empty()) cmd += " --sun-dir " + shell_word(o.sun_dir);
+  if (o.sun_strength != d.sun_strength) cmd += " --sun-strength " + number_text(o.sun_strength);
+  if (!o.env.empty()) cmd += " --env " + shell_word(o.env);
+  if (o.env_strength != d.env_strength) cmd += " --env-strength " + number_text(o.env_strength);
+  if (o.tonemap != d.tonemap) cmd += " --tonemap " + o.tonemap;
+  if (o.exposure != d.exposure) cmd += " --exposure " + number_text(o.exposure);
+  if (!o.skin.empty()) cmd += " --skin " + shell_word(o.skin);
+  if (!o.anim.empty()) cmd += " --anim " + shell_word(o.anim) + " --time " + number_text(o.time);
+  cmd += " " + camera;
+  for (const std::string& p : o.pose) cmd += " --pose " + shell_word(p);
+  return cmd;
+}
+
 }  // namespace
 
 scene::Camera orbit_camera(const scene::Camera& c, double yaw_deg, double pitch_deg) {
@@ -147,7 +173,7 @@ std::string ViewSession::check_settings() const {
   if (!(std::abs(settings_.exposure) <= 32)) return "--exposure must be between -32 and 32 stops";
   if (!(settings_.env_strength >= 0 && settings_.env_strength < 1e6)) return "--env-strength must be 0 or more";
   scene::Lighting lighting;
-  return parse_lighting(render_options(""), lighting);
+  return parse_lighting(look_options(), lighting);
 }
 
 bool ViewSession::load(const std::string& path) {
@@ -257,7 +283,7 @@ std::string ViewSession::rebuild() {
   scene::parse_material(settings_.material, material);
   scene::parse_color_mode(settings_.colors, mode);
   view_.scene = scene_.get();
-  parse_lighting(render_options(""), base_lighting_);
+  parse_lighting(look_options(), base_lighting_);
   view_.joint_albedo = scene::material_albedos(*skeleton_, material, mode, glm::vec3(0.70f, 0.66f, 0.60f));
   view_.ground_albedo = scene::kGroundAlbedo;
   view_.normals_only = material == scene::Material::kNormals;
@@ -288,12 +314,12 @@ void ViewSession::frame() {
   // nearest distance (in 5 % steps) that has every point inside 92 % of the
   // frame.
   const scene::Camera now = camera_;
-  scene::Camera fitted = scene::frame_points(visible_points(), scene::View::kFront, settings_.width, settings_.height, now.fov_y_deg);
+  const std::vector<glm::dvec3> pts = visible_points();
+  scene::Camera fitted = scene::frame_points(pts, scene::View::kFront, settings_.width, settings_.height, now.fov_y_deg);
   const glm::dvec3 dir = glm::normalize(now.position - now.look_at);
   double dist = 0.3 * glm::length(fitted.position - fitted.look_at);
   scene::Camera c = now;
   c.look_at = fitted.look_at;
-  const std::vector<glm::dvec3> pts = visible_points();
   for (int it = 0; it < 80; ++it) {
     c.position = c.look_at + dir * dist;
     scene::CameraFrame f;
@@ -333,17 +359,7 @@ int ViewSession::pick(double x, double y) const {
   return scene::pick_joint(*scene_, f.origin, f.direction(float(x), float(y)));
 }
 
-int ViewSession::find_joint(const std::string& name) const {
-  if (!skeleton_) return -1;
-  for (size_t j = 0; j < skeleton_->joints.size(); ++j)
-    if (skeleton_->joints[j].name == name) return int(j);
-  // "#N": by index (names need not be unique).
-  if (name.size() > 1 && name.size() < 12 && name[0] == '#' && name.find_first_not_of("0123456789", 1) == std::string::npos) {
-    const long long j = std::stoll(name.substr(1));
-    if (j < (long long)skeleton_->joints.size()) return int(j);
-  }
-  return -1;
-}
+int ViewSession::find_joint(const std::string& name) const { return skeleton_ ? tracer::find_joint(*skeleton_, name) : -1; }
 
 void ViewSession::set_dof(int joint, skel::Dof dof, double value) {
   if (!skeleton_ || joint < 0 || joint >= int(skeleton_->joints.size())) return;
@@ -394,14 +410,11 @@ bool ViewSession::step() {
   st.seed = settings_.seed;
   st.threads = settings_.threads;
   st.bounces = settings_.bounces;
-  {
-    // The studio preset follows the camera.
-    scene::CameraFrame f;
-    scene::make_camera_frame(camera_, settings_.width, settings_.height, f);
-    view_.lighting = camera_lighting(render_options(""), base_lighting_, f.forward);
-  }
   RenderStats stats;
   const int w = settings_.width, h = settings_.height;
+  scene::CameraFrame full;
+  scene::make_camera_frame(camera_, w, h, full);
+  view_.lighting = camera_lighting(look_options(), base_lighting_, full.forward);  // the studio preset follows the camera
   if (dirty_) {
     // A small, one-sample picture first, so that dragging stays fluid.
     const int s = settings_.preview_scale;
@@ -432,7 +445,7 @@ bool ViewSession::step() {
     st.sample_count = n;
     st.row_begin = band_row_;
     st.row_end = std::min(h, band_row_ + rows);
-    scene::make_camera_frame(camera_, w, h, view_.camera);
+    view_.camera = full;
     const auto t0 = std::chrono::steady_clock::now();
     const Film film = render(view_, st, stats);
     const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -480,10 +493,8 @@ void ViewSession::update_display(int row_begin, int row_end) {
   });
 }
 
-RenderOptions ViewSession::render_options(const std::string& output) const {
+RenderOptions ViewSession::look_options() const {
   RenderOptions o;
-  o.file = path_;
-  o.output = output;
   o.width = settings_.width;
   o.height = settings_.height;
   o.spp = settings_.spp;
@@ -501,6 +512,13 @@ RenderOptions ViewSession::render_options(const std::string& output) const {
   o.tonemap = settings_.tonemap;
   o.exposure = settings_.exposure;
   o.skin = settings_.skin;
+  return o;
+}
+
+RenderOptions ViewSession::render_options(const std::string& output) const {
+  RenderOptions o = look_options();
+  o.file = path_;
+  o.output = output;
   o.quiet = true;
   o.max_memory_bytes = default_max_memory();
   o.camera_pos = vec_text(camera_.position);
@@ -513,31 +531,11 @@ RenderOptions ViewSession::render_options(const std::string& output) const {
     o.time = time_;
   }
   o.pose = pose_settings();
-  o.command_line = render_command(output);
+  o.command_line = command_line_of(o, camera_options(camera_));
   return o;
 }
 
-std::string ViewSession::render_command(const std::string& output) const {
-  std::string cmd = "skelray render " + shell_word(path_) + " -o " + shell_word(output) +
-                    " --width " + std::to_string(settings_.width) + " --height " + std::to_string(settings_.height) +
-                    " --spp " + std::to_string(settings_.spp) + " --seed " + std::to_string(settings_.seed);
-  if (settings_.material != "colour") cmd += " --material " + settings_.material;
-  if (settings_.colors != "side") cmd += " --colors " + settings_.colors;
-  if (settings_.lights != "sun") cmd += " --lights " + settings_.lights;
-  if (settings_.bounces != 0) cmd += " --bounces " + std::to_string(settings_.bounces);
-  if (settings_.sun_angle != 3.0) cmd += " --sun-angle " + number_text(settings_.sun_angle);
-  if (!settings_.sun_dir.empty()) cmd += " --sun-dir " + shell_word(settings_.sun_dir);
-  if (settings_.sun_strength != 1.0) cmd += " --sun-strength " + number_text(settings_.sun_strength);
-  if (!settings_.env.empty()) cmd += " --env " + shell_word(settings_.env);
-  if (settings_.env_strength != 1.0) cmd += " --env-strength " + number_text(settings_.env_strength);
-  if (settings_.tonemap != "aces") cmd += " --tonemap " + settings_.tonemap;
-  if (settings_.exposure != 0.0) cmd += " --exposure " + number_text(settings_.exposure);
-  if (!settings_.skin.empty()) cmd += " --skin " + shell_word(settings_.skin);
-  if (animation_) cmd += " --anim " + shell_word(settings_.anim) + " --time " + number_text(time_);
-  cmd += " " + camera_options(camera_);
-  for (const std::string& p : pose_settings()) cmd += " --pose " + shell_word(p);
-  return cmd;
-}
+std::string ViewSession::render_command(const std::string& output) const { return render_options(output).command_line; }
 
 std::vector<std::string> ViewSession::pose_settings() const {
   if (!skeleton_ || !original_) return {};

@@ -114,7 +114,7 @@ class ViewSession {
   // Joints.
   // The joint seen at window pixel (x, y) (centre of a pixel: +0.5), or -1.
   int pick(double x, double y) const;
-  // The first joint of this name, or of index N for "#N"; -1 if none.
+  // The joint JOINT names (tracer::find_joint: a name or #N); -1 if none.
   int find_joint(const std::string& name) const;
   int selected() const { return selected_; }
   void select(int joint) { selected_ = joint; }
@@ -162,6 +162,9 @@ class ViewSession {
   std::string save(const std::string& base) const;
 
  private:
+  // The settings as render options: size, samples and look (no file,
+  // camera or pose); cheap, for every pass.
+  RenderOptions look_options() const;
   std::string rebuild();
   void restart() { dirty_ = true; }
   void update_display(int row_begin, int row_end);

@@ -312,10 +312,16 @@ TEST(ViewSession, TooLargeToParseIsALocatedError) {
 
 // ---- progressive rendering ----------------------------------------------------------
 
-TEST(ViewRender, SampleRangesAddUpToTheFullRender) {
+// test.skel from +z, one grey albedo, for renders of `width`×`height`.
+std::unique_ptr<test_support::RenderScene> grey_test_skel(int width, int height) {
   auto rs = test_support::make_render_scene(*test_support::load_sample("test.skel"));
-  ASSERT_EQ(scene::make_camera_frame(looking_down_z(), 48, 32, rs->view.camera), "");
+  EXPECT_EQ(scene::make_camera_frame(looking_down_z(), width, height, rs->view.camera), "");
   rs->view.joint_albedo.assign(rs->skeleton.joints.size(), glm::vec3(0.6f));
+  return rs;
+}
+
+TEST(ViewRender, SampleRangesAddUpToTheFullRender) {
+  auto rs = grey_test_skel(48, 32);
   tracer::RenderSettings st;
   st.width = 48;
   st.height = 32;
@@ -334,9 +340,7 @@ TEST(ViewRender, SampleRangesAddUpToTheFullRender) {
 }
 
 TEST(ViewRender, ABandRendersOnlyItsRowsAndThoseExactly) {
-  auto rs = test_support::make_render_scene(*test_support::load_sample("test.skel"));
-  ASSERT_EQ(scene::make_camera_frame(looking_down_z(), 40, 48, rs->view.camera), "");
-  rs->view.joint_albedo.assign(rs->skeleton.joints.size(), glm::vec3(0.6f));
+  auto rs = grey_test_skel(40, 48);
   tracer::RenderSettings st;
   st.width = 40;
   st.height = 48;
