@@ -24,7 +24,7 @@ add_library(tracer STATIC
 )
 target_link_libraries(tracer PUBLIC scene TBB::tbb PRIVATE PkgConfig::OIIO nlohmann_json::nlohmann_json)
 # sqrt without errno has no branch, so the per-lane ray loops vectorise.
-target_compile_options(tracer PRIVATE -fno-math-errno)
+target_compile_options(tracer PRIVATE -fno-math-errno -ffp-contract=off)
 
 # The window of `skelray view`: GLFW, OpenGL (only to show the image) and
 # Dear ImGui, kept out of the tracer library so tests of the view's state

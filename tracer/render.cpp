@@ -1,10 +1,13 @@
 #include "tracer/render.h"
 
 #include <algorithm>
-#if defined(__SSE__) || defined(__x86_64__)
+#if defined(__x86_64__)
+#include <immintrin.h>
+#elif defined(__SSE__)
 #include <xmmintrin.h>
 #endif
 #include <atomic>
+#include <bit>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -22,7 +25,7 @@ namespace tracer {
 namespace {
 
 constexpr int kTile = 16;     // tile edge in pixels
-constexpr int kPacket = 16;   // rays per Embree packet: a 4×4 pixel block
+constexpr int kPacket = kBlockLanes;  // rays per Embree packet: a 4×4 pixel block
 constexpr float kPi = 3.14159265358979f;
 
 // sin and cos of 2π·u for u in [0, 1), branch-free so lane loops vectorise
@@ -121,52 +124,33 @@ struct Packet {
   uint32_t sample;
 };
 
-// Index in the tile of lane k of the block at (bx, by).
-inline int tile_index(const TileBounds& b, int bx, int by, int k) { return (by - b.y0 + (k >> 2)) * kTile + (bx - b.x0 + (k & 3)); }
-
-// Index in TileScrambles of lane k of the block at (bx, by): blocks in row
-// order, 16 lanes each.
+// Where a tile keeps what belongs to lane k of the block at (bx, by)
+// (TileScrambles, TileAccum): blocks in row order, 16 lanes each, so a
+// packet's lanes are 16 neighbouring words that lane loops load and store
+// as vectors.
 inline int block_lane(const TileBounds& b, int bx, int by, int k) {
   return (((by - b.y0) >> 2) * (kTile >> 2) + ((bx - b.x0) >> 2)) * kPacket + k;
 }
 
+// The same slot for the pixel (x, y) of the tile.
+inline int pixel_slot(const TileBounds& b, int x, int y) {
+  const int dx = x - b.x0, dy = y - b.y0;
+  return ((dy >> 2) * (kTile >> 2) + (dx >> 2)) * kPacket + ((dy & 3) << 2) + (dx & 3);
+}
+
 // The 2-D samples of dimension `dim` for the 16 lanes of the block at
-// (bx, by), sample `s` (lanes outside the image get numbers, unused). The
-// same numbers as sample_2d, computed as a gather loop and
-// then one branch-free loop over the lanes for the Owen scramble, which
-// the compiler vectorises (it would not with the hash inside the gathers).
-// Built for AVX2 and SSE4.1 as well as the x86-64 baseline and chosen at
-// load time (GCC's target_clones): SSE2 has no 32-bit vector multiply, so
-// the baseline clone stays scalar. Every clone computes the same bits.
-__attribute__((target_clones("avx2", "sse4.1", "default")))
+// (bx, by), sample `s` (lanes outside the image get numbers, unused): the
+// same numbers as sample_2d, for all lanes at once (sample_block).
 void sample_lanes(const Context& c, const TileBounds& b, const TileScrambles& ts, uint32_t dim, uint32_t s, int bx,
-                  int by, float* __restrict u, float* __restrict v) {
-  uint32_t rx[kPacket], ry[kPacket];
-  const SobolTable& t = *c.table;
+                  int by, float* u, float* v) {
   const int first = block_lane(b, bx, by, 0);
-  const uint32_t* __restrict offset = &ts.offset[dim][first];
-  const uint32_t* __restrict sx = &ts.x_mask[dim][first];
-  const uint32_t* __restrict sy = &ts.y_mask[dim][first];
-  const uint32_t* __restrict xr = t.x_rev.data();
-  const uint32_t* __restrict yr = t.y_rev.data();
-  for (int k = 0; k < kPacket; ++k) {
-    uint32_t i = s + offset[k];
-    i -= i >= t.count ? t.count : 0u;
-    rx[k] = xr[i];
-    ry[k] = yr[i];
-  }
-  constexpr float kScale = 1.0f / 16777216.0f;
-  for (int k = 0; k < kPacket; ++k) {
-    const uint32_t a = reverse_bits(laine_karras(rx[k], sx[k])), q = reverse_bits(laine_karras(ry[k], sy[k]));
-    u[k] = float(int32_t(a >> 8)) * kScale;  // 24 bits: exact through a signed convert, which SSE2 has
-    v[k] = float(int32_t(q >> 8)) * kScale;
-  }
+  sample_block(*c.table, s, &ts.offset[dim][first], &ts.x_mask[dim][first], &ts.y_mask[dim][first], u, v);
 }
 
 // Camera rays of sample `s` through the block at (bx, by). The lane loops
 // are kept free of calls and branches so the compiler vectorises them.
 // With `centre`, every ray goes through its pixel's centre (the data layers' ray).
-__attribute__((target_clones("avx2", "default")))
+__attribute__((target_clones("arch=x86-64-v4", "avx2", "default")))
 void make_camera_rays(const Context& c, const TileBounds& b, const TileScrambles& ts, uint32_t s, int bx, int by,
                       Packet& pk, TileCounts& n, bool centre = false, const uint8_t* done = nullptr) {
   const scene::CameraFrame& cam = c.view->camera;
@@ -177,7 +161,7 @@ void make_camera_rays(const Context& c, const TileBounds& b, const TileScrambles
   const bool motion = c.view->scene->time_steps > 1;
   for (int k = 0; k < kPacket; ++k) {
     const int x = bx + (k & 3), y = by + (k >> 2);
-    const bool inside = x < b.x1 && y < b.y1 && !(done && done[tile_index(b, bx, by, k)]);
+    const bool inside = x < b.x1 && y < b.y1 && !(done && done[block_lane(b, bx, by, k)]);
     pk.valid[k] = inside ? -1 : 0;
     pk.shadow_valid[k] = pk.sky_valid[k] = 0;
     n.camera += inside;
@@ -280,7 +264,7 @@ void pick_layers(const TileBounds& b, const TileScrambles& ts, Packet& pk, const
 // vertex normals interpolated, and its light rays start from the
 // shading-normal-curved surface (Hanika 2021, "Hacking the shadow
 // terminator") so that smooth shading shows no faceted shadow line.
-__attribute__((target_clones("avx2", "default")))
+__attribute__((target_clones("arch=x86-64-v4", "avx2", "default")))
 void resolve_hits(const Context& c, const TileBounds& b, const TileScrambles& ts, Packet& pk, bool centre,
                   bool bounce = false) {
   const SceneView& view = *c.view;
@@ -375,7 +359,7 @@ void resolve_hits(const Context& c, const TileBounds& b, const TileScrambles& ts
 
 // Shadow and sky rays from the camera packet's hits (after resolve_hits).
 // `depth` is the path vertex (0: the camera ray's hit), which picks the sample dimensions.
-__attribute__((target_clones("avx2", "default")))
+__attribute__((target_clones("arch=x86-64-v4", "avx2", "default")))
 void make_light_rays(const Context& c, const TileBounds& b, const TileScrambles& ts, Packet& pk, TileCounts& n,
                      int depth = 0) {
   float sun_u[kPacket], sun_v[kPacket], sky_u[kPacket], sky_v[kPacket];
@@ -492,9 +476,9 @@ struct CryptoSlots {
   int n;
 };
 
-// A tile's sums over samples.
+// A tile's sums over samples, by block_lane.
 struct TileAccum {
-  glm::vec4 beauty[kTile * kTile];
+  float beauty[4][kTile * kTile];  // RGBA, one array per channel
   uint32_t count[kTile * kTile];  // samples taken
   float lum2[kTile * kTile];      // sum of squared luminance (adaptive sampling)
   uint8_t done[kTile * kTile];    // adaptive sampling: converged, or outside the image
@@ -521,7 +505,7 @@ void add_crypto(CryptoSlots& slots, float id) {
 // `bounce`, with --bounces: the radiance each lane's sky ray brought back
 // (sky where it escaped, the lit surface it met otherwise), replacing the
 // sky term.
-__attribute__((target_clones("avx2", "default")))
+__attribute__((target_clones("arch=x86-64-v4", "avx2", "default")))
 void shade(const Context& c, const TileBounds& b, const Packet& pk, TileAccum& acc, TileCounts& n,
            const glm::vec3* bounce = nullptr) {
   const SceneView& view = *c.view;
@@ -591,22 +575,30 @@ void shade(const Context& c, const TileBounds& b, const Packet& pk, TileAccum& a
   // every lane finite): add the lanes without branches, invalid ones as
   // zeros (their tile slots exist: blocks never leave the tile).
   if (!st.aovs && !(st.noise > 0) && !st.shadow_catcher) {
-    bool finite = true;
-    for (int k = 0; k < kPacket; ++k) finite &= std::isfinite(out[0][k] + out[1][k] + out[2][k] + out[3][k]);
-    if (finite) {
-      for (int k = 0; k < kPacket; ++k) {
-        const int ti = tile_index(b, pk.bx, pk.by, k);
-        const float w = pk.valid[k] ? 1.0f : 0.0f;
-        acc.beauty[ti] += glm::vec4(out[0][k] * w, out[1][k] * w, out[2][k] * w, out[3][k] * w);
-        acc.count[ti] += pk.valid[k] ? 1u : 0u;
+    // Finite: the exponent of the lanes' sum is not all ones (tested on
+    // the bits, which vectorises where std::isfinite does not).
+    uint32_t nonfinite = 0;
+    float w[kPacket];
+    for (int k = 0; k < kPacket; ++k) {
+      const uint32_t bits = std::bit_cast<uint32_t>(out[0][k] + out[1][k] + out[2][k] + out[3][k]);
+      nonfinite |= uint32_t((bits & 0x7f800000u) == 0x7f800000u);
+      w[k] = pk.valid[k] ? 1.0f : 0.0f;
+    }
+    if (!nonfinite) {
+      const int first = block_lane(b, pk.bx, pk.by, 0);
+      for (int ch = 0; ch < 4; ++ch) {
+        float* __restrict sum = &acc.beauty[ch][first];
+        for (int k = 0; k < kPacket; ++k) sum[k] += out[ch][k] * w[k];
       }
+      uint32_t* __restrict count = &acc.count[first];
+      for (int k = 0; k < kPacket; ++k) count[k] += pk.valid[k] ? 1u : 0u;
       return;
     }
   }
   const float sky_y = (sky.r + sky.g + sky.b) / 3.0f;
   for (int k = 0; k < kPacket; ++k) {
     if (!pk.valid[k]) continue;
-    const int ti = tile_index(b, pk.bx, pk.by, k);
+    const int ti = block_lane(b, pk.bx, pk.by, k);
     const bool hit = pk.sky_valid[k] != 0;
     const bool ground = pk.kind[k] == kGround;
     glm::vec4 sample(out[0][k], out[1][k], out[2][k], out[3][k]);
@@ -626,7 +618,7 @@ void shade(const Context& c, const TileBounds& b, const Packet& pk, TileAccum& a
                      pk.bx + (k & 3), pk.by + (k >> 2), pk.sample);
       continue;
     }
-    acc.beauty[ti] += sample;
+    for (int ch = 0; ch < 4; ++ch) acc.beauty[ch][ti] += sample[ch];
     if (st.noise > 0) {
       const float l = 0.2126f * sample.r + 0.7152f * sample.g + 0.0722f * sample.b;
       acc.lum2[ti] += l * l;
@@ -688,10 +680,10 @@ void trace_centres(const Context& c, const TileBounds& b, const TileScrambles& t
 void resolve_tile(const Context& c, const TileBounds& b, TileAccum& acc, Film& film) {
   for (int y = b.y0; y < b.y1; ++y) {
     for (int x = b.x0; x < b.x1; ++x) {
-      const int ti = (y - b.y0) * kTile + (x - b.x0);
+      const int ti = pixel_slot(b, x, y);
       const size_t i = film.index(x, y);
       const float inv = 1.0f / float(std::max(acc.count[ti], 1u));
-      film.rgba[i] = acc.beauty[ti] * inv;
+      film.rgba[i] = glm::vec4(acc.beauty[0][ti], acc.beauty[1][ti], acc.beauty[2][ti], acc.beauty[3][ti]) * inv;
       if (!film.samples.empty()) film.samples[i] = float(acc.count[ti]);
       if (!c.settings->aovs) continue;
       film.albedo[i] = acc.albedo[ti] * inv;
@@ -798,7 +790,7 @@ void trace_bounce(const Context& c, const TileBounds& b, const TileScrambles& ts
 bool block_done(const TileBounds& b, const TileAccum& acc, int bx, int by) {
   for (int k = 0; k < kPacket; ++k) {
     const int x = bx + (k & 3), y = by + (k >> 2);
-    if (x < b.x1 && y < b.y1 && !acc.done[tile_index(b, bx, by, k)]) return false;
+    if (x < b.x1 && y < b.y1 && !acc.done[block_lane(b, bx, by, k)]) return false;
   }
   return true;
 }
@@ -809,11 +801,10 @@ bool mark_converged(const Context& c, const TileBounds& b, TileAccum& acc) {
   bool any_left = false;
   for (int y = b.y0; y < b.y1; ++y) {
     for (int x = b.x0; x < b.x1; ++x) {
-      const int ti = (y - b.y0) * kTile + (x - b.x0);
+      const int ti = pixel_slot(b, x, y);
       if (acc.done[ti]) continue;
       const double n = double(acc.count[ti]);
-      const glm::vec4 sum = acc.beauty[ti];
-      const double mean = (0.2126 * sum.r + 0.7152 * sum.g + 0.0722 * sum.b) / n;
+      const double mean = (0.2126 * acc.beauty[0][ti] + 0.7152 * acc.beauty[1][ti] + 0.0722 * acc.beauty[2][ti]) / n;
       const double var = n > 1 ? std::max(0.0, (double(acc.lum2[ti]) / n - mean * mean) * n / (n - 1)) : 0.0;
       const double err = std::sqrt(var / n) / std::max(mean, 0.01);
       acc.done[ti] = err < double(c.settings->noise);
@@ -849,7 +840,7 @@ TileCounts render_tile(const Context& c, int tile, Film& film) {
   static thread_local TileScrambles ts;
   static thread_local TileAccum acc;
   make_scrambles(c, b, ts);
-  std::fill(std::begin(acc.beauty), std::end(acc.beauty), glm::vec4(0));
+  for (float* channel : acc.beauty) std::fill(channel, channel + kTile * kTile, 0.0f);
   if (c.settings->aovs) {
     std::fill(std::begin(acc.albedo), std::end(acc.albedo), glm::vec3(0));
     std::fill(std::begin(acc.occlusion), std::end(acc.occlusion), 0.0f);

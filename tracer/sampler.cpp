@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#if defined(__x86_64__)
+#include <immintrin.h>
+#endif
 
 namespace tracer {
 
@@ -28,11 +31,13 @@ SobolTable::SobolTable(uint32_t n) : count(n), x(n), y(n) {
     x_rev[i] = reverse_bits(x[i]);
     y_rev[i] = reverse_bits(y[i]);
   }
+  x_rev_is_index = true;
 }
 
 SobolTable SobolTable::random(uint32_t n, uint32_t seed) {
   SobolTable t(0);
   t.count = n;
+  t.x_rev_is_index = false;
   t.x.resize(n);
   t.y.resize(n);
   t.x_rev.resize(n);
@@ -115,5 +120,102 @@ PixelFilter::PixelFilter(FilterKind kind, float radius) : kind_(kind), radius_(r
     inverse_[size_t(k)] = float(-r + dx * (j + a));
   }
 }
+
+namespace {
+
+constexpr float kUnit24 = 1.0f / 16777216.0f;  // 24 bits: exact in a float, below 1
+
+// Built for AVX2 and SSE4.1 as well as the x86-64 baseline and chosen at
+// load time (GCC's target_clones): SSE2 has no 32-bit vector multiply, so
+// the baseline clone stays scalar. The gathers are a loop of their own, so
+// the hashing loop after them vectorises.
+__attribute__((target_clones("avx2", "sse4.1", "default")))
+void portable_block(const SobolTable& t, uint32_t index, const uint32_t* __restrict offset,
+                    const uint32_t* __restrict sx, const uint32_t* __restrict sy, float* __restrict u,
+                    float* __restrict v) {
+  uint32_t rx[kBlockLanes], ry[kBlockLanes];
+  const uint32_t* __restrict xr = t.x_rev.data();
+  const uint32_t* __restrict yr = t.y_rev.data();
+  for (int k = 0; k < kBlockLanes; ++k) {
+    uint32_t i = index + offset[k];
+    i -= i >= t.count ? t.count : 0u;
+    rx[k] = xr[i];
+    ry[k] = yr[i];
+  }
+  for (int k = 0; k < kBlockLanes; ++k) {
+    const uint32_t a = reverse_bits(laine_karras(rx[k], sx[k])), q = reverse_bits(laine_karras(ry[k], sy[k]));
+    u[k] = float(int32_t(a >> 8)) * kUnit24;  // a signed convert, which SSE2 has
+    v[k] = float(int32_t(q >> 8)) * kUnit24;
+  }
+}
+
+#if defined(__x86_64__)
+// GCC 12's AVX-512 headers trip its own -Wuninitialized on
+// _mm512_undefined_epi32 (GCC bug 105593, fixed in 13).
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wuninitialized"
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#define SKELRAY_GFNI_TARGET __attribute__((target("avx512f,avx512bw,gfni")))
+
+// laine_karras on 16 lanes.
+SKELRAY_GFNI_TARGET inline __m512i laine_karras16(__m512i x, __m512i seed) {
+  x = _mm512_add_epi32(x, seed);
+  x = _mm512_xor_si512(x, _mm512_mullo_epi32(x, _mm512_set1_epi32(int(0x6c50b47cu))));
+  x = _mm512_xor_si512(x, _mm512_mullo_epi32(x, _mm512_set1_epi32(int(0xb82f1e52u))));
+  x = _mm512_xor_si512(x, _mm512_mullo_epi32(x, _mm512_set1_epi32(int(0xc7afe638u))));
+  x = _mm512_xor_si512(x, _mm512_mullo_epi32(x, _mm512_set1_epi32(int(0x8d22f6e6u))));
+  return x;
+}
+
+// reverse_bits on 16 lanes: each byte's bits reversed by the affine map
+// whose matrix rows are single bits in reverse order, then the bytes of
+// each 32-bit lane reversed by a shuffle.
+SKELRAY_GFNI_TARGET inline __m512i reverse_bits16(__m512i x) {
+  const __m512i flip = _mm512_set1_epi64(0x8040201008040201LL);
+  x = _mm512_gf2p8affine_epi64_epi8(x, flip, 0);
+  const __m512i bytes = _mm512_set4_epi32(0x0c0d0e0f, 0x08090a0b, 0x04050607, 0x00010203);
+  return _mm512_shuffle_epi8(x, bytes);
+}
+
+SKELRAY_GFNI_TARGET void gfni_block(const SobolTable& t, uint32_t index, const uint32_t* offset,
+                                    const uint32_t* sx, const uint32_t* sy, float* u, float* v) {
+  const __m512i count = _mm512_set1_epi32(int(t.count));
+  __m512i i = _mm512_add_epi32(_mm512_set1_epi32(int(index)), _mm512_loadu_si512(offset));
+  i = _mm512_mask_sub_epi32(i, _mm512_cmpge_epu32_mask(i, count), i, count);
+  const __m512i rx = t.x_rev_is_index ? i : _mm512_i32gather_epi32(i, t.x_rev.data(), 4);
+  const __m512i ry = _mm512_i32gather_epi32(i, t.y_rev.data(), 4);
+  const __m512i a = reverse_bits16(laine_karras16(rx, _mm512_loadu_si512(sx)));
+  const __m512i q = reverse_bits16(laine_karras16(ry, _mm512_loadu_si512(sy)));
+  const __m512 scale = _mm512_set1_ps(kUnit24);
+  _mm512_storeu_ps(u, _mm512_mul_ps(_mm512_cvtepi32_ps(_mm512_srli_epi32(a, 8)), scale));
+  _mm512_storeu_ps(v, _mm512_mul_ps(_mm512_cvtepi32_ps(_mm512_srli_epi32(q, 8)), scale));
+}
+
+bool cpu_has_gfni512() {
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("gfni");
+}
+const bool kGfni512 = cpu_has_gfni512();
+#pragma GCC diagnostic pop
+#else
+constexpr bool kGfni512 = false;
+#endif
+
+}  // namespace
+
+void sample_block_portable(const SobolTable& table, uint32_t index, const uint32_t* offset, const uint32_t* x_mask,
+                           const uint32_t* y_mask, float* u, float* v) {
+  portable_block(table, index, offset, x_mask, y_mask, u, v);
+}
+
+void sample_block(const SobolTable& table, uint32_t index, const uint32_t* offset, const uint32_t* x_mask,
+                  const uint32_t* y_mask, float* u, float* v) {
+#if defined(__x86_64__)
+  if (kGfni512) return gfni_block(table, index, offset, x_mask, y_mask, u, v);
+#endif
+  portable_block(table, index, offset, x_mask, y_mask, u, v);
+}
+
+bool sample_block_vectorised() { return kGfni512; }
 
 }  // namespace tracer

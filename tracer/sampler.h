@@ -25,6 +25,9 @@ struct SobolTable {
   uint32_t count;
   std::vector<uint32_t> x, y;
   std::vector<uint32_t> x_rev, y_rev;  // the same, bit-reversed (what the Owen scramble hashes)
+  // True when x_rev[i] == i, as for the Sobol points (x is the index's bit
+  // reversal): sample_block then skips that table.
+  bool x_rev_is_index = false;
 };
 
 // How one pixel draws its points of one sample dimension: an Owen scramble
@@ -94,6 +97,22 @@ inline glm::vec2 sample_2d(const SobolTable& table, const Scramble& s, uint32_t 
   return {float(reverse_bits(laine_karras(table.x_rev[i], s.x_mask)) >> 8) * kScale,
           float(reverse_bits(laine_karras(table.y_rev[i], s.y_mask)) >> 8) * kScale};
 }
+
+// The points of sample `index` for 16 pixels at once (one packet's lanes):
+// for lane k, sample_2d with the scramble (x_mask[k], y_mask[k],
+// offset[k]), as float32 into u[k], v[k]. Where the CPU has AVX-512 and
+// GFNI it runs as one vector per step, reversing bits with two byte
+// instructions (an affine transform over GF(2), then a byte shuffle);
+// elsewhere as a loop the compiler vectorises. All integer arithmetic, so
+// every path gives the same bits.
+constexpr int kBlockLanes = 16;
+void sample_block(const SobolTable& table, uint32_t index, const uint32_t* offset, const uint32_t* x_mask,
+                  const uint32_t* y_mask, float* u, float* v);
+// The same by the portable loop whatever the CPU (tests compare the two).
+void sample_block_portable(const SobolTable& table, uint32_t index, const uint32_t* offset, const uint32_t* x_mask,
+                           const uint32_t* y_mask, float* u, float* v);
+// True where sample_block takes the AVX-512/GFNI path.
+bool sample_block_vectorised();
 
 // Maps u in [0,1) to an offset in [-1, 1] distributed as the tent filter of
 // radius 1 pixel (filter importance sampling: every sample has weight 1).

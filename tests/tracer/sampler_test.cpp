@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <set>
 #include <utility>
 #include <vector>
@@ -332,3 +333,53 @@ TEST(sampler_pixel_filter, NamesAndDefaults) {
 }
 
 }  // namespace filter_tests
+
+// sample_block gives, lane by lane, exactly sample_2d's numbers: by the
+// AVX-512/GFNI path where this CPU has one, and by the portable loop
+// always. Indices run over the whole table, so offsets wrap.
+TEST(sampler_block, EveryLaneEqualsSample2dBitForBit) {
+  if (!tracer::sample_block_vectorised())
+    std::printf("note: this CPU has no AVX-512 with GFNI; only the portable path is compared\n");
+  for (const uint32_t count : {1u, 5u, 16u, 64u, 1000u}) {
+    for (const bool random : {false, true}) {
+      const tracer::SobolTable table = random ? tracer::SobolTable::random(count, 7) : tracer::SobolTable(count);
+      for (uint32_t dim = 0; dim < 3; ++dim) {
+        uint32_t offset[tracer::kBlockLanes], xm[tracer::kBlockLanes], ym[tracer::kBlockLanes];
+        for (int k = 0; k < tracer::kBlockLanes; ++k) {
+          const tracer::Scramble s = tracer::scramble_for(3, uint32_t(k * 977 + 11), dim, count);
+          offset[k] = s.offset, xm[k] = s.x_mask, ym[k] = s.y_mask;
+        }
+        for (uint32_t index = 0; index < count; ++index) {
+          float u[tracer::kBlockLanes], v[tracer::kBlockLanes], pu[tracer::kBlockLanes], pv[tracer::kBlockLanes];
+          tracer::sample_block(table, index, offset, xm, ym, u, v);
+          tracer::sample_block_portable(table, index, offset, xm, ym, pu, pv);
+          for (int k = 0; k < tracer::kBlockLanes; ++k) {
+            const glm::vec2 want = tracer::sample_2d(table, {xm[k], ym[k], offset[k]}, index);
+            ASSERT_EQ(u[k], want.x) << "count " << count << " index " << index << " lane " << k;
+            ASSERT_EQ(v[k], want.y) << "count " << count << " index " << index << " lane " << k;
+            ASSERT_EQ(pu[k], want.x) << "portable, count " << count << " index " << index << " lane " << k;
+            ASSERT_EQ(pv[k], want.y) << "portable, count " << count << " index " << index << " lane " << k;
+          }
+        }
+      }
+    }
+  }
+}
+
+// The bit reversal both paths build on, against hand values.
+TEST(sampler_block, ReverseBitsHandValues) {
+  EXPECT_EQ(tracer::reverse_bits(1u), 0x80000000u);
+  EXPECT_EQ(tracer::reverse_bits(0x80000000u), 1u);
+  EXPECT_EQ(tracer::reverse_bits(0x0000000Fu), 0xF0000000u);
+  EXPECT_EQ(tracer::reverse_bits(0x12345678u), 0x1E6A2C48u);
+  EXPECT_EQ(tracer::reverse_bits(0xFFFF0000u), 0x0000FFFFu);
+}
+
+// The shortcut sample_block takes for Sobol tables holds: x is the index's
+// bit reversal, so its reversal is the index itself; random tables say not.
+TEST(sampler_block, SobolXReversedIsTheIndex) {
+  const tracer::SobolTable t(256);
+  ASSERT_TRUE(t.x_rev_is_index);
+  for (uint32_t i = 0; i < t.count; ++i) ASSERT_EQ(t.x_rev[i], i) << i;
+  EXPECT_FALSE(tracer::SobolTable::random(256, 1).x_rev_is_index);
+}
