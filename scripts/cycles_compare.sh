@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # skelray against Blender's Cycles on the same scene (issue #7's yardstick):
 # the boxes of a skeleton, a ground, a hard sun and a uniform sky, direct
-# light only, at the same size, camera and samples, on the same threads.
+# light only, at the same size, camera and samples, on the same threads, and
+# by default the same pixel filter (Cycles' Blackman-Harris, 1.5 px wide).
 #
 #   scripts/cycles_compare.sh [FILE.skel] [SPP]     (default dragon.skel, 64)
 #
@@ -20,6 +21,9 @@ width=${WIDTH:-1280}
 height=${HEIGHT:-720}
 threads=${THREADS:-2}
 skelray=${SKELRAY:-build/tracer/skelray}
+# The pixel filter: by default Cycles' own (Blackman-Harris 1.5 px wide), so
+# both draw the same image; FILTER="tent 1" gives skelray's default look.
+read -r filter filter_width <<< "${FILTER:-blackman-harris 0.75}"
 command -v blender > /dev/null || { echo "cycles_compare: blender is not installed (apt-get install blender)" >&2; exit 2; }
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
@@ -48,11 +52,11 @@ cycles() {  # SPP SEED OUT -> seconds
 
 skelray_render() {  # SPP SEED OUT -> seconds (the EXR's renderTime)
   "$skelray" render "$skel" -o "$3" --spp "$1" --seed "$2" --width "$width" --height "$height" --threads "$threads" \
-    --sun-angle 0 --color 0.7,0.66,0.6 --camera-pos "$pos" --look-at "$look" --fov "$fov" --aov none -q
+    --sun-angle 0 --filter "$filter" --filter-width "$filter_width" --color 0.7,0.66,0.6 --camera-pos "$pos" --look-at "$look" --fov "$fov" --aov none -q
   oiiotool --info -v "$3" | awk '/renderTime/ {print $2}'
 }
 
-echo "cycles_compare: $skel, ${width}x${height}, $spp spp, $threads threads, camera $pos -> $look (fov $fov)"
+echo "cycles_compare: $skel, ${width}x${height}, $spp spp, $threads threads, camera $pos -> $look (fov $fov), skelray filter $filter $filter_width"
 c1=$(cycles "$spp" 1 "$work/c1.exr")
 c2=$(cycles "$spp" 2 "$work/c2.exr")
 cn=$(noise "$work/c1.exr" "$work/c2.exr")

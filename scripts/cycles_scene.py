@@ -115,6 +115,10 @@ c.samples = spp
 c.seed = seed
 c.use_adaptive_sampling = False
 c.use_denoising = False
+# Cycles' default pixel filter, named: Blackman-Harris 1.5 px wide, which
+# skelray draws as --filter blackman-harris --filter-width 0.75 (a radius).
+c.pixel_filter_type = "BLACKMAN_HARRIS"
+c.filter_width = 1.5
 c.max_bounces = 0
 c.diffuse_bounces = 0
 c.glossy_bounces = 0
