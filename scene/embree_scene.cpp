@@ -238,6 +238,9 @@ std::string build_scene(const EmbreeDevice& device, const skel::Skeleton& skelet
     const float r = float(60.0 * size);
     const float y = out.ground_y;
     const float cx = float(c.x), cz = float(c.z);
+    out.ground_x = cx;
+    out.ground_z = cz;
+    out.ground_half = r;
     std::vector<glm::vec3> v = {{cx - r, y, cz - r}, {cx - r, y, cz + r}, {cx + r, y, cz + r}, {cx + r, y, cz - r}};
     RTCGeometry ground = new_quads(dev, v, {{0, 1, 2, 3}});
     rtcSetGeometryMask(ground, kMaskGround);

@@ -85,6 +85,9 @@ struct SkeletonScene {
   int time_steps = 1;
   bool has_ground = false;
   float ground_y = 0;
+  // The ground is the square |x - ground_x|, |z - ground_z| < ground_half at
+  // height ground_y (wide, but finite: rays that pass its edge see the sky).
+  float ground_x = 0, ground_z = 0, ground_half = 0;
   skel::Bounds bounds = {};  // of the skeleton's boxes, world space
   float scale = 1;           // size of the scene, for ray offsets
   // World-space unit normal of each face of each joint's box (primID order

@@ -8,6 +8,7 @@
 #endif
 #include <atomic>
 #include <bit>
+#include <cfloat>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -47,6 +48,22 @@ inline void sincos_turns(float u, float& s, float& c) {
 }
 
 
+// The ground's square, for the lane loops.
+struct GroundSquare {
+  float y, x, z, half;
+
+  // 1 if the ray from p along d surely ends on the ground (it goes down
+  // from above the ground and lands inside the square), else 0. The flags
+  // are combined as ints, which GCC vectorises where it turns && (or a
+  // product of flags) into jumps (d.y = 0 lands at NaN or infinity, never
+  // inside).
+  float meets(float px, float py, float pz, float dx, float dy, float dz) const {
+    const float t = (py - y) / -dy;
+    const float hx = px + t * dx - x, hz = pz + t * dz - z;
+    return float(int(dy < 0) & int(py > y) & int(std::abs(hx) < half) & int(std::abs(hz) < half));
+  }
+};
+
 // Per-render constants shared by all tiles.
 struct Context {
   const SceneView* view;
@@ -64,6 +81,10 @@ struct Context {
   glm::vec3 light_weight[kMaxLights];
   float light_cdf[kMaxLights];
   float eps;
+  // With a ground and no bounces, sky rays that would surely end on the
+  // ground are mirrored above it (see ground_twin_weight); its square.
+  bool mirror_sky;
+  GroundSquare ground;
   int tiles_x;
   bool ghost;  // skin drawn over the boxes: camera rays trace both, and pick one
 };
@@ -120,6 +141,8 @@ struct Packet {
   int valid[kPacket];
   int shadow_valid[kPacket];
   int sky_valid[kPacket];  // set exactly where the camera ray hit
+  int sky_trace[kPacket];  // where a sky ray is traced: sky_valid, less lanes of sky_weight 0
+  float sky_weight[kPacket];  // the sky ray's estimator weight (ground_twin_weight)
   float cos_sun[kPacket];
   int bx, by;
   uint32_t sample;
@@ -358,6 +381,31 @@ void resolve_hits(const Context& c, const TileBounds& b, const TileScrambles& ts
 }
 
 
+// Sky rays (no bounces) only test visibility, and the ground hides every
+// direction that meets it, so a cosine-sampled direction that would meet the
+// ground is mirrored in the horizontal plane instead of traced into it. The
+// mirrored direction d can then have been drawn two ways, as itself and as
+// its mirror image m (when m meets the ground), so its density is
+// (n.d + n.m)/pi and the estimator's weight is n.d / (n.d + n.m) in place
+// of 1 (0 where d is behind the surface). The expectation is unchanged (the
+// square's edge is honoured: a ray that passes it is traced as before), and
+// an open vertical face, whose lower half-sky is all ground, gets weight 1/2
+// on every sample instead of 1 on half of them: no noise. Returns the
+// weight and mirrors dy in place.
+inline float ground_twin_weight(const GroundSquare& g, float nx, float ny, float nz, float px, float py, float pz,
+                                float dx, float& dy, float dz) {
+  const float d_y = dy * (1.0f - 2.0f * g.meets(px, py, pz, dx, dy, dz));  // exact: dy or -dy
+  const float cos_d = std::max(0.0f, nx * dx + ny * d_y + nz * dz);
+  const float cos_m = std::max(0.0f, nx * dx - ny * d_y + nz * dz);
+  const float sum = cos_d + cos_m;
+  const float twin = g.meets(px, py, pz, dx, -d_y, dz);
+  // Divided unconditionally, so the loop has no branch: a sum below
+  // FLT_MIN is 0 under denormals-are-zero, and then so is cos_d.
+  const float shared = cos_d / std::max(sum, FLT_MIN);
+  dy = d_y;
+  return shared * twin + (1.0f - twin);  // exact: shared or 1
+}
+
 // Shadow and sky rays from the camera packet's hits (after resolve_hits).
 // `depth` is the path vertex (0: the camera ray's hit), which picks the sample dimensions.
 __attribute__((target_clones("arch=x86-64-v4", "avx2", "default")))
@@ -430,7 +478,21 @@ void make_light_rays(const Context& c, const TileBounds& b, const TileScrambles&
     pk.sky.dir_x[k] = tx * (rr * cs) + bx * (rr * ss) + ax * z;
     pk.sky.dir_y[k] = ty * (rr * cs) + by * (rr * ss) + ay * z;
     pk.sky.dir_z[k] = tz * (rr * cs) + bz * (rr * ss) + az * z;
+    pk.sky_weight[k] = 1.0f;
   }
+  if (depth == 0 && c.mirror_sky) {
+    const GroundSquare g = c.ground;
+    float weight[kPacket], dir_y[kPacket];
+    for (int k = 0; k < kPacket; ++k) {
+      float dy = pk.sky.dir_y[k];
+      weight[k] = ground_twin_weight(g, pk.nx[k], pk.ny[k], pk.nz[k], pk.ox[k], pk.oy[k], pk.oz[k], pk.sky.dir_x[k],
+                                     dy, pk.sky.dir_z[k]);
+      dir_y[k] = dy;
+    }
+    std::copy(weight, weight + kPacket, pk.sky_weight);
+    std::copy(dir_y, dir_y + kPacket, pk.sky.dir_y);
+  }
+  for (int k = 0; k < kPacket; ++k) pk.sky_trace[k] = (pk.sky_weight[k] > 0) ? pk.sky_valid[k] : 0;
   for (RTCRay16* ray : {&pk.shadow, &pk.sky}) {
     for (int k = 0; k < kPacket; ++k) {
       ray->tnear[k] = 0.0f;
@@ -444,7 +506,7 @@ void make_light_rays(const Context& c, const TileBounds& b, const TileScrambles&
   if (c.view->normals_only) return;  // made for the lanes' flags, never traced
   for (int k = 0; k < kPacket; ++k) {
     n.shadow += pk.shadow_valid[k] != 0;
-    n.sky += pk.sky_valid[k] != 0;
+    n.sky += pk.sky_trace[k] != 0;
   }
 }
 
@@ -529,7 +591,7 @@ void shade(const Context& c, const TileBounds& b, const Packet& pk, TileAccum& a
   for (int k = 0; k < kPacket; ++k) {
     // Occluded rays come back with tfar = -inf.
     sun_w[k] = (pk.shadow_valid[k] && pk.shadow.tfar[k] >= 0) ? pk.cos_sun[k] : 0.0f;
-    sky_w[k] = pk.sky.tfar[k] >= 0 ? 1.0f : 0.0f;
+    sky_w[k] = pk.sky.tfar[k] >= 0 ? pk.sky_weight[k] : 0.0f;
     // The background: sky_background() written out for the lane loop.
     const float up = std::sqrt(std::clamp(pk.primary.ray.dir_y[k], 0.0f, 1.0f));
     const bool hit = pk.sky_valid[k] != 0;
@@ -549,7 +611,7 @@ void shade(const Context& c, const TileBounds& b, const Packet& pk, TileAccum& a
         out[2][k] = background_alpha * e.b;
       } else if (!bounce) {
         const glm::vec3 e =
-            sky_w[k] > 0 ? sky_along(view, pk.sky.dir_x[k], pk.sky.dir_y[k], pk.sky.dir_z[k]) : glm::vec3(0);
+            sky_w[k] > 0 ? sky_along(view, pk.sky.dir_x[k], pk.sky.dir_y[k], pk.sky.dir_z[k]) * sky_w[k] : glm::vec3(0);
         out[0][k] = ar[k] * (sun_r[k] * sun_w[k] + e.r);
         out[1][k] = ag[k] * (sun_g[k] * sun_w[k] + e.g);
         out[2][k] = ab[k] * (sun_b[k] * sun_w[k] + e.b);
@@ -770,7 +832,7 @@ void trace_bounce(const Context& c, const TileBounds& b, const TileScrambles& ts
   if (depth < c.settings->bounces) {
     trace_bounce(c, b, ts, root, incoherent, q, depth + 1, n, further);
   } else {
-    rtcOccluded16(q.sky_valid, root, &incoherent, &q.sky);
+    rtcOccluded16(q.sky_trace, root, &incoherent, &q.sky);
     for (int k = 0; k < kPacket; ++k)
       further[k] = q.sky.tfar[k] < 0 ? glm::vec3(0) : sky_along(*c.view, q.sky.dir_x[k], q.sky.dir_y[k], q.sky.dir_z[k]);
   }
@@ -897,7 +959,7 @@ TileCounts render_tile(const Context& c, int tile, Film& film) {
       } else {
         for (Packet& pk : pks) {
           rtcOccluded16(pk.shadow_valid, root, &ctx.incoherent, &pk.shadow);
-          rtcOccluded16(pk.sky_valid, root, &ctx.incoherent, &pk.sky);
+          rtcOccluded16(pk.sky_trace, root, &ctx.incoherent, &pk.sky);
         }
         for (Packet& pk : pks) shade(c, b, pk, acc, n);
       }
@@ -936,7 +998,7 @@ TileCounts trace_tile(const Context& c, int tile, double& embree_seconds) {
   t0 = Clock::now();
   for (Packet& pk : packets) {
     rtcOccluded16(pk.shadow_valid, root, &ctx.incoherent, &pk.shadow);
-    rtcOccluded16(pk.sky_valid, root, &ctx.incoherent, &pk.sky);
+    rtcOccluded16(pk.sky_trace, root, &ctx.incoherent, &pk.sky);
   }
   embree_seconds += std::chrono::duration<double>(Clock::now() - t0).count();
   return n;
@@ -980,6 +1042,9 @@ Context make_context(const SceneView& view, const RenderSettings& st, const Sobo
     c.light_weight[i] = p > 0 ? l.irradiance / (kPi * p) : glm::vec3(0);
   }
   c.eps = 1e-4f * view.scene->scale;
+  const scene::SkeletonScene& sc = *view.scene;
+  c.mirror_sky = sc.has_ground && st.bounces == 0 && !view.normals_only;
+  c.ground = {sc.ground_y, sc.ground_x, sc.ground_z, sc.ground_half};
   c.tiles_x = (st.width + kTile - 1) / kTile;
   c.ghost = view.scene->skin && view.scene->has_boxes;
   return c;
