@@ -93,7 +93,33 @@ struct InfoOptions {
 // `skelray info`: the joint tree, or its JSON form, on stdout.
 int run_info(const InfoOptions& options);
 
-struct RenderOptions {
+// How a still looks, the same for `render` and `view` (which registers
+// these options once for both, see main.cpp, and saves through run_render).
+struct LookOptions {
+  std::string material = "colour";  // colour | clay | normals | limits
+  std::string colors = "side";
+  std::string color = {};           // one colour R,G,B for every joint (and the skin)
+  std::string lights = "sun";       // sun | three-point
+  int bounces = 0;                  // diffuse bounces (0..4)
+  std::string sun_dir = {};
+  double sun_angle = 3.0;
+  double sun_strength = 1;          // the sun's (and preset lights') multiplier
+  std::string env = {};             // a latitude-longitude environment map (EXR/HDR) as the sky
+  double env_strength = 1;          // its multiplier
+  std::string tonemap = "aces";     // display images: aces | filmic | shoulder | none
+  double exposure = 0;              // display images: EV (stops)
+  std::string filter = "tent";      // box | tent | gaussian | blackman-harris
+  double filter_width = 0;          // filter radius in pixels; 0: the filter's default
+  std::string skin = {};            // a .skin mesh on the skeleton
+};
+
+// Checks the look's names and ranges (not its files): "" or what is wrong,
+// naming the option.
+std::string check_look(const LookOptions& look);
+// The colour of --color (checked), or the single colour's default.
+glm::dvec3 look_single_color(const LookOptions& look);
+
+struct RenderOptions : LookOptions {
   std::string file = {};
   std::string output = {};
   int width = 960;
@@ -133,24 +159,9 @@ struct RenderOptions {
   std::string look_at = {};
   std::string up = "0,1,0";
   double fov = 35.0;
-  std::string sun_dir = {};
-  double sun_angle = 3.0;
-  std::string colors = "side";
-  std::string color = {};
-  std::string skin = {};  // a .skin mesh to render on the skeleton
   bool boxes = false;     // with --skin: the joint boxes too, seen through the skin
-  std::string tonemap = "aces";  // display images: aces | filmic | shoulder | none
-  double exposure = 0;           // display images: EV (stops)
-  std::string material = "colour";  // colour | clay | normals | limits
-  std::string filter = "tent";      // box | tent | gaussian | blackman-harris
-  double filter_width = 0;          // filter radius in pixels; 0: the filter's default
-  double noise = 0;                 // adaptive sampling threshold (relative error); 0: off
-  int bounces = 0;                  // diffuse bounces (0..4)
-  std::string lights = "sun";       // sun | three-point
-  std::string env = {};             // a latitude-longitude environment map (EXR/HDR) as the sky
-  double env_strength = 1;          // its multiplier
-  double sun_strength = 1;          // the sun's (and preset lights') multiplier
-  double time_limit = 0;            // seconds; 0: none
+  double noise = 0;       // adaptive sampling threshold (relative error); 0: off
+  double time_limit = 0;  // seconds; 0: none
   std::vector<std::string> pose = {};  // JOINT.DOF=VALUE settings applied over the file's (and --anim's) pose
   double time = std::nan("");          // with --anim: a still of the animation at this time (seconds)
 };
@@ -160,10 +171,10 @@ int run_render(const RenderOptions& options);
 
 // The lighting the options ask for (--sun-dir, --sun-angle, --sun-strength;
 // --lights is checked): "" or what is wrong.
-std::string parse_lighting(const RenderOptions& options, scene::Lighting& out);
+std::string parse_lighting(const LookOptions& options, scene::Lighting& out);
 // The lighting for a camera looking along `forward`: `base`, or with
 // --lights three-point the studio preset set from that camera.
-scene::Lighting camera_lighting(const RenderOptions& options, const scene::Lighting& base, const glm::vec3& forward);
+scene::Lighting camera_lighting(const LookOptions& options, const scene::Lighting& base, const glm::vec3& forward);
 
 struct BenchOptions {
   std::string file = {};

@@ -13,6 +13,38 @@
 #define SKELRAY_DATA_DIR "../shared/data"
 #endif
 
+namespace {
+
+// The options of how a still looks, the same for `render` and `view`.
+void add_look_options(CLI::App* cmd, tracer::LookOptions& look) {
+  cmd->add_option("--sun-dir", look.sun_dir, "Direction toward the sun X,Y,Z");
+  cmd->add_option("--sun-angle", look.sun_angle, "Apparent diameter of the sun in degrees (0: hard shadows)")
+      ->capture_default_str();
+  cmd->add_option("--colors", look.colors, "Joint colours: side (left warm, right cool, centre grey)|joint|depth|single")->capture_default_str();
+  cmd->add_option("--color", look.color, "One colour R,G,B (linear, 0..1) for every joint (and the skin)");
+  cmd->add_option("--skin", look.skin, "Render this .skin mesh riding on the skeleton (instead of the boxes)");
+  cmd->add_option("--tonemap", look.tonemap, "Tone curve of display images and the view's window: aces|filmic|shoulder|none")
+      ->capture_default_str();
+  cmd->add_option("--exposure", look.exposure, "Exposure of display images and the view's window, in stops (EXR stays untouched)")
+      ->capture_default_str();
+  cmd->add_option("--filter", look.filter, "Pixel filter: box|tent|gaussian|blackman-harris (importance-sampled)")
+      ->capture_default_str();
+  cmd->add_option("--filter-width", look.filter_width, "Filter radius in pixels (0: box 0.5, tent 1, gaussian 1.5, blackman-harris 2)")
+      ->capture_default_str();
+  cmd->add_option("--lights", look.lights, "sun (with the sky) | three-point (key, fill and rim set from the camera)")
+      ->capture_default_str();
+  cmd->add_option("--env", look.env, "Environment map (latitude-longitude EXR/HDR, linear) as the sky and background");
+  cmd->add_option("--env-strength", look.env_strength, "Multiplier of --env")->capture_default_str();
+  cmd->add_option("--sun-strength", look.sun_strength, "Multiplier of the sun (and the preset's lights); 0 with --env")
+      ->capture_default_str();
+  cmd->add_option("--bounces", look.bounces, "Diffuse bounces of global illumination, 0 to 4 (0: sun and sky only)")
+      ->capture_default_str();
+  cmd->add_option("--material", look.material, "colour (per-joint, by side)|clay|normals|limits (near a DOF limit: red)")
+      ->capture_default_str();
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   CLI::App app{"skelray: ray-traced stills of character skeletons (.skel)"};
   app.require_subcommand(1);
@@ -75,34 +107,11 @@ int main(int argc, char** argv) {
   render_cmd->add_option("--look-at", r.look_at, "Point the explicit camera looks at (default: bounds centre)");
   render_cmd->add_option("--up", r.up, "Up vector of the explicit camera")->capture_default_str();
   render_cmd->add_option("--fov", r.fov, "Vertical field of view in degrees")->capture_default_str();
-  render_cmd->add_option("--sun-dir", r.sun_dir, "Direction toward the sun X,Y,Z");
-  render_cmd->add_option("--sun-angle", r.sun_angle, "Apparent diameter of the sun in degrees (0: hard shadows)")
-      ->capture_default_str();
-  render_cmd->add_option("--colors", r.colors, "Joint colours: side (left warm, right cool, centre grey)|joint|depth|single")->capture_default_str();
-  render_cmd->add_option("--color", r.color, "One colour R,G,B (linear, 0..1) for every joint (and the skin)");
-  render_cmd->add_option("--skin", r.skin, "Render this .skin mesh riding on the skeleton (instead of the boxes)");
+  add_look_options(render_cmd, r);
   render_cmd->add_flag("--boxes", r.boxes, "With --skin: draw the joint boxes too, seen through a ghosted skin");
-  render_cmd->add_option("--tonemap", r.tonemap, "Display images' tone curve: aces|filmic|shoulder|none")
-      ->capture_default_str();
-  render_cmd->add_option("--exposure", r.exposure, "Display images' exposure in stops (EXR stays untouched)")
-      ->capture_default_str();
-  render_cmd->add_option("--filter", r.filter, "Pixel filter: box|tent|gaussian|blackman-harris (importance-sampled)")
-      ->capture_default_str();
-  render_cmd->add_option("--filter-width", r.filter_width, "Filter radius in pixels (0: box 0.5, tent 1, gaussian 1.5, blackman-harris 2)")
-      ->capture_default_str();
-  render_cmd->add_option("--lights", r.lights, "sun (with the sky) | three-point (key, fill and rim set from the camera)")
-      ->capture_default_str();
-  render_cmd->add_option("--env", r.env, "Environment map (latitude-longitude EXR/HDR, linear) as the sky and background");
-  render_cmd->add_option("--env-strength", r.env_strength, "Multiplier of --env")->capture_default_str();
-  render_cmd->add_option("--sun-strength", r.sun_strength, "Multiplier of the sun (and the preset's lights); 0 with --env")
-      ->capture_default_str();
-  render_cmd->add_option("--bounces", r.bounces, "Diffuse bounces of global illumination, 0 to 4 (0: sun and sky only)")
-      ->capture_default_str();
   render_cmd->add_option("--noise", r.noise, "Adaptive sampling: stop a pixel once its relative error is below this (e.g. 0.02); --spp is the most")
       ->capture_default_str();
   render_cmd->add_option("--time-limit", r.time_limit, "Seconds per frame: the largest power-of-two spp (up to --spp) that fits, after a 16-spp pilot")
-      ->capture_default_str();
-  render_cmd->add_option("--material", r.material, "colour (per-joint, by side)|clay|normals|limits (near a DOF limit: red)")
       ->capture_default_str();
   render_cmd->add_option("--pose", r.pose, "Set a DOF over the file's pose: JOINT.DOF=VALUE (JOINT a name or #index; DOF rotx..transz; radians), repeatable; clamped to its limits");
 
@@ -136,22 +145,7 @@ int main(int argc, char** argv) {
   view_cmd->add_option("--spp", v.settings.spp, "Samples per pixel the view refines to (and saves with)")->capture_default_str();
   view_cmd->add_option("--seed", v.settings.seed, "Random seed")->capture_default_str();
   view_cmd->add_option("--threads", v.settings.threads, "Worker threads (0: all cores)")->capture_default_str();
-  view_cmd->add_option("--material", v.settings.material, "colour|clay|normals|limits")->capture_default_str();
-  view_cmd->add_option("--colors", v.settings.colors, "side|joint|depth|single")->capture_default_str();
-  view_cmd->add_option("--lights", v.settings.lights, "sun | three-point (set from the camera as it moves)")
-      ->capture_default_str();
-  view_cmd->add_option("--bounces", v.settings.bounces, "Diffuse bounces, 0 to 4")->capture_default_str();
-  view_cmd->add_option("--sun-angle", v.settings.sun_angle, "Apparent diameter of the sun in degrees")->capture_default_str();
-  view_cmd->add_option("--sun-dir", v.settings.sun_dir, "Direction toward the sun X,Y,Z");
-  view_cmd->add_option("--sun-strength", v.settings.sun_strength, "Multiplier of the sun (and the preset's lights)")
-      ->capture_default_str();
-  view_cmd->add_option("--env", v.settings.env, "Environment map (latitude-longitude EXR/HDR, linear) as the sky");
-  view_cmd->add_option("--env-strength", v.settings.env_strength, "Multiplier of --env")->capture_default_str();
-  view_cmd->add_option("--tonemap", v.settings.tonemap, "Tone curve of the window and the saved PNG: aces|filmic|shoulder|none")
-      ->capture_default_str();
-  view_cmd->add_option("--exposure", v.settings.exposure, "Exposure in stops (the window and the saved PNG)")
-      ->capture_default_str();
-  view_cmd->add_option("--skin", v.settings.skin, "A .skin mesh riding on the skeleton");
+  add_look_options(view_cmd, v.settings);
   view_cmd->add_option("--anim", v.settings.anim, "A .anim to play (Space), scrub in the panel");
   view_cmd->add_option("--preview-scale", v.settings.preview_scale, "After a change, first an image this many times smaller")
       ->capture_default_str();

@@ -101,7 +101,7 @@ int bad_option(const std::string& message) {
 
 }  // namespace
 
-std::string parse_lighting(const RenderOptions& o, scene::Lighting& out) {
+std::string parse_lighting(const LookOptions& o, scene::Lighting& out) {
   if (!(o.sun_strength >= 0 && o.sun_strength < 1e6)) return "--sun-strength must be 0 or more";
   if (o.lights != "sun" && o.lights != "three-point")
     return "--lights expects sun or three-point, found '" + o.lights + "'";
@@ -117,13 +117,41 @@ std::string parse_lighting(const RenderOptions& o, scene::Lighting& out) {
   return {};
 }
 
-scene::Lighting camera_lighting(const RenderOptions& o, const scene::Lighting& base, const glm::vec3& forward) {
+scene::Lighting camera_lighting(const LookOptions& o, const scene::Lighting& base, const glm::vec3& forward) {
   if (o.lights != "three-point") return base;
   // The preset sets its lights' irradiance itself: scale what it made.
   scene::Lighting l = scene::three_point(forward, base);
   l.sun.irradiance *= float(o.sun_strength);
   for (scene::Sun& e : l.extra) e.irradiance *= float(o.sun_strength);
   return l;
+}
+
+std::string check_look(const LookOptions& o) {
+  ToneMap tone;
+  if (!parse_tone_map(o.tonemap, tone)) return "--tonemap expects aces, filmic, shoulder or none, found '" + o.tonemap + "'";
+  if (!(std::abs(o.exposure) <= 32)) return "--exposure must be between -32 and 32 stops";
+  if (o.bounces < 0 || o.bounces > kMaxBounces) return "--bounces must be between 0 and 4";
+  if (!(o.env_strength >= 0 && o.env_strength < 1e6)) return "--env-strength must be 0 or more";
+  FilterKind filter;
+  if (!parse_filter(o.filter, filter))
+    return "--filter expects box, tent, gaussian or blackman-harris, found '" + o.filter + "'";
+  if (!(o.filter_width >= 0 && o.filter_width <= 16)) return "--filter-width must be between 0 and 16 pixels";
+  scene::ColorMode color_mode;
+  if (!scene::parse_color_mode(o.colors, color_mode))
+    return "--colors expects side, joint, depth or single, found '" + o.colors + "'";
+  scene::Material material;
+  if (!scene::parse_material(o.material, material))
+    return "--material expects colour, clay, normals or limits, found '" + o.material + "'";
+  glm::dvec3 color;
+  if (!o.color.empty() && !parse_vec3(o.color, color)) return "--color expects R,G,B, found '" + o.color + "'";
+  scene::Lighting lighting;
+  return parse_lighting(o, lighting);
+}
+
+glm::dvec3 look_single_color(const LookOptions& o) {
+  glm::dvec3 color(0.70, 0.66, 0.60);
+  if (!o.color.empty()) parse_vec3(o.color, color);
+  return color;
 }
 
 int run_render(const RenderOptions& o) {
@@ -147,18 +175,14 @@ int run_render(const RenderOptions& o) {
   const bool ground = !o.no_ground && o.ground != "none";
   const bool catcher = ground && o.ground == "catcher";
   if (o.png_bits != 8 && o.png_bits != 16) return bad_option("--png-bits must be 8 or 16");
-  ToneMap tone;
-  if (!parse_tone_map(o.tonemap, tone)) return bad_option("--tonemap expects aces, filmic, shoulder or none, found '" + o.tonemap + "'");
-  if (!(std::abs(o.exposure) <= 32)) return bad_option("--exposure must be between -32 and 32 stops");
+  if (std::string err = check_look(o); !err.empty()) return bad_option(err);
+  // Checked above: these parse.
+  ToneMap tone = ToneMap::kAces;
+  parse_tone_map(o.tonemap, tone);
+  FilterKind filter = FilterKind::kTent;
+  parse_filter(o.filter, filter);
   if (!(o.noise >= 0 && o.noise < 10)) return bad_option("--noise must be between 0 (off) and 10");
-  if (o.bounces < 0 || o.bounces > kMaxBounces) return bad_option("--bounces must be between 0 and 4");
-  if (!(o.env_strength >= 0 && o.env_strength < 1e6)) return bad_option("--env-strength must be 0 or more");
-
   if (!(o.time_limit >= 0 && o.time_limit < 1e7)) return bad_option("--time-limit must be 0 (none) or a number of seconds");
-  FilterKind filter;
-  if (!parse_filter(o.filter, filter))
-    return bad_option("--filter expects box, tent, gaussian or blackman-harris, found '" + o.filter + "'");
-  if (!(o.filter_width >= 0 && o.filter_width <= 16)) return bad_option("--filter-width must be between 0 and 16 pixels");
   const bool exr = std::filesystem::path(o.output).extension() == ".exr" ||
                    std::filesystem::path(o.output).extension() == ".EXR";
   ImageOptions image_options;
@@ -180,17 +204,12 @@ int run_render(const RenderOptions& o) {
   scene::View view;
   if (!scene::parse_view(o.view, view))
     return bad_option("--view expects front, back, left, right, top or three-quarter, found '" + o.view + "'");
-  scene::ColorMode color_mode;
-  if (!scene::parse_color_mode(o.colors, color_mode))
-    return bad_option("--colors expects side, joint, depth or single, found '" + o.colors + "'");
-  scene::Material material;
-  if (!scene::parse_material(o.material, material))
-    return bad_option("--material expects colour, clay, normals or limits, found '" + o.material + "'");
-  glm::dvec3 single_color(0.70, 0.66, 0.60);
-  if (!o.color.empty()) {
-    if (!parse_vec3(o.color, single_color)) return bad_option("--color expects R,G,B, found '" + o.color + "'");
-    color_mode = scene::ColorMode::kSingle;
-  }
+  scene::ColorMode color_mode = scene::ColorMode::kSide;
+  scene::parse_color_mode(o.colors, color_mode);
+  scene::Material material = scene::Material::kColour;
+  scene::parse_material(o.material, material);
+  glm::dvec3 single_color = look_single_color(o);
+  if (!o.color.empty()) color_mode = scene::ColorMode::kSingle;
   scene::Lighting lighting;
   if (std::string err = parse_lighting(o, lighting); !err.empty()) return bad_option(err);
   std::unique_ptr<Texture> environment;

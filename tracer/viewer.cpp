@@ -82,6 +82,7 @@ std::string command_line_of(const RenderOptions& o, const std::string& camera) {
                     std::to_string(o.spp) + " --seed " + std::to_string(o.seed);
   if (o.material != d.material) cmd += " --material " + o.material;
   if (o.colors != d.colors) cmd += " --colors " + o.colors;
+  if (!o.color.empty()) cmd += " --color " + shell_word(o.color);
   if (o.lights != d.lights) cmd += " --lights " + o.lights;
   if (o.bounces != d.bounces) cmd += " --bounces " + std::to_string(o.bounces);
   if (o.sun_angle != d.sun_angle) cmd += " --sun-angle " + number_text(o.sun_angle);
@@ -91,6 +92,8 @@ std::string command_line_of(const RenderOptions& o, const std::string& camera) {
   if (o.env_strength != d.env_strength) cmd += " --env-strength " + number_text(o.env_strength);
   if (o.tonemap != d.tonemap) cmd += " --tonemap " + o.tonemap;
   if (o.exposure != d.exposure) cmd += " --exposure " + number_text(o.exposure);
+  if (o.filter != d.filter) cmd += " --filter " + o.filter;
+  if (o.filter_width != d.filter_width) cmd += " --filter-width " + number_text(o.filter_width);
   if (!o.skin.empty()) cmd += " --skin " + shell_word(o.skin);
   if (!o.anim.empty()) cmd += " --anim " + shell_word(o.anim) + " --time " + number_text(o.time);
   cmd += " " + camera;
@@ -157,23 +160,10 @@ ViewSession::ViewSession(const ViewSettings& settings)
 }
 
 std::string ViewSession::check_settings() const {
-  scene::Material material;
-  scene::ColorMode mode;
-  if (!scene::parse_material(settings_.material, material))
-    return "--material expects colour, clay, normals or limits, found '" + settings_.material + "'";
-  if (!scene::parse_color_mode(settings_.colors, mode))
-    return "--colors expects side, joint, depth or single, found '" + settings_.colors + "'";
   if (settings_.width < 16 || settings_.height < 16 || settings_.width > 8192 || settings_.height > 8192)
     return "--width and --height must be between 16 and 8192";
   if (settings_.spp < 1 || settings_.spp > 1 << 16) return "--spp must be between 1 and 65536";
-  if (settings_.bounces < 0 || settings_.bounces > kMaxBounces) return "--bounces must be between 0 and 4";
-  ToneMap tone;
-  if (!parse_tone_map(settings_.tonemap, tone))
-    return "--tonemap expects aces, filmic, shoulder or none, found '" + settings_.tonemap + "'";
-  if (!(std::abs(settings_.exposure) <= 32)) return "--exposure must be between -32 and 32 stops";
-  if (!(settings_.env_strength >= 0 && settings_.env_strength < 1e6)) return "--env-strength must be 0 or more";
-  scene::Lighting lighting;
-  return parse_lighting(look_options(), lighting);
+  return check_look(settings_);
 }
 
 bool ViewSession::load(const std::string& path) {
@@ -282,14 +272,17 @@ std::string ViewSession::rebuild() {
   scene::ColorMode mode = scene::ColorMode::kSide;
   scene::parse_material(settings_.material, material);
   scene::parse_color_mode(settings_.colors, mode);
+  if (!settings_.color.empty()) mode = scene::ColorMode::kSingle;
+  const glm::vec3 single_color(look_single_color(settings_));
   view_.scene = scene_.get();
-  parse_lighting(look_options(), base_lighting_);
-  view_.joint_albedo = scene::material_albedos(*skeleton_, material, mode, glm::vec3(0.70f, 0.66f, 0.60f));
+  parse_lighting(settings_, base_lighting_);
+  view_.joint_albedo = scene::material_albedos(*skeleton_, material, mode, single_color);
   view_.ground_albedo = scene::kGroundAlbedo;
   view_.normals_only = material == scene::Material::kNormals;
   view_.environment = environment_.get();
   view_.env_strength = float(settings_.env_strength);
-  if (material == scene::Material::kClay) view_.skin_albedo = glm::vec3(scene::kClayAlbedo);
+  if (!settings_.color.empty()) view_.skin_albedo = single_color;
+  else if (material == scene::Material::kClay) view_.skin_albedo = glm::vec3(scene::kClayAlbedo);
   scene_dirty_ = false;
   return {};
 }
@@ -410,11 +403,13 @@ bool ViewSession::step() {
   st.seed = settings_.seed;
   st.threads = settings_.threads;
   st.bounces = settings_.bounces;
+  parse_filter(settings_.filter, st.filter);
+  st.filter_radius = float(settings_.filter_width);
   RenderStats stats;
   const int w = settings_.width, h = settings_.height;
   scene::CameraFrame full;
   scene::make_camera_frame(camera_, w, h, full);
-  view_.lighting = camera_lighting(look_options(), base_lighting_, full.forward);  // the studio preset follows the camera
+  view_.lighting = camera_lighting(settings_, base_lighting_, full.forward);  // the studio preset follows the camera
   if (dirty_) {
     // A small, one-sample picture first, so that dragging stays fluid.
     const int s = settings_.preview_scale;
@@ -493,30 +488,14 @@ void ViewSession::update_display(int row_begin, int row_end) {
   });
 }
 
-RenderOptions ViewSession::look_options() const {
+RenderOptions ViewSession::render_options(const std::string& output) const {
   RenderOptions o;
+  static_cast<LookOptions&>(o) = settings_;
   o.width = settings_.width;
   o.height = settings_.height;
   o.spp = settings_.spp;
   o.seed = settings_.seed;
   o.threads = settings_.threads;
-  o.material = settings_.material;
-  o.colors = settings_.colors;
-  o.lights = settings_.lights;
-  o.bounces = settings_.bounces;
-  o.sun_angle = settings_.sun_angle;
-  o.sun_dir = settings_.sun_dir;
-  o.sun_strength = settings_.sun_strength;
-  o.env = settings_.env;
-  o.env_strength = settings_.env_strength;
-  o.tonemap = settings_.tonemap;
-  o.exposure = settings_.exposure;
-  o.skin = settings_.skin;
-  return o;
-}
-
-RenderOptions ViewSession::render_options(const std::string& output) const {
-  RenderOptions o = look_options();
   o.file = path_;
   o.output = output;
   o.quiet = true;

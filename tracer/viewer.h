@@ -42,25 +42,14 @@ scene::Camera zoom_camera(const scene::Camera& camera, double factor);
 // exactly: "--camera-pos X,Y,Z --look-at X,Y,Z --up X,Y,Z --fov F".
 std::string camera_options(const scene::Camera& camera);
 
-// What the view shows and how it renders.
-struct ViewSettings {
+// What the view shows and how it renders: the look as `render` takes it
+// (LookOptions, the same command-line options), and the window's own.
+struct ViewSettings : LookOptions {
   int width = 960;
   int height = 540;
   int spp = 64;  // the progressive render stops there; saving renders this many
   uint32_t seed = 0;
   int threads = 0;
-  std::string material = "colour";
-  std::string colors = "side";
-  std::string lights = "sun";  // sun | three-point (set from the camera as it moves)
-  int bounces = 0;             // diffuse bounces, 0..4
-  double sun_angle = 3.0;      // degrees
-  std::string sun_dir = {};    // X,Y,Z toward the sun; empty: the default
-  double sun_strength = 1.0;   // the sun's (and the preset's lights') multiplier
-  std::string env = {};        // a latitude-longitude map (EXR/HDR) as the sky
-  double env_strength = 1.0;
-  std::string tonemap = "aces";  // the window's (and the PNG's) tone curve
-  double exposure = 0.0;         // stops
-  std::string skin = {};   // a .skin mesh on the skeleton
   std::string anim = {};   // a .anim to play
   int preview_scale = 4;   // after a change, a first image at 1/4 of the size
   bool strict = false;
@@ -162,9 +151,6 @@ class ViewSession {
   std::string save(const std::string& base) const;
 
  private:
-  // The settings as render options: size, samples and look (no file,
-  // camera or pose); cheap, for every pass.
-  RenderOptions look_options() const;
   std::string rebuild();
   void restart() { dirty_ = true; }
   void update_display(int row_begin, int row_end);

@@ -453,10 +453,37 @@ TEST(ViewRender, AnEnvironmentToneAndExposureConvergeToTheSavedStillToo) {
   expect_converges_to_saved_still(st);
 }
 
+TEST(ViewRender, AFilterAndOneColourConvergeToTheSavedStillToo) {
+  // The view takes render's look options (LookOptions), --filter and
+  // --color among them; the saved still gets them on its command line.
+  tracer::ViewSettings st = small(4);
+  st.filter = "blackman-harris";
+  st.filter_width = 1.5;
+  st.color = "0.2,0.4,0.8";
+  expect_converges_to_saved_still(st);
+  tracer::ViewSession s(st);
+  ASSERT_TRUE(s.load(data_file("test.skel")));
+  const std::string cmd = s.render_command("out.exr");
+  EXPECT_NE(cmd.find(" --filter blackman-harris --filter-width 1.5"), std::string::npos) << cmd;
+  EXPECT_NE(cmd.find(" --color 0.2,0.4,0.8"), std::string::npos) << cmd;
+  while (s.step()) {
+  }
+  // Every joint is the one colour: bluest where a box is hit.
+  const std::vector<glm::vec3> px = s.linear();
+  const glm::vec3 centre = px[size_t(32) * 96 + 48];
+  EXPECT_GT(centre.b, 1.5f * centre.r) << centre.r << "," << centre.g << "," << centre.b;
+}
+
 TEST(ViewRender, BadLookSettingsAreRefused) {
   tracer::ViewSettings st = small();
   st.tonemap = "sepia";
   EXPECT_NE(tracer::ViewSession(st).check_settings().find("'sepia'"), std::string::npos);
+  st = small();
+  st.filter = "lanczos";
+  EXPECT_NE(tracer::ViewSession(st).check_settings().find("'lanczos'"), std::string::npos);
+  st = small();
+  st.color = "blue";
+  EXPECT_NE(tracer::ViewSession(st).check_settings().find("--color"), std::string::npos);
   st = small();
   st.lights = "four-point";
   EXPECT_NE(tracer::ViewSession(st).check_settings().find("'four-point'"), std::string::npos);
