@@ -10,11 +10,14 @@
 #include <glm/vec3.hpp>
 
 #include "scene/lights.h"
+#include "tracer/image_output.h"
 #include "skel/animation.h"
 #include "skel/skeleton.h"
 #include "skel/skin.h"
 
 namespace tracer {
+
+struct SceneView;
 
 // Exit codes of the program.
 constexpr int kExitOk = 0;
@@ -116,8 +119,13 @@ struct LookOptions {
 // Checks the look's names and ranges (not its files): "" or what is wrong,
 // naming the option.
 std::string check_look(const LookOptions& look);
-// The colour of --color (checked), or the single colour's default.
-glm::dvec3 look_single_color(const LookOptions& look);
+// Sets what a (checked) look decides of the surfaces in `view`: the joints'
+// albedos (material, colours, --color), the ground's and the skin's, the
+// normals material and the environment's strength.
+void apply_look(const LookOptions& look, const skel::Skeleton& skeleton, SceneView& view);
+// The tone curve of display images: --tonemap, but none for the normals
+// material, which is data shown as colour.
+ToneMap look_tone_map(const LookOptions& look);
 
 struct RenderOptions : LookOptions {
   std::string file = {};

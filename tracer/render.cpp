@@ -156,10 +156,10 @@ inline int block_lane(const TileBounds& b, int bx, int by, int k) {
   return (((by - b.y0) >> 2) * (kTile >> 2) + ((bx - b.x0) >> 2)) * kPacket + k;
 }
 
-// The same slot for the pixel (x, y) of the tile.
+// The same slot for the pixel (x, y) of the tile: its block's lane.
 inline int pixel_slot(const TileBounds& b, int x, int y) {
-  const int dx = x - b.x0, dy = y - b.y0;
-  return ((dy >> 2) * (kTile >> 2) + (dx >> 2)) * kPacket + ((dy & 3) << 2) + (dx & 3);
+  const int dx = (x - b.x0) & 3, dy = (y - b.y0) & 3;
+  return block_lane(b, x - dx, y - dy, (dy << 2) | dx);
 }
 
 // The 2-D samples of dimension `dim` for the 16 lanes of the block at
@@ -482,15 +482,9 @@ void make_light_rays(const Context& c, const TileBounds& b, const TileScrambles&
   }
   if (depth == 0 && c.mirror_sky) {
     const GroundSquare g = c.ground;
-    float weight[kPacket], dir_y[kPacket];
-    for (int k = 0; k < kPacket; ++k) {
-      float dy = pk.sky.dir_y[k];
-      weight[k] = ground_twin_weight(g, pk.nx[k], pk.ny[k], pk.nz[k], pk.ox[k], pk.oy[k], pk.oz[k], pk.sky.dir_x[k],
-                                     dy, pk.sky.dir_z[k]);
-      dir_y[k] = dy;
-    }
-    std::copy(weight, weight + kPacket, pk.sky_weight);
-    std::copy(dir_y, dir_y + kPacket, pk.sky.dir_y);
+    for (int k = 0; k < kPacket; ++k)
+      pk.sky_weight[k] = ground_twin_weight(g, pk.nx[k], pk.ny[k], pk.nz[k], pk.ox[k], pk.oy[k], pk.oz[k],
+                                            pk.sky.dir_x[k], pk.sky.dir_y[k], pk.sky.dir_z[k]);
   }
   for (int k = 0; k < kPacket; ++k) pk.sky_trace[k] = (pk.sky_weight[k] > 0) ? pk.sky_valid[k] : 0;
   for (RTCRay16* ray : {&pk.shadow, &pk.sky}) {

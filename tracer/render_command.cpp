@@ -148,10 +148,28 @@ std::string check_look(const LookOptions& o) {
   return parse_lighting(o, lighting);
 }
 
-glm::dvec3 look_single_color(const LookOptions& o) {
-  glm::dvec3 color(0.70, 0.66, 0.60);
-  if (!o.color.empty()) parse_vec3(o.color, color);
-  return color;
+void apply_look(const LookOptions& o, const skel::Skeleton& skeleton, SceneView& view) {
+  scene::ColorMode color_mode = scene::ColorMode::kSide;
+  scene::parse_color_mode(o.colors, color_mode);
+  scene::Material material = scene::Material::kColour;
+  scene::parse_material(o.material, material);
+  glm::dvec3 single_color(0.70, 0.66, 0.60);
+  if (!o.color.empty()) {
+    parse_vec3(o.color, single_color);
+    color_mode = scene::ColorMode::kSingle;
+  }
+  view.joint_albedo = scene::material_albedos(skeleton, material, color_mode, glm::vec3(single_color));
+  view.ground_albedo = scene::kGroundAlbedo;
+  view.normals_only = material == scene::Material::kNormals;
+  view.env_strength = float(o.env_strength);
+  if (!o.color.empty()) view.skin_albedo = glm::vec3(single_color);
+  else if (material == scene::Material::kClay) view.skin_albedo = glm::vec3(scene::kClayAlbedo);
+}
+
+ToneMap look_tone_map(const LookOptions& o) {
+  ToneMap tone = ToneMap::kAces;
+  parse_tone_map(o.tonemap, tone);
+  return o.material == "normals" ? ToneMap::kClip : tone;
 }
 
 int run_render(const RenderOptions& o) {
@@ -176,11 +194,8 @@ int run_render(const RenderOptions& o) {
   const bool catcher = ground && o.ground == "catcher";
   if (o.png_bits != 8 && o.png_bits != 16) return bad_option("--png-bits must be 8 or 16");
   if (std::string err = check_look(o); !err.empty()) return bad_option(err);
-  // Checked above: these parse.
-  ToneMap tone = ToneMap::kAces;
-  parse_tone_map(o.tonemap, tone);
   FilterKind filter = FilterKind::kTent;
-  parse_filter(o.filter, filter);
+  parse_filter(o.filter, filter);  // checked above
   if (!(o.noise >= 0 && o.noise < 10)) return bad_option("--noise must be between 0 (off) and 10");
   if (!(o.time_limit >= 0 && o.time_limit < 1e7)) return bad_option("--time-limit must be 0 (none) or a number of seconds");
   const bool exr = std::filesystem::path(o.output).extension() == ".exr" ||
@@ -188,8 +203,7 @@ int run_render(const RenderOptions& o) {
   ImageOptions image_options;
   image_options.with_alpha = o.transparent || catcher;
   image_options.png_bits = o.png_bits;
-  // The normals material is data shown as colour: no tone curve bends it.
-  image_options.tone = o.material == "normals" ? ToneMap::kClip : tone;
+  image_options.tone = look_tone_map(o);
   image_options.exposure = float(std::exp2(o.exposure));
   ExrOptions& exr_options = image_options.exr;
   if (std::string err = parse_aov_list(o.aov, exr_options.aovs); !err.empty()) return bad_option(err);
@@ -204,12 +218,6 @@ int run_render(const RenderOptions& o) {
   scene::View view;
   if (!scene::parse_view(o.view, view))
     return bad_option("--view expects front, back, left, right, top or three-quarter, found '" + o.view + "'");
-  scene::ColorMode color_mode = scene::ColorMode::kSide;
-  scene::parse_color_mode(o.colors, color_mode);
-  scene::Material material = scene::Material::kColour;
-  scene::parse_material(o.material, material);
-  glm::dvec3 single_color = look_single_color(o);
-  if (!o.color.empty()) color_mode = scene::ColorMode::kSingle;
   scene::Lighting lighting;
   if (std::string err = parse_lighting(o, lighting); !err.empty()) return bad_option(err);
   std::unique_ptr<Texture> environment;
@@ -415,13 +423,8 @@ int run_render(const RenderOptions& o) {
   SceneView sv;
   sv.scene = &sc;
   sv.lighting = lighting;
-  sv.joint_albedo = scene::material_albedos(*skeleton, material, color_mode, glm::vec3(single_color));
-  sv.ground_albedo = scene::kGroundAlbedo;
-  sv.normals_only = material == scene::Material::kNormals;
+  apply_look(o, *skeleton, sv);
   sv.environment = environment.get();
-  sv.env_strength = float(o.env_strength);
-  if (!o.color.empty()) sv.skin_albedo = glm::vec3(single_color);
-  else if (material == scene::Material::kClay) sv.skin_albedo = glm::vec3(scene::kClayAlbedo);
   sv.skin_texture = texture.get();
 
   // SIGINT and SIGTERM stop the render at the next tile; the unfinished

@@ -129,10 +129,12 @@ constexpr float kUnit24 = 1.0f / 16777216.0f;  // 24 bits: exact in a float, bel
 // load time (GCC's target_clones): SSE2 has no 32-bit vector multiply, so
 // the baseline clone stays scalar. The gathers are a loop of their own, so
 // the hashing loop after them vectorises.
+}  // namespace
+
 __attribute__((target_clones("avx2", "sse4.1", "default")))
-void portable_block(const SobolTable& t, uint32_t index, const uint32_t* __restrict offset,
-                    const uint32_t* __restrict sx, const uint32_t* __restrict sy, float* __restrict u,
-                    float* __restrict v) {
+void sample_block_portable(const SobolTable& t, uint32_t index, const uint32_t* __restrict offset,
+                           const uint32_t* __restrict sx, const uint32_t* __restrict sy, float* __restrict u,
+                           float* __restrict v) {
   uint32_t rx[kBlockLanes], ry[kBlockLanes];
   const uint32_t* __restrict xr = t.x_rev.data();
   const uint32_t* __restrict yr = t.y_rev.data();
@@ -148,6 +150,8 @@ void portable_block(const SobolTable& t, uint32_t index, const uint32_t* __restr
     v[k] = float(int32_t(q >> 8)) * kUnit24;
   }
 }
+
+namespace {
 
 #if defined(__x86_64__)
 // GCC 12's AVX-512 headers trip its own -Wuninitialized on
@@ -203,17 +207,12 @@ constexpr bool kGfni512 = false;
 
 }  // namespace
 
-void sample_block_portable(const SobolTable& table, uint32_t index, const uint32_t* offset, const uint32_t* x_mask,
-                           const uint32_t* y_mask, float* u, float* v) {
-  portable_block(table, index, offset, x_mask, y_mask, u, v);
-}
-
 void sample_block(const SobolTable& table, uint32_t index, const uint32_t* offset, const uint32_t* x_mask,
                   const uint32_t* y_mask, float* u, float* v) {
 #if defined(__x86_64__)
   if (kGfni512) return gfni_block(table, index, offset, x_mask, y_mask, u, v);
 #endif
-  portable_block(table, index, offset, x_mask, y_mask, u, v);
+  sample_block_portable(table, index, offset, x_mask, y_mask, u, v);
 }
 
 bool sample_block_vectorised() { return kGfni512; }

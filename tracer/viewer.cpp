@@ -12,7 +12,6 @@
 #include <glm/gtc/matrix_transform.hpp>
 #include <tbb/parallel_for.h>
 
-#include "scene/materials.h"
 #include "skel/forward_kinematics.h"
 #include "skel/text_lexer.h"
 #include "tracer/image_output.h"
@@ -152,10 +151,7 @@ ViewSession::ViewSession(const ViewSettings& settings)
     : settings_(settings), device_(std::make_unique<scene::EmbreeDevice>()) {
   settings_.preview_scale = std::max(1, settings_.preview_scale);
   display_.assign(size_t(settings_.width) * size_t(settings_.height) * 4, 0);
-  // As `render` writes a PNG: the normals material shows data, no curve.
-  ToneMap tone = ToneMap::kAces;
-  parse_tone_map(settings_.tonemap, tone);
-  table_ = make_display_table(settings_.material == "normals" ? ToneMap::kClip : tone);
+  table_ = make_display_table(look_tone_map(settings_));  // as `render` writes a PNG
   exposure_ = float(std::exp2(settings_.exposure));
 }
 
@@ -268,21 +264,10 @@ std::string ViewSession::rebuild() {
       !err.empty())
     return err;
   scene_ = std::move(sc);
-  scene::Material material = scene::Material::kColour;
-  scene::ColorMode mode = scene::ColorMode::kSide;
-  scene::parse_material(settings_.material, material);
-  scene::parse_color_mode(settings_.colors, mode);
-  if (!settings_.color.empty()) mode = scene::ColorMode::kSingle;
-  const glm::vec3 single_color(look_single_color(settings_));
   view_.scene = scene_.get();
   parse_lighting(settings_, base_lighting_);
-  view_.joint_albedo = scene::material_albedos(*skeleton_, material, mode, single_color);
-  view_.ground_albedo = scene::kGroundAlbedo;
-  view_.normals_only = material == scene::Material::kNormals;
+  apply_look(settings_, *skeleton_, view_);
   view_.environment = environment_.get();
-  view_.env_strength = float(settings_.env_strength);
-  if (!settings_.color.empty()) view_.skin_albedo = single_color;
-  else if (material == scene::Material::kClay) view_.skin_albedo = glm::vec3(scene::kClayAlbedo);
   scene_dirty_ = false;
   return {};
 }
