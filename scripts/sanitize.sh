@@ -61,7 +61,14 @@ run_address() {
   local b=build-asan logs
   logs="$root/$b/sanitizer-logs"
   # gtest_discover_tests runs the test programs at build time: same options.
-  export ASAN_OPTIONS="detect_leaks=1:exitcode=99:log_path=$logs/asan:check_initialization_order=1:strict_string_checks=1"
+  # intercept_tls_get_addr=0: GCC 12's runtime (and LLVM's before 17) takes a
+  # dynamic TLS block whose start lies 16 bytes into a page for a pre-2.25
+  # glibc block, reads a bogus range from the words before it, and LSan's
+  # tracer dies at exit ("Tracer caught signal 11", google/sanitizers#1322,
+  # fixed upstream in LLVM D147459). Mesa's dlopen'ed GL driver gives the view
+  # tests such blocks; one failed in CI that way, with no leak in it.
+  # LSan then skips dynamic TLS only; our thread_locals are static TLS.
+  export ASAN_OPTIONS="detect_leaks=1:exitcode=99:log_path=$logs/asan:check_initialization_order=1:strict_string_checks=1:intercept_tls_get_addr=0"
   export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:exitcode=99:log_path=$logs/ubsan"
   export LSAN_OPTIONS="suppressions=$supp/lsan.supp:print_suppressions=0"
   rm -rf "$logs" && mkdir -p "$logs"
