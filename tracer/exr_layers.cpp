@@ -1,8 +1,12 @@
 #include "tracer/exr_layers.h"
 
 #include <algorithm>
-#include <functional>
+#include <cstddef>
+#include <cstring>
+#include <type_traits>
 #include <sstream>
+
+#include <Imath/half.h>
 
 #include "tracer/cryptomatte.h"
 
@@ -44,34 +48,28 @@ bool is_lossless_exr_compression(const std::string& name) {
   return name == "none" || name == "rle" || name == "zips" || name == "zip" || name == "piz";
 }
 
-void make_exr(const Film& film, const ExrOptions& o, OIIO::ImageSpec& spec, std::vector<float>& pixels) {
-  const size_t n = size_t(film.width) * size_t(film.height);
+std::vector<ExrChannel> make_exr(const Film& film, const ExrOptions& o, OIIO::ImageSpec& spec) {
   auto wants = [&](const char* layer) {
     return film.has_aovs() && std::find(o.aovs.begin(), o.aovs.end(), layer) != o.aovs.end();
   };
-  // Each channel: its name, whether it is half, and how to read it from the film.
-  struct Channel {
-    std::string name;
-    bool half;
-    std::function<float(size_t)> value;
+  std::vector<ExrChannel> channels;
+  // The float `offset` bytes into each element of `v`.
+  auto add = [&](std::string name, bool half, const auto& v, size_t offset) {
+    using Element = typename std::decay_t<decltype(v)>::value_type;
+    channels.push_back({std::move(name), half, reinterpret_cast<const std::byte*>(v.data()) + offset, sizeof(Element)});
   };
-  std::vector<Channel> channels;
-  const bool beauty_half = !o.full_float;
-  for (int c = 0; c < 4; ++c)
-    channels.push_back({std::string(1, "RGBA"[c]), beauty_half, [&film, c](size_t i) { return film.rgba[i][c]; }});
-  if (wants("Z")) channels.push_back({"Z", false, [&](size_t i) { return film.depth[i]; }});
+  for (int c = 0; c < 4; ++c) add(std::string(1, "RGBA"[c]), !o.full_float, film.rgba, size_t(c) * sizeof(float));
+  if (wants("Z")) add("Z", false, film.depth, 0);
   auto vec3_layer = [&](const char* layer, const char* axes, const std::vector<glm::vec3>& v) {
-    for (int c = 0; c < 3; ++c)
-      channels.push_back({std::string(layer) + "." + axes[c], false, [&v, c](size_t i) { return v[i][c]; }});
+    for (int c = 0; c < 3; ++c) add(std::string(layer) + "." + axes[c], false, v, size_t(c) * sizeof(float));
   };
   if (wants("N")) vec3_layer("N", "XYZ", film.normal);
   if (wants("P")) vec3_layer("P", "XYZ", film.position);
   if (wants("albedo")) vec3_layer("albedo", "RGB", film.albedo);
-  if (wants("AO")) channels.push_back({"AO", false, [&](size_t i) { return film.occlusion[i]; }});
-  if (wants("shadow")) channels.push_back({"shadow.Y", false, [&](size_t i) { return film.shadow[i]; }});
-  if (wants("jointId")) channels.push_back({"jointId", false, [&](size_t i) { return film.joint_id[i]; }});
-  if (wants("samples") && !film.samples.empty())
-    channels.push_back({"samples", false, [&](size_t i) { return film.samples[i]; }});
+  if (wants("AO")) add("AO", false, film.occlusion, 0);
+  if (wants("shadow")) add("shadow.Y", false, film.shadow, 0);
+  if (wants("jointId")) add("jointId", false, film.joint_id, 0);
+  if (wants("samples") && !film.samples.empty()) add("samples", false, film.samples, 0);
   for (int key = 0; key < 2; ++key) {
     const std::string layer = kCryptoLayerNames[key];
     if (!wants(layer.c_str())) continue;
@@ -79,12 +77,11 @@ void make_exr(const Film& film, const ExrOptions& o, OIIO::ImageSpec& spec, std:
     for (int k = 0; k < kCryptoRanks / 2; ++k) {
       const std::string prefix = layer + (k < 10 ? "0" : "") + std::to_string(k) + ".";
       for (int c = 0; c < 4; ++c) {
-        const int rank = 2 * k + c / 2;
-        const bool id = c % 2 == 0;
-        channels.push_back({prefix + "RGBA"[c], false, [&film, key, rank, id](size_t i) {
-                              const CryptoRank& r = film.crypto[key][i * kCryptoRanks + size_t(rank)];
-                              return id ? r.id : r.coverage;
-                            }});
+        const size_t rank = size_t(2 * k + c / 2);
+        const size_t field = c % 2 == 0 ? offsetof(CryptoRank, id) : offsetof(CryptoRank, coverage);
+        const std::byte* first = reinterpret_cast<const std::byte*>(film.crypto[key].data());
+        channels.push_back({prefix + "RGBA"[c], false, first + rank * sizeof(CryptoRank) + field,
+                            kCryptoRanks * sizeof(CryptoRank)});
       }
     }
     const std::string meta = "cryptomatte/" + crypto_key(layer) + "/";
@@ -94,12 +91,11 @@ void make_exr(const Film& film, const ExrOptions& o, OIIO::ImageSpec& spec, std:
     spec.attribute(meta + "manifest", crypto_manifest(o.crypto_names[key]));
   }
 
-  const int nch = int(channels.size());
-  OIIO::ImageSpec s(film.width, film.height, nch, OIIO::TypeDesc::FLOAT);
+  OIIO::ImageSpec s(film.width, film.height, int(channels.size()), OIIO::TypeDesc::FLOAT);
   s.extra_attribs = spec.extra_attribs;
   s.channelnames.clear();
   s.channelformats.clear();
-  for (const Channel& ch : channels) {
+  for (const ExrChannel& ch : channels) {
     s.channelnames.push_back(ch.name);
     s.channelformats.push_back(ch.half ? OIIO::TypeDesc::HALF : OIIO::TypeDesc::FLOAT);
   }
@@ -110,10 +106,25 @@ void make_exr(const Film& film, const ExrOptions& o, OIIO::ImageSpec& spec, std:
   for (const auto& [k, v] : o.floats) s.attribute(k, v);
   for (const auto& [k, m] : o.matrices) s.attribute(k, OIIO::TypeMatrix44, m.data());
   spec = s;
+  return channels;
+}
 
-  pixels.resize(n * size_t(nch));
-  for (size_t i = 0; i < n; ++i)
-    for (int c = 0; c < nch; ++c) pixels[i * size_t(nch) + size_t(c)] = channels[size_t(c)].value(i);
+void fill_exr_rows(const std::vector<ExrChannel>& channels, int width, int y0, int y1, std::byte* out) {
+  for (size_t i = size_t(y0) * size_t(width); i < size_t(y1) * size_t(width); ++i) {
+    for (const ExrChannel& ch : channels) {
+      float v;
+      std::memcpy(&v, ch.base + i * ch.stride, sizeof v);
+      if (ch.half) {
+        const Imath::half h(v);
+        const uint16_t bits = h.bits();
+        std::memcpy(out, &bits, sizeof bits);
+        out += sizeof bits;
+      } else {
+        std::memcpy(out, &v, sizeof v);
+        out += sizeof v;
+      }
+    }
+  }
 }
 
 }  // namespace tracer

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <array>
+#include <cstddef>
 #include <string>
 #include <utility>
 #include <vector>
@@ -38,8 +39,22 @@ struct ExrOptions {
 // The names of Cryptomatte layers per key.
 constexpr const char* kCryptoLayerNames[2] = {"CryptoJoint", "CryptoLimb"};
 
-// Fills `spec` (channels, formats, header) and `pixels` (interleaved float,
-// one value per channel) for `film`.
-void make_exr(const Film& film, const ExrOptions& options, OIIO::ImageSpec& spec, std::vector<float>& pixels);
+// One channel of the file: its name, its type, and where the film keeps it
+// (the value of pixel i is the float at base + i * stride bytes).
+struct ExrChannel {
+  std::string name;
+  bool half;
+  const std::byte* base;
+  size_t stride;
+};
+
+// Fills `spec` (channels, formats, header; its attributes are kept) and
+// returns the channels, in the file's order, for `film`.
+std::vector<ExrChannel> make_exr(const Film& film, const ExrOptions& options, OIIO::ImageSpec& spec);
+
+// Writes rows [y0, y1) of the film into `out` in the file's native layout
+// (OpenImageIO's TypeUnknown: each pixel's channels in order, as half or
+// float), which OpenImageIO hands to OpenEXR without a copy.
+void fill_exr_rows(const std::vector<ExrChannel>& channels, int width, int y0, int y1, std::byte* out);
 
 }  // namespace tracer

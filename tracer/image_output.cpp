@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <ctime>
 #include <filesystem>
+#include <functional>
 #include <memory>
 
 #include <OpenImageIO/imageio.h>
@@ -32,10 +33,11 @@ std::string date_time_stamp() {
   return buf;
 }
 
-// Writes an image to a temporary file beside `path`, renamed over it once
-// complete; a failure removes the temporary file and leaves `path` as it was.
+// Writes an image to a temporary file beside `path` (`write_pixels` gives
+// the opened file its pixels), renamed over it once complete; a failure
+// removes the temporary file and leaves `path` as it was.
 std::string write_atomically(const std::string& path, const std::string& ext, const OIIO::ImageSpec& spec,
-                             OIIO::TypeDesc type, const void* data) {
+                             const std::function<bool(OIIO::ImageOutput&)>& write_pixels) {
   const std::filesystem::path target(path);
   const std::filesystem::path tmp =
       target.parent_path() / ("." + target.filename().string() + ".tmp" + std::to_string(::getpid()) + ext);
@@ -47,7 +49,7 @@ std::string write_atomically(const std::string& path, const std::string& ext, co
     std::filesystem::remove(tmp, ec);
     return "cannot create '" + tmp.string() + "': " + why;
   }
-  const bool ok = out->write_image(type, data);
+  const bool ok = write_pixels(*out);
   const bool closed = out->close();
   if (!ok || !closed) {
     const std::string why = out->geterror();
@@ -131,8 +133,9 @@ std::string write_image(const Film& film, const std::string& path, const ImageOp
   OIIO::ImageSpec spec;
   std::vector<float> linear;
   std::vector<uint16_t> display;
+  std::vector<ExrChannel> exr;
   if (ext == ".exr") {
-    make_exr(film, options.exr, spec, linear);
+    exr = make_exr(film, options.exr, spec);
   } else if (kind == ImageKind::kLinear) {
     spec = OIIO::ImageSpec(film.width, film.height, 3, OIIO::TypeDesc::FLOAT);
     linear.resize(n * 3);
@@ -175,8 +178,28 @@ std::string write_image(const Film& film, const std::string& path, const ImageOp
   // same file. SOURCE_DATE_EPOCH, the reproducible-builds convention, sets one.
   spec.attribute("DateTime", date_time_stamp());
 
-  return write_atomically(path, ext, spec, !linear.empty() ? OIIO::TypeDesc::FLOAT : OIIO::TypeDesc::UINT16,
-                          !linear.empty() ? static_cast<const void*>(linear.data()) : display.data());
+  if (!exr.empty()) {
+    // Bands of rows in the file's own layout, so that OpenImageIO converts
+    // and copies nothing, and memory stays a band's (about 16 MB), not a
+    // second film: with every layer a pixel has 41 channels. A band is whole
+    // 32-row blocks (ZIP, PIZ, B44 compress 16 or 32 rows together), so
+    // OpenEXR still compresses several blocks at once on its threads.
+    return write_atomically(path, ext, spec, [&](OIIO::ImageOutput& out) {
+      const size_t row_bytes = spec.scanline_bytes(true);
+      const int rows = std::max(32, int((size_t(16) << 20) / std::max<size_t>(row_bytes, 1)) / 32 * 32);
+      std::unique_ptr<std::byte[]> band(new std::byte[row_bytes * size_t(std::min(rows, film.height))]);
+      for (int y0 = 0; y0 < film.height; y0 += rows) {
+        const int y1 = std::min(film.height, y0 + rows);
+        fill_exr_rows(exr, film.width, y0, y1, band.get());
+        if (!out.write_scanlines(y0, y1, 0, OIIO::TypeUnknown, band.get())) return false;
+      }
+      return true;
+    });
+  }
+  return write_atomically(path, ext, spec, [&](OIIO::ImageOutput& out) {
+    return out.write_image(!linear.empty() ? OIIO::TypeDesc::FLOAT : OIIO::TypeDesc::UINT16,
+                           !linear.empty() ? static_cast<const void*>(linear.data()) : display.data());
+  });
 }
 
 std::string write_display_pixels(const std::string& path, int width, int height, const std::vector<uint8_t>& rgba) {
@@ -190,7 +213,8 @@ std::string write_display_pixels(const std::string& path, int width, int height,
   spec.attribute("oiio:UnassociatedAlpha", 1);
   spec.attribute("Software", "skelray");
   spec.attribute("DateTime", date_time_stamp());
-  return write_atomically(path, ext, spec, OIIO::TypeDesc::UINT8, rgba.data());
+  return write_atomically(path, ext, spec,
+                          [&](OIIO::ImageOutput& out) { return out.write_image(OIIO::TypeDesc::UINT8, rgba.data()); });
   return {};
 }
 

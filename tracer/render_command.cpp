@@ -472,7 +472,7 @@ int run_render(const RenderOptions& o) {
   using Clock = std::chrono::steady_clock;
   const auto start = Clock::now();
   int rendered = 0, skipped = 0;
-  double update_seconds = 0, render_seconds = 0;
+  double update_seconds = 0, render_seconds = 0, write_seconds = 0;
   uint64_t rays = 0;
   for (size_t n = 0; n < frames.size(); ++n) {
     const FrameSpec& f = frames[n];
@@ -538,10 +538,12 @@ int run_render(const RenderOptions& o) {
         frame_options.exr.floats.push_back({"skelray/time", float(o.time)});
       }
     }
+    const auto write_start = Clock::now();
     if (std::string err = write_image(film, out_path, frame_options); !err.empty()) {
       std::fprintf(stderr, "skelray render: error: %s\n", err.c_str());
       return kExitFailure;
     }
+    write_seconds += std::chrono::duration<double>(Clock::now() - write_start).count();
     ++rendered;
     update_seconds += update;
     render_seconds += stats.seconds;
@@ -582,10 +584,11 @@ int run_render(const RenderOptions& o) {
   if (sequence && !o.quiet) {
     const double total = std::chrono::duration<double>(Clock::now() - start).count();
     std::fprintf(stderr,
-                 "skelray: %d frames rendered, %d skipped in %.2f s; per frame: scene update %.2f ms, render %.3f s; "
-                 "%s\n",
+                 "skelray: %d frames rendered, %d skipped in %.2f s; per frame: scene update %.2f ms, render %.3f s, "
+                 "write %.3f s; %s\n",
                  rendered, skipped, total, rendered ? update_seconds / rendered * 1e3 : 0.0,
-                 rendered ? render_seconds / rendered : 0.0, rate_summary(render_seconds, rays).c_str());
+                 rendered ? render_seconds / rendered : 0.0, rendered ? write_seconds / rendered : 0.0,
+                 rate_summary(render_seconds, rays).c_str());
   }
   return kExitOk;
 }

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <set>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <OpenImageIO/imageio.h>
@@ -201,6 +202,70 @@ TEST(image_output_display_encode, ApproachesOneForHugeValues) {
 }
 
 // ---- write_image: formats read back ----------------------------------------
+
+// Every layer of a film too tall for one of the bands write_image hands
+// OpenEXR (about 16 MB of rows: 32 rows at this width), each channel's
+// value a different formula of its pixel, so a channel read from the wrong
+// place, a band written at the wrong rows or a row left out shows.
+TEST(image_output_write_image, ExrOfEveryLayerOverSeveralBandsReadsBackEachChannel) {
+  TempDir dir;
+  Film film;
+  film.width = 2048;
+  film.height = 70;  // bands of 32, 32 and 6 rows
+  const size_t n = size_t(film.width) * size_t(film.height);
+  auto f = [](size_t i, int channel) { return float(i % 9973) * 0.25f + float(channel) * 1000.0f; };
+  film.rgba.resize(n);
+  film.depth.resize(n);
+  film.normal.resize(n);
+  film.position.resize(n);
+  film.albedo.resize(n);
+  film.occlusion.resize(n);
+  film.shadow.resize(n);
+  film.joint_id.resize(n);
+  film.samples.resize(n);
+  for (auto& key : film.crypto) key.resize(n * tracer::kCryptoRanks);
+  for (size_t i = 0; i < n; ++i) {
+    // RGBA is half: small integers are exact in it.
+    film.rgba[i] = glm::vec4(float(i % 7), float(i % 11), float(i % 13), float(i % 2));
+    film.depth[i] = f(i, 1);
+    film.normal[i] = glm::vec3(f(i, 2), f(i, 3), f(i, 4));
+    film.position[i] = glm::vec3(f(i, 5), f(i, 6), f(i, 7));
+    film.albedo[i] = glm::vec3(f(i, 8), f(i, 9), f(i, 10));
+    film.occlusion[i] = f(i, 11);
+    film.shadow[i] = f(i, 12);
+    film.joint_id[i] = f(i, 13);
+    film.samples[i] = f(i, 14);
+    for (int key = 0; key < 2; ++key)
+      for (int r = 0; r < tracer::kCryptoRanks; ++r)
+        film.crypto[key][i * tracer::kCryptoRanks + size_t(r)] = {f(i, 100 + 10 * key + r), f(i, 200 + 10 * key + r)};
+  }
+  tracer::ImageOptions o;
+  o.exr.aovs = tracer::kAovNames;
+  for (int key = 0; key < 2; ++key) o.exr.crypto_names[key] = {"a"};
+  ASSERT_EQ(write_image(film, dir.file("a.exr"), o), "");
+  const test_support::Exr exr = test_support::read_exr(dir.file("a.exr"));
+  ASSERT_TRUE(exr.ok);
+  ASSERT_EQ(exr.spec.nchannels, 4 + 1 + 9 + 3 + 1 + 2 * 12);
+  std::vector<std::pair<std::string, int>> want = {{"Z", 1},        {"N.X", 2},       {"N.Y", 3}, {"N.Z", 4},
+                                                   {"P.X", 5},      {"P.Y", 6},       {"P.Z", 7}, {"albedo.R", 8},
+                                                   {"albedo.G", 9}, {"albedo.B", 10}, {"AO", 11}, {"shadow.Y", 12},
+                                                   {"jointId", 13}, {"samples", 14}};
+  for (int key = 0; key < 2; ++key)
+    for (int layer = 0; layer < 3; ++layer)
+      for (int c = 0; c < 4; ++c) {
+        const int rank = 2 * layer + c / 2;
+        want.push_back({std::string(key ? "CryptoLimb0" : "CryptoJoint0") + char('0' + layer) + "." + "RGBA"[c],
+                        (c % 2 == 0 ? 100 : 200) + 10 * key + rank});
+      }
+  int wrong = 0;
+  for (int y = 0; y < film.height; ++y)
+    for (int x = 0; x < film.width; ++x) {
+      const size_t i = film.index(x, y);
+      for (int c = 0; c < 4; ++c) wrong += exr.at(x, y, std::string(1, "RGBA"[c])) != film.rgba[i][c];
+      for (const auto& [name, channel] : want) wrong += exr.at(x, y, name) != f(i, channel);
+    }
+  EXPECT_EQ(wrong, 0);
+}
 
 // Options for an EXR stored as float32 RGBA (the default is half).
 tracer::ImageOptions full_float_exr(bool with_alpha) {
