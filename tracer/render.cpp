@@ -1107,6 +1107,12 @@ int thread_count(const RenderSettings& st) { return st.threads > 0 ? st.threads 
 
 Film render(const SceneView& view, const RenderSettings& settings, RenderStats& stats, const ProgressFn& progress) {
   Film film;
+  render(view, settings, stats, film, progress);
+  return film;
+}
+
+void render(const SceneView& view, const RenderSettings& settings, RenderStats& stats, Film& film,
+            const ProgressFn& progress) {
   film.width = settings.width;
   film.height = settings.height;
   const size_t pixels = size_t(settings.width) * size_t(settings.height);
@@ -1120,8 +1126,13 @@ Film render(const SceneView& view, const RenderSettings& settings, RenderStats& 
     film.occlusion.assign(pixels, 0.0f);
     film.shadow.assign(pixels, 0.0f);
     for (auto& key : film.crypto) key.assign(pixels * kCryptoRanks, CryptoRank{});
+  } else {
+    for (auto* layer : {&film.depth, &film.joint_id, &film.occlusion, &film.shadow}) layer->clear();
+    for (auto* layer : {&film.normal, &film.position, &film.albedo}) layer->clear();
+    for (auto& key : film.crypto) key.clear();
   }
   if (settings.aovs || settings.noise > 0) film.samples.assign(pixels, 0.0f);
+  else film.samples.clear();
   const SobolTable table = settings.random_sampling ? SobolTable::random(uint32_t(settings.spp), settings.seed)
                                                      : SobolTable(uint32_t(settings.spp));
   const PixelFilter filter = make_filter(settings);
@@ -1133,7 +1144,6 @@ Film render(const SceneView& view, const RenderSettings& settings, RenderStats& 
     stats.samples = 0;
     for (float n : film.samples) stats.samples += uint64_t(n);
   }
-  return film;
 }
 
 RenderStats trace_only(const SceneView& view, const RenderSettings& settings) {

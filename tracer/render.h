@@ -105,6 +105,12 @@ using ProgressFn = std::function<void(double fraction, uint64_t rays)>;
 Film render(const SceneView& view, const RenderSettings& settings, RenderStats& stats,
             const ProgressFn& progress = {});
 
+// The same into `film`, whose storage is kept where its size fits: a
+// sequence's frames reuse one film instead of faulting in fresh pages (with
+// every layer, 170 bytes a pixel) each frame.
+void render(const SceneView& view, const RenderSettings& settings, RenderStats& stats, Film& film,
+            const ProgressFn& progress = {});
+
 // Traces exactly the rays render() traces (same packets, same origins and
 // directions) with no shading and no film: the plain-Embree baseline for
 // benchmarks. Rays are generated ahead of the Embree calls and only those are

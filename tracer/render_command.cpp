@@ -474,6 +474,7 @@ int run_render(const RenderOptions& o) {
   int rendered = 0, skipped = 0;
   double update_seconds = 0, render_seconds = 0, write_seconds = 0;
   uint64_t rays = 0;
+  Film film;  // one for all frames: its storage is reused
   for (size_t n = 0; n < frames.size(); ++n) {
     const FrameSpec& f = frames[n];
     const std::string out_path = sequence ? frame_path(o.output, f.number) : o.output;
@@ -516,7 +517,7 @@ int run_render(const RenderOptions& o) {
                      ps.seconds, pilot.spp);
     }
     ProgressMeter meter(!o.quiet && !sequence);
-    const Film film = render(sv, frame_st, stats, [&](double fr, uint64_t r) { meter.update(fr, r); });
+    render(sv, frame_st, stats, film, [&](double fr, uint64_t r) { meter.update(fr, r); });
     meter.finish();
     if (interrupted) {
       std::fprintf(stderr, "skelray: %s; frame %d not written, %d frame%s complete\n",
