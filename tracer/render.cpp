@@ -775,15 +775,12 @@ void make_scrambles(const Context& c, const TileBounds& b, TileScrambles& ts) {
     if ((d == kDimTime && c.view->scene->time_steps == 1) || (d == kDimLayer && !c.ghost && c.light_count == 1))
       continue;
     for (int by = b.y0; by < y_end; by += 4)
-      for (int bx = b.x0; bx < x_end; bx += 4)
-        for (int k = 0; k < kPacket; ++k) {
-          const int x = bx + (k & 3), y = by + (k >> 2);
-          const Scramble sc = scramble_for(st.seed, uint32_t(y * st.width + x), d, uint32_t(st.spp));
-          const int i = block_lane(b, bx, by, k);
-          ts.x_mask[d][i] = sc.x_mask;
-          ts.y_mask[d][i] = sc.y_mask;
-          ts.offset[d][i] = sc.offset;
-        }
+      for (int bx = b.x0; bx < x_end; bx += 4) {
+        uint32_t pixel[kPacket];
+        for (int k = 0; k < kPacket; ++k) pixel[k] = uint32_t((by + (k >> 2)) * st.width + bx + (k & 3));
+        const int i = block_lane(b, bx, by, 0);
+        scramble_lanes(st.seed, pixel, d, uint32_t(st.spp), &ts.x_mask[d][i], &ts.y_mask[d][i], &ts.offset[d][i]);
+      }
   }
 }
 

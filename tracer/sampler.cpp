@@ -59,6 +59,21 @@ Scramble scramble_for(uint32_t seed, uint32_t pixel, uint32_t dim, uint32_t coun
   return s;
 }
 
+// The hashes vectorise (AVX-512 has rotates; AVX2 and SSE4.1 the 32-bit
+// multiply); the remainders, which no x86 vector unit divides, stay a
+// scalar loop of their own.
+__attribute__((target_clones("arch=x86-64-v4", "avx2", "sse4.1", "default")))
+void scramble_lanes(uint32_t seed, const uint32_t* __restrict pixel, uint32_t dim, uint32_t count,
+                    uint32_t* __restrict x_mask, uint32_t* __restrict y_mask, uint32_t* __restrict offset) {
+  uint32_t h[kBlockLanes];
+  for (int k = 0; k < kBlockLanes; ++k) {
+    x_mask[k] = hash_words(seed, pixel[k], dim, 0x5eed0001u);
+    y_mask[k] = hash_words(seed, pixel[k], dim, 0x5eed0002u);
+    h[k] = hash_words(seed, pixel[k], dim, 0x5eed0003u);
+  }
+  for (int k = 0; k < kBlockLanes; ++k) offset[k] = count ? h[k] % count : 0;
+}
+
 float tent_offset(float u) {
   return u < 0.5f ? std::sqrt(2.0f * u) - 1.0f : 1.0f - std::sqrt(2.0f - 2.0f * u);
 }

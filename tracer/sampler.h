@@ -88,6 +88,11 @@ inline uint32_t light_dim(int depth, int which) {
 // The scramble of dimension `dim` at `pixel` for a render seeded with `seed`.
 Scramble scramble_for(uint32_t seed, uint32_t pixel, uint32_t dim, uint32_t count);
 
+// scramble_for for the kBlockLanes pixels `pixel[k]` at once (vectorised),
+// into x_mask[k], y_mask[k] and offset[k].
+void scramble_lanes(uint32_t seed, const uint32_t* pixel, uint32_t dim, uint32_t count, uint32_t* x_mask,
+                    uint32_t* y_mask, uint32_t* offset);
+
 // Sample `index` (< table.count) of a scrambled pattern, in [0, 1)².
 inline glm::vec2 sample_2d(const SobolTable& table, const Scramble& s, uint32_t index) {
   uint32_t i = index + s.offset;

@@ -366,6 +366,31 @@ TEST(sampler_block, EveryLaneEqualsSample2dBitForBit) {
   }
 }
 
+// scramble_lanes gives each lane scramble_for's scramble, for counts that
+// are and are not powers of two and for 0 (no offset); and hash_words is
+// MurmurHash3_x86_32 of its four words' 16 little-endian bytes.
+TEST(sampler_block, ScrambleLanesEqualsScrambleForEachLane) {
+  for (const uint32_t count : {0u, 1u, 7u, 16u, 1000u, 4096u})
+    for (const uint32_t dim : {0u, 3u, 17u}) {
+      uint32_t pixel[tracer::kBlockLanes], xm[tracer::kBlockLanes], ym[tracer::kBlockLanes],
+          offset[tracer::kBlockLanes];
+      for (int k = 0; k < tracer::kBlockLanes; ++k) pixel[k] = uint32_t(k) * 104729u + count;
+      tracer::scramble_lanes(11, pixel, dim, count, xm, ym, offset);
+      for (int k = 0; k < tracer::kBlockLanes; ++k) {
+        const tracer::Scramble want = tracer::scramble_for(11, pixel[k], dim, count);
+        ASSERT_EQ(xm[k], want.x_mask) << k;
+        ASSERT_EQ(ym[k], want.y_mask) << k;
+        ASSERT_EQ(offset[k], want.offset) << k;
+      }
+    }
+  for (const uint32_t w : {0u, 1u, 0xdeadbeefu}) {
+    std::string bytes;
+    for (const uint32_t word : {w, w + 1, 7u, 0x5eed0001u})
+      for (int i = 0; i < 4; ++i) bytes += char((word >> (8 * i)) & 0xff);
+    EXPECT_EQ(hash_words(w, w + 1, 7, 0x5eed0001u), tracer::murmur3_32(bytes, 0x9747b28cu));
+  }
+}
+
 // The bit reversal both paths build on, against hand values.
 TEST(sampler_block, ReverseBitsHandValues) {
   EXPECT_EQ(tracer::reverse_bits(1u), 0x80000000u);
