@@ -51,11 +51,22 @@ SobolTable SobolTable::random(uint32_t n, uint32_t seed) {
   return t;
 }
 
+namespace {
+
+// The hash behind one part of a scramble (scramble_for, scramble_lanes).
+enum ScramblePart : uint32_t { kXMask = 0x5eed0001u, kYMask = 0x5eed0002u, kOffset = 0x5eed0003u };
+
+constexpr uint32_t scramble_hash(uint32_t seed, uint32_t pixel, uint32_t dim, ScramblePart part) {
+  return hash_words(seed, pixel, dim, part);
+}
+
+}  // namespace
+
 Scramble scramble_for(uint32_t seed, uint32_t pixel, uint32_t dim, uint32_t count) {
   Scramble s;
-  s.x_mask = hash_words(seed, pixel, dim, 0x5eed0001u);
-  s.y_mask = hash_words(seed, pixel, dim, 0x5eed0002u);
-  s.offset = count ? hash_words(seed, pixel, dim, 0x5eed0003u) % count : 0;
+  s.x_mask = scramble_hash(seed, pixel, dim, kXMask);
+  s.y_mask = scramble_hash(seed, pixel, dim, kYMask);
+  s.offset = count ? scramble_hash(seed, pixel, dim, kOffset) % count : 0;
   return s;
 }
 
@@ -67,9 +78,9 @@ void scramble_lanes(uint32_t seed, const uint32_t* __restrict pixel, uint32_t di
                     uint32_t* __restrict x_mask, uint32_t* __restrict y_mask, uint32_t* __restrict offset) {
   uint32_t h[kBlockLanes];
   for (int k = 0; k < kBlockLanes; ++k) {
-    x_mask[k] = hash_words(seed, pixel[k], dim, 0x5eed0001u);
-    y_mask[k] = hash_words(seed, pixel[k], dim, 0x5eed0002u);
-    h[k] = hash_words(seed, pixel[k], dim, 0x5eed0003u);
+    x_mask[k] = scramble_hash(seed, pixel[k], dim, kXMask);
+    y_mask[k] = scramble_hash(seed, pixel[k], dim, kYMask);
+    h[k] = scramble_hash(seed, pixel[k], dim, kOffset);
   }
   for (int k = 0; k < kBlockLanes; ++k) offset[k] = count ? h[k] % count : 0;
 }
@@ -136,16 +147,10 @@ PixelFilter::PixelFilter(FilterKind kind, float radius) : kind_(kind), radius_(r
   }
 }
 
-namespace {
-
-constexpr float kUnit24 = 1.0f / 16777216.0f;  // 24 bits: exact in a float, below 1
-
 // Built for AVX2 and SSE4.1 as well as the x86-64 baseline and chosen at
 // load time (GCC's target_clones): SSE2 has no 32-bit vector multiply, so
 // the baseline clone stays scalar. The gathers are a loop of their own, so
 // the hashing loop after them vectorises.
-}  // namespace
-
 __attribute__((target_clones("avx2", "sse4.1", "default")))
 void sample_block_portable(const SobolTable& t, uint32_t index, const uint32_t* __restrict offset,
                            const uint32_t* __restrict sx, const uint32_t* __restrict sy, float* __restrict u,

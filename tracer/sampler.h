@@ -93,14 +93,16 @@ Scramble scramble_for(uint32_t seed, uint32_t pixel, uint32_t dim, uint32_t coun
 void scramble_lanes(uint32_t seed, const uint32_t* pixel, uint32_t dim, uint32_t count, uint32_t* x_mask,
                     uint32_t* y_mask, uint32_t* offset);
 
+// A sample coordinate's top 24 bits times this: exact in a float, below 1.
+constexpr float kUnit24 = 1.0f / 16777216.0f;
+
 // Sample `index` (< table.count) of a scrambled pattern, in [0, 1)².
 inline glm::vec2 sample_2d(const SobolTable& table, const Scramble& s, uint32_t index) {
   uint32_t i = index + s.offset;
   if (i >= table.count) i -= table.count;
-  constexpr float kScale = 1.0f / 16777216.0f;  // 24 bits: exact in a float, below 1
   // The table holds the coordinates already reversed: one reversal each.
-  return {float(reverse_bits(laine_karras(table.x_rev[i], s.x_mask)) >> 8) * kScale,
-          float(reverse_bits(laine_karras(table.y_rev[i], s.y_mask)) >> 8) * kScale};
+  return {float(reverse_bits(laine_karras(table.x_rev[i], s.x_mask)) >> 8) * kUnit24,
+          float(reverse_bits(laine_karras(table.y_rev[i], s.y_mask)) >> 8) * kUnit24};
 }
 
 // The points of sample `index` for 16 pixels at once (one packet's lanes):
