@@ -17,6 +17,7 @@
 
 namespace tracer {
 
+struct RenderSettings;
 struct SceneView;
 
 // Exit codes of the program.
@@ -123,6 +124,9 @@ std::string check_look(const LookOptions& look);
 // albedos (material, colours, --color), the ground's and the skin's, the
 // normals material and the environment's strength.
 void apply_look(const LookOptions& look, const skel::Skeleton& skeleton, SceneView& view);
+// Sets what a (checked) look decides of the render: the pixel filter and
+// the bounces.
+void apply_look(const LookOptions& look, RenderSettings& settings);
 // The tone curve of display images: --tonemap, but none for the normals
 // material, which is data shown as colour.
 ToneMap look_tone_map(const LookOptions& look);

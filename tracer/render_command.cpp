@@ -166,6 +166,12 @@ void apply_look(const LookOptions& o, const skel::Skeleton& skeleton, SceneView&
   else if (material == scene::Material::kClay) view.skin_albedo = glm::vec3(scene::kClayAlbedo);
 }
 
+void apply_look(const LookOptions& o, RenderSettings& st) {
+  parse_filter(o.filter, st.filter);
+  st.filter_radius = float(o.filter_width);
+  st.bounces = o.bounces;
+}
+
 ToneMap look_tone_map(const LookOptions& o) {
   ToneMap tone = ToneMap::kAces;
   parse_tone_map(o.tonemap, tone);
@@ -194,8 +200,6 @@ int run_render(const RenderOptions& o) {
   const bool catcher = ground && o.ground == "catcher";
   if (o.png_bits != 8 && o.png_bits != 16) return bad_option("--png-bits must be 8 or 16");
   if (std::string err = check_look(o); !err.empty()) return bad_option(err);
-  FilterKind filter = FilterKind::kTent;
-  parse_filter(o.filter, filter);  // checked above
   if (!(o.noise >= 0 && o.noise < 10)) return bad_option("--noise must be between 0 (off) and 10");
   if (!(o.time_limit >= 0 && o.time_limit < 1e7)) return bad_option("--time-limit must be 0 (none) or a number of seconds");
   const bool exr = std::filesystem::path(o.output).extension() == ".exr" ||
@@ -446,10 +450,8 @@ int run_render(const RenderOptions& o) {
   st.threads = o.threads;
   st.transparent = o.transparent;
   st.shadow_catcher = catcher;
-  st.filter = filter;
-  st.filter_radius = float(o.filter_width);
+  apply_look(o, st);
   st.noise = float(o.noise);
-  st.bounces = o.bounces;
   st.cancel = &interrupted;
   st.aovs = exr && !exr_options.aovs.empty();
   if (st.aovs) {

@@ -387,9 +387,7 @@ bool ViewSession::step() {
   RenderSettings st;
   st.seed = settings_.seed;
   st.threads = settings_.threads;
-  st.bounces = settings_.bounces;
-  parse_filter(settings_.filter, st.filter);
-  st.filter_radius = float(settings_.filter_width);
+  apply_look(settings_, st);
   RenderStats stats;
   const int w = settings_.width, h = settings_.height;
   scene::CameraFrame full;
