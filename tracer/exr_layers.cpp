@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstddef>
 #include <cstring>
+#include <memory>
 #include <type_traits>
 #include <sstream>
 
@@ -109,6 +110,10 @@ std::vector<ExrChannel> make_exr(const Film& film, const ExrOptions& o, OIIO::Im
   return channels;
 }
 
+namespace {
+
+// Rows [y0, y1) into `out` in the file's layout (OpenImageIO's TypeUnknown:
+// each pixel's channels in order, as half or float).
 void fill_exr_rows(const std::vector<ExrChannel>& channels, int width, int y0, int y1, std::byte* out) {
   for (size_t i = size_t(y0) * size_t(width); i < size_t(y1) * size_t(width); ++i) {
     for (const ExrChannel& ch : channels) {
@@ -125,6 +130,24 @@ void fill_exr_rows(const std::vector<ExrChannel>& channels, int width, int y0, i
       }
     }
   }
+}
+
+}  // namespace
+
+bool write_exr_pixels(OIIO::ImageOutput& out, const OIIO::ImageSpec& spec, const std::vector<ExrChannel>& channels) {
+  // Memory stays a band's (about 16 MB), not a second film: with every
+  // layer a pixel has 41 channels. A band is whole 32-row blocks (ZIP, PIZ,
+  // B44 compress 16 or 32 rows together), so OpenEXR still compresses
+  // several blocks at once on its threads.
+  const size_t row_bytes = spec.scanline_bytes(true);
+  const int rows = std::max(32, int((size_t(16) << 20) / std::max<size_t>(row_bytes, 1)) / 32 * 32);
+  std::unique_ptr<std::byte[]> band(new std::byte[row_bytes * size_t(std::min(rows, spec.height))]);
+  for (int y0 = 0; y0 < spec.height; y0 += rows) {
+    const int y1 = std::min(spec.height, y0 + rows);
+    fill_exr_rows(channels, spec.width, y0, y1, band.get());
+    if (!out.write_scanlines(y0, y1, 0, OIIO::TypeUnknown, band.get())) return false;
+  }
+  return true;
 }
 
 }  // namespace tracer

@@ -52,9 +52,10 @@ struct ExrChannel {
 // returns the channels, in the file's order, for `film`.
 std::vector<ExrChannel> make_exr(const Film& film, const ExrOptions& options, OIIO::ImageSpec& spec);
 
-// Writes rows [y0, y1) of the film into `out` in the file's native layout
-// (OpenImageIO's TypeUnknown: each pixel's channels in order, as half or
-// float), which OpenImageIO hands to OpenEXR without a copy.
-void fill_exr_rows(const std::vector<ExrChannel>& channels, int width, int y0, int y1, std::byte* out);
+// Gives `out`, opened with make_exr's spec, the channels' pixels: in bands
+// of rows already in the file's own layout (half or float per channel),
+// which OpenImageIO hands to OpenEXR without converting or copying them.
+// False if a write failed (out's error says why).
+bool write_exr_pixels(OIIO::ImageOutput& out, const OIIO::ImageSpec& spec, const std::vector<ExrChannel>& channels);
 
 }  // namespace tracer

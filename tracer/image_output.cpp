@@ -178,24 +178,9 @@ std::string write_image(const Film& film, const std::string& path, const ImageOp
   // same file. SOURCE_DATE_EPOCH, the reproducible-builds convention, sets one.
   spec.attribute("DateTime", date_time_stamp());
 
-  if (!exr.empty()) {
-    // Bands of rows in the file's own layout, so that OpenImageIO converts
-    // and copies nothing, and memory stays a band's (about 16 MB), not a
-    // second film: with every layer a pixel has 41 channels. A band is whole
-    // 32-row blocks (ZIP, PIZ, B44 compress 16 or 32 rows together), so
-    // OpenEXR still compresses several blocks at once on its threads.
-    return write_atomically(path, ext, spec, [&](OIIO::ImageOutput& out) {
-      const size_t row_bytes = spec.scanline_bytes(true);
-      const int rows = std::max(32, int((size_t(16) << 20) / std::max<size_t>(row_bytes, 1)) / 32 * 32);
-      std::unique_ptr<std::byte[]> band(new std::byte[row_bytes * size_t(std::min(rows, film.height))]);
-      for (int y0 = 0; y0 < film.height; y0 += rows) {
-        const int y1 = std::min(film.height, y0 + rows);
-        fill_exr_rows(exr, film.width, y0, y1, band.get());
-        if (!out.write_scanlines(y0, y1, 0, OIIO::TypeUnknown, band.get())) return false;
-      }
-      return true;
-    });
-  }
+  if (ext == ".exr")
+    return write_atomically(path, ext, spec,
+                            [&](OIIO::ImageOutput& out) { return write_exr_pixels(out, spec, exr); });
   return write_atomically(path, ext, spec, [&](OIIO::ImageOutput& out) {
     return out.write_image(!linear.empty() ? OIIO::TypeDesc::FLOAT : OIIO::TypeDesc::UINT16,
                            !linear.empty() ? static_cast<const void*>(linear.data()) : display.data());
