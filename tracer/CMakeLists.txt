@@ -8,6 +8,7 @@ add_library(tracer STATIC
   sequence.cpp
   contact_sheet.cpp
   render.cpp
+  atomic_file.cpp
   image_output.cpp
   texture.cpp
   exr_layers.cpp

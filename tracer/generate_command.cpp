@@ -5,37 +5,11 @@
 #include <new>
 #include <string>
 
-#include <unistd.h>
-
+#include "tracer/atomic_file.h"
 #include "tracer/commands.h"
 #include "tracer/generate.h"
 
 namespace tracer {
-namespace {
-
-// Writes `text` to `tmp` and renames it over `path`; on failure the
-// temporary file is gone and the message says what failed.
-std::string write_atomically(const std::string& path, const std::string& tmp, const std::string& text) {
-  std::FILE* f = std::fopen(tmp.c_str(), "wb");
-  if (!f) return "cannot create '" + tmp + "': " + std::strerror(errno);
-  const bool written = std::fwrite(text.data(), 1, text.size(), f) == text.size();
-  const int write_errno = errno;
-  const bool closed = std::fclose(f) == 0;
-  std::error_code ec;
-  if (!written || !closed) {
-    const std::string why = std::strerror(written ? errno : write_errno);
-    std::filesystem::remove(tmp, ec);
-    return "cannot write '" + tmp + "': " + why;
-  }
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::filesystem::remove(tmp, ec);
-    return "cannot rename the finished file to '" + path + "': " + ec.message();
-  }
-  return {};
-}
-
-}  // namespace
 
 int run_generate(const GenerateCommandOptions& c) {
   GenerateOptions o;
@@ -64,8 +38,7 @@ int run_generate(const GenerateCommandOptions& c) {
                  c.output.c_str());
     return kExitFailure;
   }
-  const std::string tmp = c.output + ".tmp-" + std::to_string(::getpid());
-  if (std::string why = write_atomically(c.output, tmp, text); !why.empty()) {
+  if (std::string why = write_file_atomically(c.output, text); !why.empty()) {
     std::fprintf(stderr, "skelray generate: error: %s\n", why.c_str());
     return kExitFailure;
   }

@@ -8,9 +8,10 @@
 #include <functional>
 #include <memory>
 
+#include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
-#include <unistd.h>
 
+#include "tracer/atomic_file.h"
 #include "tracer/sampler.h"
 
 namespace tracer {
@@ -33,37 +34,77 @@ std::string date_time_stamp() {
   return buf;
 }
 
-// Writes an image to a temporary file beside `path` (`write_pixels` gives
-// the opened file its pixels), renamed over it once complete; a failure
-// removes the temporary file and leaves `path` as it was.
+// OpenImageIO's messages can span lines (libpng's, then its own): one line.
+std::string one_line(std::string why) {
+  while (!why.empty() && (why.back() == '\n' || why.back() == ' ')) why.pop_back();
+  for (size_t i = 0; (i = why.find('\n', i)) != std::string::npos;) why.replace(i, 1, "; ");
+  return why;
+}
+
+// OpenImageIO's writers see the temporary file through this proxy, so that
+// every byte they write is checked (the PNG and JPEG writers ignore short
+// writes of their own files) and the file is ours, created exclusively.
+class AtomicFileProxy final : public OIIO::Filesystem::IOProxy {
+ public:
+  explicit AtomicFileProxy(AtomicFile& file) : IOProxy(file.target(), Write), file_(file) {}
+  const char* proxytype() const override { return "skelray-atomic"; }
+  void close() override { m_mode = Closed; }
+  bool seek(int64_t offset) override {
+    m_pos = offset;
+    return offset >= 0;
+  }
+  size_t write(const void* buf, size_t size) override {
+    const size_t n = pwrite(buf, size, m_pos);
+    m_pos += int64_t(n);
+    return n;
+  }
+  size_t pwrite(const void* buf, size_t size, int64_t offset) override {
+    return file_.write_at(buf, size, offset) ? size : 0;
+  }
+  size_t read(void* buf, size_t size) override {
+    const size_t n = pread(buf, size, m_pos);
+    m_pos += int64_t(n);
+    return n;
+  }
+  size_t pread(void* buf, size_t size, int64_t offset) override { return file_.read_at(buf, size, offset); }
+  size_t size() const override { return size_t(file_.size()); }
+
+ private:
+  AtomicFile& file_;
+};
+
+// Writes an image through an AtomicFile (`write_pixels` gives the opened
+// image its pixels): it replaces `path` only once whole, synced and closed;
+// any failure leaves `path` as it was and no temporary file behind.
 std::string write_atomically(const std::string& path, const std::string& ext, const OIIO::ImageSpec& spec,
                              const std::function<bool(OIIO::ImageOutput&)>& write_pixels) {
-  const std::filesystem::path target(path);
-  const std::filesystem::path tmp =
-      target.parent_path() / ("." + target.filename().string() + ".tmp" + std::to_string(::getpid()) + ext);
   std::unique_ptr<OIIO::ImageOutput> out = OIIO::ImageOutput::create(ext.substr(1));
   if (!out) return "cannot write " + ext + " images: " + OIIO::geterror();
-  if (!out->open(tmp.string(), spec)) {
-    const std::string why = out->geterror();
-    std::error_code ec;
-    std::filesystem::remove(tmp, ec);
-    return "cannot create '" + tmp.string() + "': " + why;
+  AtomicFile file(path);
+  if (!file.ok()) return file.error();
+  AtomicFileProxy proxy(file);
+  // OpenImageIO 2.4's TIFF writer cannot read back through a proxy, and
+  // then links its Exif directory in place of the image's: TIFF is written
+  // by name into the same temporary file (libtiff checks its own writes),
+  // and read back whole before it counts.
+  const bool by_name = ext == ".tif" || ext == ".tiff";
+  const std::string name = by_name ? "/proc/self/fd/" + std::to_string(file.fd()) : path;
+  if (!by_name && !out->set_ioproxy(&proxy)) return "cannot write " + ext + " images through a checked file";
+  if (!out->open(name, spec)) {
+    file.fail(one_line(out->geterror()));
+    return file.error();
   }
   const bool ok = write_pixels(*out);
   const bool closed = out->close();
+  if (!file.ok()) return file.error();  // the system's reason first (ENOSPC, EFBIG)
   if (!ok || !closed) {
-    const std::string why = out->geterror();
-    std::error_code ec;
-    std::filesystem::remove(tmp, ec);
-    return "cannot write '" + path + "': " + why;
+    std::string why = one_line(out->geterror());
+    file.fail(why.empty() ? "the image writer failed" : why);
+    return file.error();
   }
-  std::error_code ec;
-  std::filesystem::rename(tmp, target, ec);
-  if (ec) {
-    std::filesystem::remove(tmp, ec);
-    return "cannot rename the finished image to '" + path + "': " + ec.message();
-  }
-  return {};
+  if (by_name)
+    if (std::string broken = check_image_whole(name); !broken.empty()) file.fail("it does not read back whole: " + broken);
+  return file.commit();
 }
 
 }  // namespace
@@ -200,6 +241,34 @@ std::string write_display_pixels(const std::string& path, int width, int height,
   spec.attribute("DateTime", date_time_stamp());
   return write_atomically(path, ext, spec,
                           [&](OIIO::ImageOutput& out) { return out.write_image(OIIO::TypeDesc::UINT8, rgba.data()); });
+}
+
+std::string check_image_whole(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) return "not a regular file";
+  std::unique_ptr<OIIO::ImageInput> in = OIIO::ImageInput::open(path);
+  if (!in) {
+    std::string why = one_line(OIIO::geterror());
+    return why.empty() ? "unreadable" : why;
+  }
+  const OIIO::ImageSpec& spec = in->spec();
+  if (spec.width < 1 || spec.height < 1) return "no pixels";
+  if (spec.tile_width > 0) {
+    // Not a layout skelray writes: read it whole.
+    std::vector<char> all(spec.image_bytes(true));
+    if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::UNKNOWN, all.data())) return one_line(in->geterror());
+    return {};
+  }
+  // In bands of rows, in the file's own types: every block decoded, little memory.
+  const int band = 32;
+  std::vector<char> rows(size_t(spec.scanline_bytes(true)) * size_t(band));
+  for (int y = spec.y; y < spec.y + spec.height; y += band) {
+    const int y1 = std::min(y + band, spec.y + spec.height);
+    if (!in->read_scanlines(0, 0, y, y1, 0, 0, spec.nchannels, OIIO::TypeDesc::UNKNOWN, rows.data())) {
+      std::string why = one_line(in->geterror());
+      return why.empty() ? "cannot read row " + std::to_string(y) : why;
+    }
+  }
   return {};
 }
 

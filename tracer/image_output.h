@@ -52,8 +52,9 @@ struct ImageOptions {
 // never have alpha; EXR is always RGBA plus the AOV layers `options.exr`
 // names. 8-bit images are dithered (a deterministic ±1 LSB triangular noise
 // per pixel) so gradients do not band. The image goes to a temporary file in
-// the same folder that is renamed over `path` only once complete, so a failed
-// write leaves any existing file untouched. Returns an empty string or the
+// the same folder (tracer/atomic_file.h) that is renamed over `path` only once
+// complete, synced and closed, every write checked, so a failed write (a full
+// disk, a file size limit) leaves any existing file untouched. Returns an empty string or the
 // reason it failed.
 std::string write_image(const Film& film, const std::string& path, const ImageOptions& options);
 
@@ -61,6 +62,12 @@ std::string write_image(const Film& film, const std::string& path, const ImageOp
 // first, straight alpha) as a .png or .tif, atomically as write_image does:
 // a window's pixels read back for a screenshot.
 std::string write_display_pixels(const std::string& path, int width, int height, const std::vector<uint8_t>& rgba);
+
+// Whether the image at `path` reads whole: every row of its pixels decodes.
+// "" if so, or why not (a truncated PNG, an EXR missing blocks, an empty
+// file, not an image at all). Reads in bands, so a large EXR needs little
+// memory.
+std::string check_image_whole(const std::string& path);
 
 // The same with default options but for alpha.
 inline std::string write_image(const Film& film, const std::string& path, bool with_alpha) {

@@ -12,7 +12,6 @@
 #include <vector>
 
 #include <OpenImageIO/imageio.h>
-#include <unistd.h>
 
 #include "tests/test_support.h"
 
@@ -491,20 +490,8 @@ TEST(image_output_write_image, ExistingFileIsReplacedOnSuccess) {
   EXPECT_EQ(dir.entries(), (std::set<std::string>{"old.exr", "old.png"}));
 }
 
-TEST(image_output_write_image, ExistingFileIsKeptWhenTheWriteFails) {
-  TempDir dir;
-  // The temporary file cannot be made: a folder already sits at its name
-  // (".NAME.tmpPID.EXT", see write_image), so the write fails after the
-  // checks, where the old file is most at risk.
-  const std::string path = dir.file("keep.exr");
-  write_bytes(path, "precious");
-  const fs::path blocker = dir.path() / (".keep.exr.tmp" + std::to_string(::getpid()) + ".exr");
-  fs::create_directories(blocker / "inside");
-  EXPECT_NE(write_image(test_film(), path, false), "");
-  EXPECT_EQ(file_bytes(path), "precious");
-  fs::remove_all(blocker);
-  EXPECT_EQ(dir.entries(), std::set<std::string>{"keep.exr"});
-}
+// A write that fails part-way (a full disk, a file size limit) keeps the
+// old file: tests/tracer/hostile_output_test.cpp, for every format.
 
 TEST(image_output_write_image, TargetThatIsAFolderFailsAndLeavesNoTemporary) {
   TempDir dir;
