@@ -49,3 +49,6 @@ add_dependencies(viewer_test skelray)
 # `skelray view` in a window of a virtual X server (xvfb-run, Mesa's software OpenGL).
 skelray_test(view_test tracer/view_test.cpp)
 add_dependencies(view_test skelray)
+# Writes that lose nothing: full disks, planted links, resumed and shared sequences.
+skelray_test(hostile_output_test tracer/hostile_output_test.cpp)
+add_dependencies(hostile_output_test skelray)

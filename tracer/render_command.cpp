@@ -4,6 +4,8 @@
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <ctime>
+#include <set>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -12,6 +14,7 @@
 
 #include "scene/materials.h"
 #include "skel/animation.h"
+#include "tracer/atomic_file.h"
 #include "tracer/camera_path.h"
 #include "tracer/contact_sheet.h"
 #include "tracer/frame_pattern.h"
@@ -93,6 +96,21 @@ constexpr double kMaxCoordinate = 1e15;
 // Transform steps over the shutter for motion blur (quaternion-interpolated,
 // so three follow a rotating joint closely over a fraction of a frame).
 constexpr int kMotionSteps = 3;
+
+// Whether writing `a` would replace `b`: the same entry of the same folder.
+// A write renames a finished file into place, which replaces the entry and
+// never writes through it: a link named `a` to `b`, or a hard link, is
+// replaced, and `b` keeps its bytes. So the names are compared, with their
+// folders made absolute and normal (links among the folders followed);
+// the folders only where the last parts agree, so a million frames cost no
+// system call each.
+bool same_file(const std::string& a, const std::string& b) {
+  namespace fs = std::filesystem;
+  if (fs::path(a).filename() != fs::path(b).filename()) return false;
+  std::error_code ec;
+  auto folder = [&](const std::string& p) { return fs::weakly_canonical(fs::absolute(fs::path(p), ec).parent_path(), ec); };
+  return folder(a) == folder(b);
+}
 
 int bad_option(const std::string& message) {
   std::fprintf(stderr, "skelray render: error: %s\n", message.c_str());
@@ -179,6 +197,7 @@ ToneMap look_tone_map(const LookOptions& o) {
 }
 
 int run_render(const RenderOptions& o) {
+  const int64_t run_began = int64_t(std::time(nullptr));
   // Check every option before loading or writing anything.
   if (o.width < 1 || o.height < 1 || o.width > 32768 || o.height > 32768)
     return bad_option("--width and --height must be between 1 and 32768");
@@ -344,6 +363,30 @@ int run_render(const RenderOptions& o) {
   std::vector<FrameSpec> frames;
   if (std::string err = select_frames(count, o.start_frame, o.frame_step, o.frames, frames); !err.empty())
     return bad_option(err);
+  {
+    // Nothing written may replace an input or another output of this run.
+    std::vector<std::pair<std::string, std::string>> inputs = {{"the skeleton", o.file}, {"--anim", o.anim},
+                                                               {"--skin", o.skin}, {"--env", o.env},
+                                                               {"--camera-path", o.camera_path}};
+    if (skin && !skin->texture.empty()) inputs.push_back({"the skin's texture", skin->texture});
+    auto clash = [&](const std::string& out) -> std::string {
+      for (const auto& [what, in] : inputs)
+        if (!in.empty() && same_file(out, in)) return "'" + out + "' is " + what + " ('" + in + "'); it would be overwritten";
+      return {};
+    };
+    for (const FrameSpec& f : frames)
+      if (std::string err = clash(sequence ? frame_path(o.output, f.number) : o.output); !err.empty())
+        return bad_option(err);
+    if (!o.contact_sheet.empty()) {
+      if (std::string err = clash(o.contact_sheet); !err.empty()) return bad_option("--contact-sheet " + err);
+      for (const FrameSpec& f : frames) {
+        const std::string p = sequence ? frame_path(o.output, f.number) : o.output;
+        if (same_file(o.contact_sheet, p))
+          return bad_option("--contact-sheet '" + o.contact_sheet + "' is frame " + std::to_string(f.number) +
+                            " of the sequence; it would overwrite it");
+      }
+    }
+  }
 
   // Poses over the shutter of each frame (several steps for motion blur).
   auto pose_steps = [&](int index) {
@@ -442,6 +485,7 @@ int run_render(const RenderOptions& o) {
   };
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
+  std::signal(SIGHUP, on_signal);  // a closed terminal: finish the file being written, then stop
   RenderSettings st;
   st.width = o.width;
   st.height = o.height;
@@ -473,18 +517,52 @@ int run_render(const RenderOptions& o) {
 
   using Clock = std::chrono::steady_clock;
   const auto start = Clock::now();
-  int rendered = 0, skipped = 0;
+  int rendered = 0, skipped = 0, elsewhere = 0;
+  std::set<std::string> cleaned_folders;  // folders already rid of stale temporary files
   double update_seconds = 0, render_seconds = 0, write_seconds = 0;
   uint64_t rays = 0;
   Film film;  // one for all frames: its storage is reused
   for (size_t n = 0; n < frames.size(); ++n) {
     const FrameSpec& f = frames[n];
     const std::string out_path = sequence ? frame_path(o.output, f.number) : o.output;
-    std::error_code ec;
-    if (sequence && !o.force && std::filesystem::exists(out_path, ec)) {
-      ++skipped;
-      if (!o.quiet) std::fprintf(stderr, "skelray: frame %d exists, skipped (%s); --force re-renders\n", f.number, out_path.c_str());
-      continue;
+    // A sequence's frame is claimed before it is rendered, so renders into
+    // one folder share the frames; one that exists and reads whole is kept
+    // (a truncated or empty one is rendered again).
+    FrameClaim claim;
+    if (sequence) {
+      const std::string folder = std::filesystem::path(out_path).parent_path().string();
+      if (cleaned_folders.insert(folder).second) {
+        const int stale = remove_stale_temporaries(folder, run_began);
+        if (stale > 0 && !o.quiet)
+          std::fprintf(stderr, "skelray: removed %d temporary file%s left by an interrupted render in '%s'\n", stale,
+                       stale == 1 ? "" : "s", folder.empty() ? "." : folder.c_str());
+      }
+      std::string why;
+      const FrameClaim::Result claimed = claim.claim(out_path, why);
+      if (claimed == FrameClaim::Result::kFailed) {
+        std::fprintf(stderr, "skelray render: error: %s\n", why.c_str());
+        return kExitFailure;
+      }
+      if (claimed == FrameClaim::Result::kHeldElsewhere) {
+        ++elsewhere;
+        if (!o.quiet)
+          std::fprintf(stderr, "skelray: frame %d is being rendered by another process, skipped (%s)\n", f.number,
+                       out_path.c_str());
+        continue;
+      }
+      std::error_code ec;
+      if (!o.force && std::filesystem::exists(out_path, ec)) {
+        if (std::string broken = check_image_whole(out_path); broken.empty()) {
+          ++skipped;
+          if (!o.quiet)
+            std::fprintf(stderr, "skelray: frame %d exists, skipped (%s); --force re-renders\n", f.number,
+                         out_path.c_str());
+          continue;
+        } else {
+          std::fprintf(stderr, "skelray: warning: frame %d exists but does not read whole (%s): rendering it again\n",
+                       f.number, broken.c_str());
+        }
+      }
     }
     // Only the transforms change between frames: refit and re-commit.
     const auto u0 = Clock::now();
@@ -523,7 +601,7 @@ int run_render(const RenderOptions& o) {
     meter.finish();
     if (interrupted) {
       std::fprintf(stderr, "skelray: %s; frame %d not written, %d frame%s complete\n",
-                   stop_signal == SIGTERM ? "terminated" : "interrupted", f.number, rendered, rendered == 1 ? "" : "s");
+                   stop_signal == SIGINT ? "interrupted" : stop_signal == SIGHUP ? "hung up" : "terminated", f.number, rendered, rendered == 1 ? "" : "s");
       return 128 + stop_signal;
     }
     if (!device.error().empty()) {
@@ -587,9 +665,10 @@ int run_render(const RenderOptions& o) {
   if (sequence && !o.quiet) {
     const double total = std::chrono::duration<double>(Clock::now() - start).count();
     std::fprintf(stderr,
-                 "skelray: %d frames rendered, %d skipped in %.2f s; per frame: scene update %.2f ms, render %.3f s, "
+                 "skelray: %d frames rendered, %d skipped%s in %.2f s; per frame: scene update %.2f ms, render %.3f s, "
                  "write %.3f s; %s\n",
-                 rendered, skipped, total, rendered ? update_seconds / rendered * 1e3 : 0.0,
+                 rendered, skipped,
+                 elsewhere ? (", " + std::to_string(elsewhere) + " left to other processes").c_str() : "", total, rendered ? update_seconds / rendered * 1e3 : 0.0,
                  rendered ? render_seconds / rendered : 0.0, rendered ? write_seconds / rendered : 0.0,
                  rate_summary(render_seconds, rays).c_str());
   }

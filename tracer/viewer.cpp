@@ -14,6 +14,7 @@
 
 #include "skel/forward_kinematics.h"
 #include "skel/text_lexer.h"
+#include "tracer/frame_pattern.h"
 #include "tracer/image_output.h"
 #include "tracer/sampler.h"
 #include "tracer/texture.h"
@@ -512,12 +513,15 @@ std::string ViewSession::save(const std::string& base) const {
   if (!skeleton_) return "nothing loaded";
   // run_render sets its own Ctrl-C handlers for the length of a render;
   // the view's are put back after.
+  if (has_frame_pattern(base)) return "cannot save to '" + base + "': a saved view is one still, without a frame pattern";
   for (const char* ext : {".png", ".exr"}) {
     auto old_int = std::signal(SIGINT, SIG_DFL);
     auto old_term = std::signal(SIGTERM, SIG_DFL);
+    auto old_hup = std::signal(SIGHUP, SIG_DFL);
     const int rc = run_render(render_options(base + ext));
     std::signal(SIGINT, old_int);
     std::signal(SIGTERM, old_term);
+    std::signal(SIGHUP, old_hup);
     if (rc != kExitOk) return "cannot write " + base + ext + " (skelray render exit " + std::to_string(rc) + ")";
   }
   return {};
@@ -632,6 +636,12 @@ std::optional<std::vector<ScriptCommand>> parse_view_script(const std::string& t
       }
       if (cmd.verb == "zoom" && !(std::stod(cmd.args[0]) > 0)) {
         diag.error(path, cmd.arg_locs[0], "expected a positive zoom factor, found '" + cmd.args[0] + "'");
+        return std::nullopt;
+      }
+      if ((cmd.verb == "save" || cmd.verb == "screenshot") && has_frame_pattern(cmd.args[0])) {
+        // A save is one still: a pattern would be filled in with frame 0.
+        diag.error(path, cmd.arg_locs[0], "expected a file name without a frame pattern ('#' or '%d'), found '" +
+                                              cmd.args[0] + "'");
         return std::nullopt;
       }
       out.push_back(std::move(cmd));

@@ -695,9 +695,18 @@ struct SignalResult {
   bool out_exists = false;
 };
 
-constexpr int kStartupMs = int(1500 * kSanitizerSlowdown);
+// Whether process `pid` has a handler for `sig` (its SigCgt mask in /proc).
+bool catches_signal(pid_t pid, int sig) {
+  std::istringstream status(file_bytes("/proc/" + std::to_string(pid) + "/status"));
+  for (std::string line; std::getline(status, line);)
+    if (line.rfind("SigCgt:", 0) == 0) return (std::stoull(line.substr(7), nullptr, 16) >> (sig - 1)) & 1u;
+  return false;
+}
 
-// Starts a render far too long to finish, sends `sig` about 0.5 s into it.
+// Starts a render far too long to finish, sends `sig` once the program has
+// set its handler (it does so just before rendering: start-up, which loads
+// some 260 shared libraries, takes from 1 s to many on a loaded machine),
+// and 0.3 s into the render.
 SignalResult render_then_signal(int sig, const std::string& existing) {
   test_support::TempDir dir("skelray_malformed_sig_"), logs("skelray_malformed_logs_");
   const std::string skel = dir.file("in.skel"), out = dir.file("out.png");
@@ -706,13 +715,13 @@ SignalResult render_then_signal(int sig, const std::string& existing) {
   const auto t0 = Clock::now();
   const pid_t pid = start_skelray({"render", skel, "-o", out, "--width", "4000", "--height", "3000", "--spp", "4096", "-q"},
                                   logs.file("stdout"), logs.file("stderr"));
-  // The program takes about 1 s to start here (it loads ~260 shared
-  // libraries), so 0.5 s would hit it before it renders: wait 0.5 s more
-  // than that start-up.
-  std::this_thread::sleep_for(std::chrono::milliseconds(kStartupMs + 500));
+  while (!catches_signal(pid, sig) && Clock::now() - t0 < std::chrono::seconds(60) &&
+         file_bytes("/proc/" + std::to_string(pid) + "/status").find("State:\tZ") == std::string::npos)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
   ::kill(pid, sig);
   SignalResult s;
-  s.run = wait_skelray(pid, t0, 30);
+  s.run = wait_skelray(pid, Clock::now(), 30 * kSanitizerSlowdown);
   s.run.err = file_bytes(logs.file("stderr"));
   s.left = entries(dir.path());
   s.out_exists = fs::exists(out);
@@ -749,6 +758,13 @@ TEST(MalformedInputSignals, SigtermDuringRenderKeepsExistingOutput) {
 // The README's Ctrl-C behaviour, the same checks with SIGINT (exit 130).
 TEST(MalformedInputSignals, SigintDuringRenderExits130AndLeavesNothing) {
   expect_clean_interrupt(render_then_signal(SIGINT, ""), 130, "");
+}
+
+// A closed terminal (SIGHUP) stops the render as SIGTERM does (exit 129),
+// instead of killing it wherever it was, a write included.
+TEST(MalformedInputSignals, SighupDuringRenderExits129AndKeepsExistingOutput) {
+  const std::string existing = "an older image\n";
+  expect_clean_interrupt(render_then_signal(SIGHUP, existing), 129, existing);
 }
 
 }  // namespace
