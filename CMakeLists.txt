@@ -21,6 +21,9 @@ find_package(TBB REQUIRED)
 find_package(CLI11 REQUIRED)
 # Camera-path JSON (header-only; replaces a hand-written parser).
 find_package(nlohmann_json 3 REQUIRED)
+# OpenEXR's core library (OpenImageIO reads and writes through OpenEXR): whether a frame
+# on disk is complete, from its chunk table, without decoding its pixels.
+find_package(OpenEXR 3 REQUIRED CONFIG)
 # Debian's OpenImageIO CMake config needs /usr/include/opencv4 (only there
 # with libopencv-dev); its pkg-config file has no such trap.
 find_package(PkgConfig REQUIRED)

@@ -23,7 +23,7 @@ add_library(tracer STATIC
   scale_bench.cpp
   viewer.cpp
 )
-target_link_libraries(tracer PUBLIC scene TBB::tbb PRIVATE PkgConfig::OIIO nlohmann_json::nlohmann_json)
+target_link_libraries(tracer PUBLIC scene TBB::tbb PRIVATE PkgConfig::OIIO OpenEXR::OpenEXRCore nlohmann_json::nlohmann_json)
 # sqrt without errno has no branch, so the per-lane ray loops vectorise.
 target_compile_options(tracer PRIVATE -fno-math-errno -ffp-contract=off)
 

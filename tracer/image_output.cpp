@@ -8,6 +8,7 @@
 #include <functional>
 #include <memory>
 
+#include <OpenEXR/openexr.h>
 #include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
 
@@ -38,6 +39,51 @@ std::string date_time_stamp() {
 std::string one_line(std::string why) {
   while (!why.empty() && (why.back() == '\n' || why.back() == ' ')) why.pop_back();
   for (size_t i = 0; (i = why.find('\n', i)) != std::string::npos;) why.replace(i, 1, "; ");
+  return why;
+}
+
+// Whether every chunk of a scanline EXR is on disk: the chunk table names
+// it and its bytes end within the file. OpenEXR's core library reads the
+// table and each chunk's small header, never a pixel: a 41-channel
+// 1280x720 frame checks in a millisecond where decoding takes most of a
+// second. "" or what is missing.
+std::string check_exr_chunks(const std::string& path) {
+  std::error_code ec;
+  const uint64_t file_size = std::filesystem::file_size(path, ec);
+  if (ec) return ec.message();
+  exr_context_initializer_t init = EXR_DEFAULT_CONTEXT_INITIALIZER;
+  init.error_handler_fn = [](exr_const_context_t, exr_result_t, const char*) {};  // the result says enough
+  exr_context_t ctx = nullptr;
+  if (exr_start_read(&ctx, path.c_str(), &init) != EXR_ERR_SUCCESS) {
+    exr_finish(&ctx);
+    return "not a readable EXR header";
+  }
+  std::string why;
+  int parts = 0;
+  exr_get_count(ctx, &parts);
+  for (int part = 0; part < parts && why.empty(); ++part) {
+    exr_storage_t storage{};
+    exr_attr_box2i_t window{};
+    int32_t lines = 0;
+    if (exr_get_storage(ctx, part, &storage) != EXR_ERR_SUCCESS || storage != EXR_STORAGE_SCANLINE ||
+        exr_get_data_window(ctx, part, &window) != EXR_ERR_SUCCESS ||
+        exr_get_scanlines_per_chunk(ctx, part, &lines) != EXR_ERR_SUCCESS || lines < 1) {
+      why = "part " + std::to_string(part) + " is not a scanline image";
+      break;
+    }
+    for (int64_t y = window.min.y; y <= window.max.y; y += lines) {
+      exr_chunk_info_t chunk{};
+      if (exr_read_scanline_chunk_info(ctx, part, int(y), &chunk) != EXR_ERR_SUCCESS) {
+        why = "the block of row " + std::to_string(y) + " is missing";
+        break;
+      }
+      if (chunk.data_offset + chunk.packed_size > file_size) {
+        why = "the file ends inside the block of row " + std::to_string(y);
+        break;
+      }
+    }
+  }
+  exr_finish(&ctx);
   return why;
 }
 
@@ -253,6 +299,10 @@ std::string check_image_whole(const std::string& path) {
   }
   const OIIO::ImageSpec& spec = in->spec();
   if (spec.width < 1 || spec.height < 1) return "no pixels";
+  if (std::string(in->format_name()) == "openexr" && spec.tile_width == 0) {
+    in.reset();
+    return check_exr_chunks(path);
+  }
   if (spec.tile_width > 0) {
     // Not a layout skelray writes: read it whole.
     std::vector<char> all(spec.image_bytes(true));

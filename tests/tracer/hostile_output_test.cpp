@@ -295,6 +295,36 @@ TEST(FullDisk, ASequenceStopsAtTheFrameThatDoesNotFitAndAResumeCompletesIt) {
   EXPECT_EQ(dir.entries().size(), 6u);
 }
 
+// EXR frames are checked from their chunk table (no pixel decoded): a file
+// cut short anywhere, even by a few bytes, or whose table lost an entry,
+// is rendered again; a whole one is kept.
+TEST(Resume, CutShortExrFramesAreRenderedAgain) {
+  TempDir dir("hostile_out_"), logs("hostile_logs_");
+  const std::string pattern = dir.file("t.####.exr");
+  const auto args = render_args(pattern, 64, 40, {"--turntable", "3"});
+  ASSERT_EQ(run_skelray(args, logs).exit_code, 0);
+  const std::string f0 = tracer::frame_path(pattern, 0), f1 = tracer::frame_path(pattern, 1),
+                    f2 = tracer::frame_path(pattern, 2);
+  const std::string good0 = file_bytes(f0), good1 = file_bytes(f1);
+  ASSERT_GT(good0.size(), 100u);
+  const auto pixels0 = test_support::read_image(f0).pixels, pixels1 = test_support::read_image(f1).pixels;
+  const auto before2 = fs::last_write_time(f2);
+  write_bytes(f0, good0.substr(0, good0.size() - 3));
+  write_bytes(f1, good1.substr(0, good1.size() * 2 / 3));
+  std::vector<std::string> verbose = args;
+  verbose.erase(std::find(verbose.begin(), verbose.end(), "-q"));
+  const RunResult r = run_skelray(verbose, logs);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("warning: frame 0 exists but does not read whole"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("warning: frame 1 exists but does not read whole"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("frame 2 exists, skipped"), std::string::npos) << r.err;
+  // The same pixels again (the header's renderTime differs), and the whole
+  // frame untouched.
+  EXPECT_EQ(test_support::read_image(f0).pixels, pixels0);
+  EXPECT_EQ(test_support::read_image(f1).pixels, pixels1);
+  EXPECT_EQ(fs::last_write_time(f2), before2);
+}
+
 TEST(Resume, TruncatedEmptyAndForeignFramesAreRenderedAgain) {
   TempDir dir("hostile_out_"), logs("hostile_logs_");
   const std::string pattern = dir.file("t.####.png");
