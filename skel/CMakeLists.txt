@@ -1,5 +1,6 @@
 add_library(skel STATIC
   diagnostic.cpp
+  input_file.cpp
   text_lexer.cpp
   skel_parser.cpp
   skeleton.cpp

@@ -2,10 +2,9 @@
 
 #include <cstdio>
 #include <cstring>
-#include <filesystem>
-#include <fstream>
 #include <sstream>
 
+#include "skel/input_file.h"
 #include "skel/text_lexer.h"
 
 namespace skel {
@@ -252,34 +251,8 @@ std::optional<SkelFile> parse_skel(std::string_view text, const std::string& pat
 }
 
 bool read_text_file(const std::string& path, std::string& out, Diagnostics& diag, size_t max_bytes) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) {
-    diag.error(path, {1, 1}, "expected a file, found a folder");
-    return false;
-  }
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    diag.error(path, {1, 1}, std::string("cannot open file: ") + std::strerror(errno));
-    return false;
-  }
-  in.seekg(0, std::ios::end);
-  const auto size = in.tellg();
-  if (size < 0) {
-    diag.error(path, {1, 1}, "cannot read file (not a regular file?)");
-    return false;
-  }
-  if (static_cast<size_t>(size) > max_bytes) {
-    diag.error(path, {1, 1}, "expected a file of at most " + std::to_string(max_bytes >> 20) + " MiB, found " +
-                                 std::to_string(static_cast<size_t>(size) >> 20) + " MiB");
-    return false;
-  }
-  in.seekg(0, std::ios::beg);
-  out.resize(static_cast<size_t>(size));
-  if (size > 0 && !in.read(out.data(), size)) {
-    diag.error(path, {1, 1}, "cannot read file");
-    return false;
-  }
-  return true;
+  std::optional<InputFile> file = InputFile::open(path, diag);
+  return file && file->read_all(out, diag, max_bytes);
 }
 
 std::optional<SkelFile> parse_skel_file(const std::string& path, Diagnostics& diag) {

@@ -19,8 +19,9 @@ std::optional<SkelFile> parse_skel(std::string_view text, const std::string& pat
 // Reads the file at `path` and parses it; an unreadable file is an error at 1:1.
 std::optional<SkelFile> parse_skel_file(const std::string& path, Diagnostics& diag);
 
-// Reads a whole file into `out`; false (and an error in `diag`) if it cannot,
-// or if it is larger than `max_bytes`.
+// Reads a whole file into `out` through skel::InputFile (so a FIFO or a
+// device is refused, never waited on); false (and an error at 1:1 in `diag`)
+// if it cannot, or if it is larger than `max_bytes`.
 bool read_text_file(const std::string& path, std::string& out, Diagnostics& diag,
                     size_t max_bytes = size_t{1} << 30);
 

@@ -6,8 +6,6 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 
 #include <dlfcn.h>
 #include <link.h>
@@ -20,6 +18,7 @@
 #include <imgui.h>
 
 #include "skel/forward_kinematics.h"
+#include "skel/skel_parser.h"
 #include "tracer/image_output.h"
 
 namespace tracer {
@@ -525,15 +524,14 @@ int run_view(const ViewOptions& o) {
     return kExitBadInput;
   }
   if (!o.script.empty()) {
-    std::ifstream in(o.script, std::ios::binary);
-    if (!in) {
-      std::fprintf(stderr, "%s:1:1: error: cannot read the script\n", o.script.c_str());
+    // Read as every input is: a FIFO or a device is refused, not waited on.
+    std::string text;
+    skel::Diagnostics diag;
+    if (!skel::read_text_file(o.script, text, diag)) {
+      std::fprintf(stderr, "%s\n", skel::format_diagnostic(diag.errors.front()).c_str());
       return kExitBadInput;
     }
-    std::stringstream text;
-    text << in.rdbuf();
-    skel::Diagnostics diag;
-    std::optional<std::vector<ScriptCommand>> script = parse_view_script(text.str(), o.script, diag);
+    std::optional<std::vector<ScriptCommand>> script = parse_view_script(text, o.script, diag);
     if (!script) {
       std::fprintf(stderr, "%s\n", skel::format_diagnostic(diag.errors.front()).c_str());
       return kExitBadInput;

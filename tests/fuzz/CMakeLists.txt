@@ -19,6 +19,7 @@ set(skelray_fuzz_common_flags -fno-omit-frame-pointer -fno-sanitize-recover=all)
 # The library code under test, instrumented (coverage without libFuzzer's main).
 add_library(skel_fuzz_objs OBJECT
   ../../skel/diagnostic.cpp
+  ../../skel/input_file.cpp
   ../../skel/text_lexer.cpp
   ../../skel/skel_parser.cpp
   ../../skel/skeleton.cpp
