@@ -227,10 +227,12 @@ int run_render(const RenderOptions& o) {
   std::unique_ptr<Texture> environment;
   if (!o.env.empty()) {
     std::string why;
-    environment = Texture::load(o.env, why);
-    if (!environment) return bad_option("--env: " + why);
-    if (uint64_t(environment->width()) * uint64_t(environment->height()) * 12u > o.max_memory_bytes)
-      return bad_option("--env '" + o.env + "' needs more than --max-memory");
+    // Decoding is checked against --max-memory from the header, before any texel is read.
+    environment = Texture::load(o.env, o.max_memory_bytes, why);
+    if (!environment) {
+      std::fprintf(stderr, "%s:1:1: error: --env: %s\n", o.env.c_str(), why.c_str());
+      return kExitBadInput;
+    }
   }
   scene::Camera camera;
   const bool explicit_camera = !o.camera_pos.empty();
@@ -300,7 +302,7 @@ int run_render(const RenderOptions& o) {
       // A texture that cannot be used is a warning: the mesh renders in its plain colour.
       std::string problem;
       if (skin->texcoords.empty()) problem = "the mesh has no texcoords block to map it with";
-      else if (texture = Texture::load(skin->texture, problem); !texture && problem.empty()) problem = "unreadable";
+      else if (texture = Texture::load(skin->texture, max_memory, problem); !texture && problem.empty()) problem = "unreadable";
       if (!problem.empty()) {
         std::fprintf(stderr, "%s:%d:%d: %s: cannot use texture '%s': %s; the mesh renders untextured\n", o.skin.c_str(),
                      skin->texture_loc.line, skin->texture_loc.column, o.strict ? "error" : "warning",

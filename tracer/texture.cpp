@@ -4,7 +4,8 @@
 #include <cmath>
 
 #include <OpenImageIO/imageio.h>
-#include <OpenImageIO/texture.h>
+
+#include "skel/input_file.h"
 
 namespace tracer {
 namespace {
@@ -13,56 +14,61 @@ float srgb_to_linear(float c) {
   return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f);
 }
 
-// The process's shared texture system, never destroyed: destroying a
-// private one (create(false)) trips AddressSanitizer's new-delete size
-// check inside OpenImageIO 2.4 (it deletes its implementation through the
-// base type), and the shared one costs nothing until used.
-OIIO::TextureSystem* texture_system() {
-  static OIIO::TextureSystem* ts = OIIO::TextureSystem::create(true);
-  return ts;
-}
-
-// Drops the file from the texture cache on every path out of load(): the
-// texels are copied out, and a file changed on disk must be read afresh.
-struct TextureSystemRef {
-  OIIO::TextureSystem* ts = texture_system();
-  OIIO::ustring name;
-  ~TextureSystemRef() {
-    if (!name.empty()) ts->invalidate(name, true);
-  }
-};
-
 }  // namespace
 
-std::unique_ptr<Texture> Texture::load(const std::string& path, std::string& error) {
-  TextureSystemRef ref;
-  const OIIO::ustring name(path);
-  ref.name = name;
-  const OIIO::ImageSpec* spec = ref.ts->imagespec(name);
-  if (!spec) {
-    error = ref.ts->geterror();
+uint64_t texture_decode_bytes(long long texels, int channels, int native_texel_bytes) {
+  // The float texels OpenImageIO converts into (up to 3 channels), the
+  // linear RGB kept, and one whole image in the file's own format, which
+  // some readers (PNG) hold while decoding: an upper bound, 15-30 % above
+  // the peaks measured (see texture.h).
+  const int kept = std::clamp(channels, 1, 3);
+  return uint64_t(texels) * (uint64_t(4 * kept) + 12u + uint64_t(std::max(native_texel_bytes, 0)));
+}
+
+std::unique_ptr<Texture> Texture::load(const std::string& path, uint64_t max_memory, std::string& error) {
+  // OpenImageIO only ever sees a regular file: a FIFO would block its open
+  // and /dev/zero would keep its format probing reading forever.
+  {
+    skel::Diagnostics diag;
+    if (!skel::InputFile::open(path, diag)) {
+      error = diag.errors.empty() ? "cannot open file" : diag.errors.front().message;
+      return nullptr;
+    }
+  }
+  // Opening reads the header only: the size is checked before any texel is decoded.
+  std::unique_ptr<OIIO::ImageInput> in = OIIO::ImageInput::open(path);
+  if (!in) {
+    error = OIIO::geterror();
     if (error.empty()) error = "cannot read '" + path + "'";
     return nullptr;
   }
-  const long long texels = (long long)spec->width * spec->height;
-  if (spec->width < 1 || spec->height < 1 || spec->nchannels < 1 || texels > kMaxTextureTexels) {
-    error = "'" + path + "' is " + std::to_string(spec->width) + "x" + std::to_string(spec->height) +
+  const OIIO::ImageSpec spec = in->spec();
+  const long long texels = (long long)spec.width * spec.height;
+  if (spec.width < 1 || spec.height < 1 || spec.nchannels < 1 || texels > kMaxTextureTexels) {
+    error = "'" + path + "' is " + std::to_string(spec.width) + "x" + std::to_string(spec.height) +
             " texels; expected 1 to 16384x16384";
     return nullptr;
   }
-  const int w = spec->width, h = spec->height;
-  const int channels = std::min(spec->nchannels, 3);
-  const std::string space = spec->get_string_attribute("oiio:ColorSpace");
-  const bool linear = spec->format.basetype == OIIO::TypeDesc::FLOAT ||
-                      spec->format.basetype == OIIO::TypeDesc::HALF || space == "Linear" || space == "linear";
+  const int w = spec.width, h = spec.height;
+  const int channels = std::min(spec.nchannels, 3);
+  if (const uint64_t need = texture_decode_bytes(texels, spec.nchannels, int(spec.pixel_bytes(true)));
+      need > max_memory) {
+    error = "'" + path + "' is " + std::to_string(w) + "x" + std::to_string(h) + " texels and needs about " +
+            std::to_string(need >> 20) + " MiB to decode, more than the memory limit (--max-memory) of " +
+            std::to_string(max_memory >> 20) + " MiB";
+    return nullptr;
+  }
+  const std::string space = spec.get_string_attribute("oiio:ColorSpace");
+  const bool linear = spec.format.basetype == OIIO::TypeDesc::FLOAT ||
+                      spec.format.basetype == OIIO::TypeDesc::HALF || space == "Linear" || space == "linear";
   std::vector<float> raw(size_t(texels) * size_t(channels));
-  OIIO::TextureOpt opt;
-  if (!ref.ts->get_texels(name, opt, 0, spec->x, spec->x + w, spec->y, spec->y + h, spec->z, spec->z + 1, 0, channels,
-                          OIIO::TypeDesc::FLOAT, raw.data())) {
-    error = ref.ts->geterror();
+  // The first subimage's finest level, as floats (8- and 16-bit scaled to [0, 1]).
+  if (!in->read_image(0, 0, 0, channels, OIIO::TypeDesc::FLOAT, raw.data())) {
+    error = in->geterror();
     if (error.empty()) error = "cannot read the texels of '" + path + "'";
     return nullptr;
   }
+  in->close();
   std::vector<glm::vec3> rgb(static_cast<size_t>(texels));
   for (size_t i = 0; i < rgb.size(); ++i) {
     for (int c = 0; c < 3; ++c) {

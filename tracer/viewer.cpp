@@ -204,8 +204,8 @@ bool ViewSession::load(const std::string& path) {
   }
   if (!settings_.env.empty() && !environment_) {
     std::string why;
-    environment_ = Texture::load(settings_.env, why);
-    if (!environment_) return fail("--env: " + why);
+    environment_ = Texture::load(settings_.env, max_memory, why);
+    if (!environment_) return fail(settings_.env + ":1:1: error: --env: " + why);
   }
   const bool same_file = path == path_ && skeleton_;
   original_ = *loaded;

@@ -66,7 +66,7 @@ TEST(Texture, LoadsAnEightBitPngAsLinear) {
     out->close();
   }
   std::string error;
-  const auto t = Texture::load(path, error);
+  const auto t = Texture::load(path, ~uint64_t{0}, error);
   ASSERT_TRUE(t) << error;
   EXPECT_EQ(t->width(), 2);
   EXPECT_EQ(t->height(), 1);
@@ -81,7 +81,7 @@ TEST(Texture, LoadsAnEightBitPngAsLinear) {
 
 TEST(Texture, AMissingFileIsAnErrorNotACrash) {
   std::string error;
-  EXPECT_FALSE(Texture::load("/nonexistent/skelray/texture.png", error));
+  EXPECT_FALSE(Texture::load("/nonexistent/skelray/texture.png", ~uint64_t{0}, error));
   EXPECT_FALSE(error.empty());
 }
 
