@@ -40,6 +40,7 @@ struct Channel {
 // A whole .anim file.
 struct Animation {
   std::string path = {};
+  uint64_t source_hash = 0;  // FNV-1a 64 of the file's bytes as loaded
   double range_start = 0;
   double range_end = 0;
   std::vector<Channel> channels = {};

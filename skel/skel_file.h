@@ -2,6 +2,7 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -56,6 +57,7 @@ struct JointNode {
 // A whole parsed file.
 struct SkelFile {
   std::string path = {};
+  uint64_t source_hash = 0;  // FNV-1a 64 of the bytes parsed (set by parse_skel_file)
   std::vector<JointNode> joints = {};
 };
 

@@ -4,6 +4,7 @@
 #include <cstring>
 #include <sstream>
 
+#include "skel/fnv1a.h"
 #include "skel/input_file.h"
 #include "skel/text_lexer.h"
 
@@ -258,7 +259,9 @@ bool read_text_file(const std::string& path, std::string& out, Diagnostics& diag
 std::optional<SkelFile> parse_skel_file(const std::string& path, Diagnostics& diag) {
   std::string text;
   if (!read_text_file(path, text, diag)) return std::nullopt;
-  return parse_skel(text, path, diag);
+  std::optional<SkelFile> file = parse_skel(text, path, diag);
+  if (file) file->source_hash = fnv1a64(text);
+  return file;
 }
 
 }  // namespace skel

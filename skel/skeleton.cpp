@@ -69,6 +69,7 @@ std::optional<Skeleton> build_skeleton(const SkelFile& file, Diagnostics& diag) 
   }
   Skeleton skel;
   skel.source = file.path;
+  skel.source_hash = file.source_hash;
   skel.joints.reserve(file.joints.size());
   for (size_t i = 0; i < file.joints.size(); ++i) {
     const JointNode& node = file.joints[i];

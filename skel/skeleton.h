@@ -47,6 +47,7 @@ struct Joint {
 // top-level joints is a forest with several roots.
 struct Skeleton {
   std::string source = {};
+  uint64_t source_hash = 0;  // FNV-1a 64 of the file's bytes as loaded (0 if not from a file)
   std::vector<Joint> joints = {};
 };
 

@@ -27,6 +27,7 @@ struct SkinInfluence {
 // with weights summing to 1 (the parser normalizes them).
 struct SkinMesh {
   std::string path = {};
+  uint64_t source_hash = 0;                // FNV-1a 64 of the file's bytes as loaded
   std::vector<glm::dvec3> positions = {};  // bind pose, world space
   std::vector<glm::dvec3> normals = {};    // bind pose, one per vertex
   std::vector<glm::dvec2> texcoords = {};  // empty, or one per vertex

@@ -5,7 +5,6 @@
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <memory>
 
 #include <glm/geometric.hpp>
@@ -30,24 +29,20 @@ namespace {
 // The Cryptomatte name of the ground where it is visible.
 constexpr const char* kGroundName = "ground";
 
-// FNV-1a 64 of a file's bytes, as 16 hex digits ("" if unreadable).
-std::string file_hash(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return {};
-  uint64_t h = 1469598103934665603ull;
-  char buf[65536];
-  while (in.read(buf, sizeof buf) || in.gcount() > 0) {
-    for (std::streamsize i = 0; i < in.gcount(); ++i) h = (h ^ uint8_t(buf[i])) * 1099511628211ull;
-  }
-  char hex[24];
-  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
+// A loaded file's hash as the header records it: "fnv1a64:" and 16 hex digits.
+std::string hash_text(uint64_t fnv1a64) {
+  char hex[32];
+  std::snprintf(hex, sizeof hex, "fnv1a64:%016llx", static_cast<unsigned long long>(fnv1a64));
   return hex;
 }
 
 // The header of a compositing EXR: camera matrices in OpenEXR's
-// conventions and the render recipe.
-void add_exr_header(const RenderOptions& o, const scene::Camera& camera, const scene::CameraFrame& frame,
-                    const RenderStats& stats, ExrOptions& exr) {
+// conventions and the render recipe. The inputs' hashes are of the bytes
+// loaded (skel::Skeleton::source_hash, skel::SkinMesh::source_hash), not of
+// the files as they are now: one replaced during a sequence changes nothing.
+void add_exr_header(const RenderOptions& o, const skel::Skeleton& skeleton, const skel::SkinMesh* skin,
+                    const scene::Camera& camera, const scene::CameraFrame& frame, const RenderStats& stats,
+                    ExrOptions& exr) {
   const ExrCamera m = exr_camera(frame);
   exr.matrices.push_back({"worldToCamera", m.world_to_camera});
   exr.matrices.push_back({"worldToNDC", m.world_to_ndc});
@@ -58,10 +53,10 @@ void add_exr_header(const RenderOptions& o, const scene::Camera& camera, const s
   exr.floats.push_back({"renderTime", float(stats.seconds)});
   exr.strings.push_back({"skelray/version", "0.1.0"});
   exr.strings.push_back({"skelray/input", o.file});
-  exr.strings.push_back({"skelray/inputHash", "fnv1a64:" + file_hash(o.file)});
-  if (!o.skin.empty()) {
+  exr.strings.push_back({"skelray/inputHash", hash_text(skeleton.source_hash)});
+  if (skin) {
     exr.strings.push_back({"skelray/skin", o.skin});
-    exr.strings.push_back({"skelray/skinHash", "fnv1a64:" + file_hash(o.skin)});
+    exr.strings.push_back({"skelray/skinHash", hash_text(skin->source_hash)});
   }
   exr.strings.push_back({"skelray/spp", std::to_string(o.spp)});
   exr.strings.push_back({"skelray/seed", std::to_string(o.seed)});
@@ -534,7 +529,7 @@ int run_render(const RenderOptions& o) {
     }
     ImageOptions frame_options = image_options;
     if (exr) {
-      add_exr_header(o, cam, sv.camera, stats, frame_options.exr);
+      add_exr_header(o, *skeleton, skin ? &*skin : nullptr, cam, sv.camera, stats, frame_options.exr);
       if (sequence) {
         frame_options.exr.floats.push_back({"skelray/frame", float(f.number)});
         frame_options.exr.floats.push_back({"skelray/time", float(t0 + double(f.index) / o.fps)});

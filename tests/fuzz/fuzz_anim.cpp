@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "skel/animation.h"
+#include "skel/fnv1a.h"
 #include "skel/forward_kinematics.h"
 #include "skel/skel_parser.h"
 #include "skel/skeleton.h"
@@ -59,9 +60,7 @@ std::string fmt(double v) {
 // A 64-bit FNV-1a hash of the input: turned into doubles it gives arbitrary
 // bit patterns (NaNs, infinities, subnormals) as evaluation times.
 uint64_t fnv1a(const uint8_t* data, size_t size) {
-  uint64_t h = 1469598103934665603ull;
-  for (size_t i = 0; i < size; ++i) h = (h ^ data[i]) * 1099511628211ull;
-  return h;
+  return skel::fnv1a64(std::string_view(reinterpret_cast<const char*>(data), size));
 }
 
 double bits_to_double(uint64_t bits) {
