@@ -49,3 +49,6 @@ add_dependencies(viewer_test skelray)
 # `skelray view` in a window of a virtual X server (xvfb-run, Mesa's software OpenGL).
 skelray_test(view_test tracer/view_test.cpp)
 add_dependencies(view_test skelray)
+# FIFOs, devices and oversized images as input; provenance when inputs change.
+skelray_test(hostile_input_test tracer/hostile_input_test.cpp)
+add_dependencies(hostile_input_test skelray)
