@@ -14,6 +14,13 @@ float srgb_to_linear(float c) {
   return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f);
 }
 
+// OpenImageIO's message, on one line (its readers may give several).
+std::string one_line(std::string message) {
+  while (!message.empty() && message.back() == '\n') message.pop_back();
+  for (size_t p; (p = message.find('\n')) != std::string::npos;) message.replace(p, 1, "; ");
+  return message;
+}
+
 }  // namespace
 
 uint64_t texture_decode_bytes(long long texels, int channels, int native_texel_bytes) {
@@ -38,7 +45,7 @@ std::unique_ptr<Texture> Texture::load(const std::string& path, uint64_t max_mem
   // Opening reads the header only: the size is checked before any texel is decoded.
   std::unique_ptr<OIIO::ImageInput> in = OIIO::ImageInput::open(path);
   if (!in) {
-    error = OIIO::geterror();
+    error = one_line(OIIO::geterror());
     if (error.empty()) error = "cannot read '" + path + "'";
     return nullptr;
   }
@@ -64,7 +71,7 @@ std::unique_ptr<Texture> Texture::load(const std::string& path, uint64_t max_mem
   std::vector<float> raw(size_t(texels) * size_t(channels));
   // The first subimage's finest level, as floats (8- and 16-bit scaled to [0, 1]).
   if (!in->read_image(0, 0, 0, channels, OIIO::TypeDesc::FLOAT, raw.data())) {
-    error = in->geterror();
+    error = one_line(in->geterror());
     if (error.empty()) error = "cannot read the texels of '" + path + "'";
     return nullptr;
   }
