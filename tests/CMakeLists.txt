@@ -52,3 +52,6 @@ add_dependencies(view_test skelray)
 # Writes that lose nothing: full disks, planted links, resumed and shared sequences.
 skelray_test(hostile_output_test tracer/hostile_output_test.cpp)
 add_dependencies(hostile_output_test skelray)
+# FIFOs, devices and oversized images as input; provenance when inputs change.
+skelray_test(hostile_input_test tracer/hostile_input_test.cpp)
+add_dependencies(hostile_input_test skelray)

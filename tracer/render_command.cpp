@@ -7,7 +7,6 @@
 #include <ctime>
 #include <set>
 #include <filesystem>
-#include <fstream>
 #include <memory>
 
 #include <glm/geometric.hpp>
@@ -33,24 +32,20 @@ namespace {
 // The Cryptomatte name of the ground where it is visible.
 constexpr const char* kGroundName = "ground";
 
-// FNV-1a 64 of a file's bytes, as 16 hex digits ("" if unreadable).
-std::string file_hash(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return {};
-  uint64_t h = 1469598103934665603ull;
-  char buf[65536];
-  while (in.read(buf, sizeof buf) || in.gcount() > 0) {
-    for (std::streamsize i = 0; i < in.gcount(); ++i) h = (h ^ uint8_t(buf[i])) * 1099511628211ull;
-  }
-  char hex[24];
-  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
+// A loaded file's hash as the header records it: "fnv1a64:" and 16 hex digits.
+std::string hash_text(uint64_t fnv1a64) {
+  char hex[32];
+  std::snprintf(hex, sizeof hex, "fnv1a64:%016llx", static_cast<unsigned long long>(fnv1a64));
   return hex;
 }
 
 // The header of a compositing EXR: camera matrices in OpenEXR's
-// conventions and the render recipe.
-void add_exr_header(const RenderOptions& o, const scene::Camera& camera, const scene::CameraFrame& frame,
-                    const RenderStats& stats, ExrOptions& exr) {
+// conventions and the render recipe. The inputs' hashes are of the bytes
+// loaded (skel::Skeleton::source_hash, skel::SkinMesh::source_hash), not of
+// the files as they are now: one replaced during a sequence changes nothing.
+void add_exr_header(const RenderOptions& o, const skel::Skeleton& skeleton, const skel::SkinMesh* skin,
+                    const scene::Camera& camera, const scene::CameraFrame& frame, const RenderStats& stats,
+                    ExrOptions& exr) {
   const ExrCamera m = exr_camera(frame);
   exr.matrices.push_back({"worldToCamera", m.world_to_camera});
   exr.matrices.push_back({"worldToNDC", m.world_to_ndc});
@@ -61,10 +56,10 @@ void add_exr_header(const RenderOptions& o, const scene::Camera& camera, const s
   exr.floats.push_back({"renderTime", float(stats.seconds)});
   exr.strings.push_back({"skelray/version", "0.1.0"});
   exr.strings.push_back({"skelray/input", o.file});
-  exr.strings.push_back({"skelray/inputHash", "fnv1a64:" + file_hash(o.file)});
-  if (!o.skin.empty()) {
+  exr.strings.push_back({"skelray/inputHash", hash_text(skeleton.source_hash)});
+  if (skin) {
     exr.strings.push_back({"skelray/skin", o.skin});
-    exr.strings.push_back({"skelray/skinHash", "fnv1a64:" + file_hash(o.skin)});
+    exr.strings.push_back({"skelray/skinHash", hash_text(skin->source_hash)});
   }
   exr.strings.push_back({"skelray/spp", std::to_string(o.spp)});
   exr.strings.push_back({"skelray/seed", std::to_string(o.seed)});
@@ -246,10 +241,12 @@ int run_render(const RenderOptions& o) {
   std::unique_ptr<Texture> environment;
   if (!o.env.empty()) {
     std::string why;
-    environment = Texture::load(o.env, why);
-    if (!environment) return bad_option("--env: " + why);
-    if (uint64_t(environment->width()) * uint64_t(environment->height()) * 12u > o.max_memory_bytes)
-      return bad_option("--env '" + o.env + "' needs more than --max-memory");
+    // Decoding is checked against --max-memory from the header, before any texel is read.
+    environment = Texture::load(o.env, o.max_memory_bytes, why);
+    if (!environment) {
+      std::fprintf(stderr, "%s:1:1: error: --env: %s\n", o.env.c_str(), why.c_str());
+      return kExitBadInput;
+    }
   }
   scene::Camera camera;
   const bool explicit_camera = !o.camera_pos.empty();
@@ -319,7 +316,7 @@ int run_render(const RenderOptions& o) {
       // A texture that cannot be used is a warning: the mesh renders in its plain colour.
       std::string problem;
       if (skin->texcoords.empty()) problem = "the mesh has no texcoords block to map it with";
-      else if (texture = Texture::load(skin->texture, problem); !texture && problem.empty()) problem = "unreadable";
+      else if (texture = Texture::load(skin->texture, max_memory, problem); !texture && problem.empty()) problem = "unreadable";
       if (!problem.empty()) {
         std::fprintf(stderr, "%s:%d:%d: %s: cannot use texture '%s': %s; the mesh renders untextured\n", o.skin.c_str(),
                      skin->texture_loc.line, skin->texture_loc.column, o.strict ? "error" : "warning",
@@ -610,7 +607,7 @@ int run_render(const RenderOptions& o) {
     }
     ImageOptions frame_options = image_options;
     if (exr) {
-      add_exr_header(o, cam, sv.camera, stats, frame_options.exr);
+      add_exr_header(o, *skeleton, skin ? &*skin : nullptr, cam, sv.camera, stats, frame_options.exr);
       if (sequence) {
         frame_options.exr.floats.push_back({"skelray/frame", float(f.number)});
         frame_options.exr.floats.push_back({"skelray/time", float(t0 + double(f.index) / o.fps)});
