@@ -1,6 +1,6 @@
 #include "tracer/frame_pattern.h"
 
-#include <cstdio>
+#include <cstdint>
 #include <filesystem>
 
 namespace tracer {
@@ -31,10 +31,19 @@ bool find_pattern(const std::string& path, size_t& start, size_t& end, int& widt
   return false;
 }
 
+// `frame` in decimal, zero-padded to `width` characters (a '-' counted in
+// them), as printf's "%0*d" writes it but without its buffer: any width.
 std::string padded(int frame, int width) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%0*d", width, frame);
-  return buf;
+  std::string digits = std::to_string(frame < 0 ? -int64_t(frame) : int64_t(frame));
+  const size_t sign = frame < 0 ? 1 : 0;
+  if (width > 0 && digits.size() + sign < size_t(width)) digits.insert(0, size_t(width) - sign - digits.size(), '0');
+  return sign ? "-" + digits : digits;
+}
+
+// The last component of `path`.
+std::string file_name(const std::string& path) {
+  const size_t slash = path.find_last_of('/');
+  return slash == std::string::npos ? path : path.substr(slash + 1);
 }
 
 }  // namespace
@@ -52,6 +61,18 @@ std::string frame_path(const std::string& path, int frame) {
   const std::filesystem::path p(path);
   const std::string ext = p.extension().string();
   return path.substr(0, path.size() - ext.size()) + "." + padded(frame, 4) + ext;
+}
+
+std::string check_frame_names(const std::string& path, int first, int last) {
+  // The digits are most at one end of the range or the other.
+  for (const int frame : {first, last}) {
+    const std::string name = file_name(frame_path(path, frame));
+    if (name.size() > kMaxFileNameBytes)
+      return "expected frame file names of at most " + std::to_string(kMaxFileNameBytes) + " bytes, found " +
+             std::to_string(name.size()) + " for frame " + std::to_string(frame) + " of '" + path +
+             "': shorten the name or its frame pattern";
+  }
+  return {};
 }
 
 }  // namespace tracer

@@ -344,6 +344,9 @@ int run_render(const RenderOptions& o) {
   std::vector<FrameSpec> frames;
   if (std::string err = select_frames(count, o.start_frame, o.frame_step, o.frames, frames); !err.empty())
     return bad_option(err);
+  if (sequence)
+    if (std::string err = check_frame_names(o.output, frames.front().number, frames.back().number); !err.empty())
+      return bad_option(err);
 
   // Poses over the shutter of each frame (several steps for motion blur).
   auto pose_steps = [&](int index) {
