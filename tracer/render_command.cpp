@@ -86,6 +86,9 @@ constexpr uint64_t kBytesPerJoint = 1536;
 constexpr uint64_t kBytesPerSkinVertex = 640;
 constexpr uint64_t kBytesPerSkinVertexStep = 192;
 
+// The most frames a sequence may have.
+constexpr double kMaxFrames = 1000000;
+
 // The largest coordinate rendered: beyond it float rays lose all precision
 // (and beyond 3.4e38 they are infinite).
 constexpr double kMaxCoordinate = 1e15;
@@ -335,11 +338,18 @@ int run_render(const RenderOptions& o) {
 
   // The frames: a turntable's N, the animation's span at --fps, or the
   // camera path's keys; a still otherwise.
-  int count = 1;
-  if (o.turntable > 0) count = o.turntable;
-  else if (anim) count = int(std::floor((t1 - t0) * o.fps + 1e-9)) + 1;
-  else if (path) count = int(std::ceil(path->keys.back().frame - 1e-9)) + 1;
-  if (count > 1000000) return bad_option("the sequence would have " + std::to_string(count) + " frames (at most 1000000)");
+  // Counted in double: a key at frame 1e300 must be refused, not wrapped
+  // round an int.
+  double frame_count = 1;
+  if (o.turntable > 0) frame_count = o.turntable;
+  else if (anim) frame_count = std::floor((t1 - t0) * o.fps + 1e-9) + 1;
+  else if (path) frame_count = std::ceil(path->keys.back().frame - 1e-9) + 1;
+  if (!(frame_count >= 1 && frame_count <= kMaxFrames)) {
+    char buf[96];
+    std::snprintf(buf, sizeof buf, "the sequence would have %.6g frames (expected 1 to %.0f)", frame_count, kMaxFrames);
+    return bad_option(buf);
+  }
+  const int count = int(frame_count);
   const bool sequence = count > 1 || has_frame_pattern(o.output) || o.turntable > 0 || (anim && !still_time) || path;
   std::vector<FrameSpec> frames;
   if (std::string err = select_frames(count, o.start_frame, o.frame_step, o.frames, frames); !err.empty())

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <limits>
 
 #include <glm/geometric.hpp>
 
@@ -37,6 +39,10 @@ std::string select_frames(int count, int start_number, int step, const std::stri
         skel::parse_number(b, hi) != skel::NumberParse::kOk || lo > hi)
       return "--frames expects FIRST-LAST (frame numbers, FIRST <= LAST), found '" + range + "'";
   }
+  // Frame numbers are ints (in file names and EXR headers): the last must be one too.
+  if (count > 0 && int64_t(start_number) + int64_t(count) - 1 > int64_t(std::numeric_limits<int>::max()))
+    return "expected frame numbers up to " + std::to_string(std::numeric_limits<int>::max()) + ", found --start-frame " +
+           std::to_string(start_number) + " with " + std::to_string(count) + " frames";
   for (int i = 0; i < count; i += step) {
     const int number = start_number + i;
     if (number >= lo && number <= hi) out.push_back({i, number});
