@@ -233,6 +233,16 @@ int run_convergence_bench(const BenchOptions& o) {
 }  // namespace
 
 int run_bench(const BenchOptions& o) {
+  // Figures of a run that cannot mean anything are not printed.
+  auto bad_option = [](const std::string& message) {
+    std::fprintf(stderr, "skelray bench: error: %s\n", message.c_str());
+    return kExitBadInput;
+  };
+  if (o.width < 1 || o.height < 1 || o.width > 32768 || o.height > 32768)
+    return bad_option("--width and --height must be between 1 and 32768");
+  if (o.spp < 1 || o.spp > 1 << 20) return bad_option("--spp must be between 1 and 1048576");
+  if (o.repeats < 1 || o.repeats > 1000) return bad_option("--repeats must be between 1 and 1000");
+  if (std::string err = check_threads(o.threads); !err.empty()) return bad_option(err);
   if (o.convergence) return run_convergence_bench(o);
   if (o.scale) return run_scale_bench(o);
   std::optional<skel::Skeleton> skeleton = load_or_report(o.file, false);
@@ -264,8 +274,10 @@ int run_bench(const BenchOptions& o) {
   if (!build_or_report(device, *skeleton, world, {}, boxes)) return kExitFailure;
   SceneView sv;
   sv.scene = &boxes;
-  scene::make_camera_frame(scene::frame_points(points, scene::View::kFront, o.width, o.height), o.width, o.height,
-                           sv.camera);
+  if (std::string err = scene::make_camera_frame(scene::frame_points(points, scene::View::kFront, o.width, o.height),
+                                                o.width, o.height, sv.camera);
+      !err.empty())
+    return bad_option(err);
   sv.joint_albedo = scene::joint_albedos(*skeleton, scene::ColorMode::kJoint);
   RenderStats best_render, best_plain;
   render_and_trace(sv, st, o.repeats, best_render, best_plain);

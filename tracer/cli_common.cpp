@@ -9,6 +9,7 @@
 
 #include "skel/text_lexer.h"
 #include "tracer/commands.h"
+#include "tracer/render.h"
 
 namespace tracer {
 
@@ -42,6 +43,38 @@ void report_diagnostics(const skel::Diagnostics& diag, const std::string& path) 
     std::fprintf(stderr, "%s: ... and %zu more warnings\n", path.c_str(), diag.dropped_warnings);
   // The first error is the one that matters; later ones would be noise.
   if (!diag.errors.empty()) std::fprintf(stderr, "%s\n", skel::format_diagnostic(diag.errors.front()).c_str());
+}
+
+std::string memory_text(uint64_t bytes) {
+  if (bytes < 1024) return std::to_string(bytes) + " B";
+  static const char* const kUnits[] = {"KiB", "MiB", "GiB", "TiB", "PiB", "EiB"};
+  double v = double(bytes) / 1024.0;
+  int unit = 0;
+  while (v >= 1024.0 && unit < 5) {
+    v /= 1024.0;
+    ++unit;
+  }
+  char buf[32];
+  std::snprintf(buf, sizeof buf, v < 9.95 ? "%.1f %s" : "%.0f %s", v, kUnits[unit]);
+  std::string text = buf;
+  if (const size_t p = text.find(".0 "); p != std::string::npos) text.erase(p, 2);
+  return text;
+}
+
+std::string memory_refusal(const std::string& what, uint64_t need, uint64_t max_memory) {
+  std::string n = memory_text(need), m = memory_text(max_memory);
+  if (n == m) {
+    n = std::to_string(need) + " bytes";
+    m = std::to_string(max_memory) + " bytes";
+  }
+  return what + " needs about " + n + ", more than --max-memory " + m;
+}
+
+std::string check_threads(int threads) {
+  if (threads < 0 || threads > kMaxThreads)
+    return "--threads must be between 0 (all cores) and " + std::to_string(kMaxThreads) + ", found " +
+           std::to_string(threads);
+  return {};
 }
 
 // Parsing takes about this many bytes of memory per byte of text (the

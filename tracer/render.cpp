@@ -1098,7 +1098,9 @@ PixelFilter make_filter(const RenderSettings& st) {
   return PixelFilter(st.filter, st.filter_radius > 0 ? st.filter_radius : default_filter_radius(st.filter));
 }
 
-int thread_count(const RenderSettings& st) { return st.threads > 0 ? st.threads : tbb::info::default_concurrency(); }
+int thread_count(const RenderSettings& st) {
+  return st.threads > 0 ? std::min(st.threads, kMaxThreads) : tbb::info::default_concurrency();
+}
 
 }  // namespace
 

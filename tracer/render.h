@@ -17,13 +17,19 @@
 
 namespace tracer {
 
+// The most worker threads a render takes. TBB crashes making an arena of
+// 100,000 threads; 1024 is beyond any machine this runs on and well within
+// what TBB handles. The commands refuse more (check_threads); render()
+// clamps to it.
+constexpr int kMaxThreads = 1024;
+
 // How to render: size, sampling and threading.
 struct RenderSettings {
   int width = 960;
   int height = 540;
   int spp = 16;           // samples per pixel, stratified (correlated multi-jitter)
   uint32_t seed = 0;      // with (pixel, sample, dimension) fixes every random number
-  int threads = 0;        // 0: all cores
+  int threads = 0;        // 0: all cores; at most kMaxThreads
   bool transparent = false;  // alpha 0 where no geometry (else the sky shows)
   // The ground is a shadow catcher: invisible, its shadow goes to alpha (and
   // the background is transparent).

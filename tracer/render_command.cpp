@@ -186,7 +186,7 @@ int run_render(const RenderOptions& o) {
   if (o.width < 1 || o.height < 1 || o.width > 32768 || o.height > 32768)
     return bad_option("--width and --height must be between 1 and 32768");
   if (o.spp < 1 || o.spp > 1 << 20) return bad_option("--spp must be between 1 and 1048576");
-  if (o.threads < 0) return bad_option("--threads must be 0 (all cores) or more");
+  if (std::string err = check_threads(o.threads); !err.empty()) return bad_option(err);
   if (image_kind_for(o.output) == ImageKind::kUnknown)
     return bad_option("cannot tell the image format of '" + o.output + "': expected .exr, .hdr, .png, .jpg or .tif");
   {
@@ -266,9 +266,8 @@ int run_render(const RenderOptions& o) {
     const uint64_t pixels = uint64_t(o.width) * uint64_t(o.height);
     const uint64_t need = pixels * (exr ? kBytesPerPixelExr : kBytesPerPixel);
     if (need > max_memory)
-      return bad_option("a " + std::to_string(o.width) + "x" + std::to_string(o.height) + " image needs about " +
-                        std::to_string(need >> 20) + " MiB, more than --max-memory " +
-                        std::to_string(max_memory >> 20) + " MiB");
+      return bad_option(memory_refusal("a " + std::to_string(o.width) + "x" + std::to_string(o.height) + " image", need,
+                                       max_memory));
   }
   std::optional<skel::Skeleton> skeleton = load_or_report(o.file, o.strict, max_memory);
   if (!skeleton) return kExitBadInput;
@@ -276,9 +275,7 @@ int run_render(const RenderOptions& o) {
                             uint64_t(o.shutter > 0 ? kMotionSteps : 1) +
                             uint64_t(o.width) * uint64_t(o.height) * (exr ? kBytesPerPixelExr : kBytesPerPixel);
       need > max_memory) {
-    return bad_option(std::to_string(skeleton->joints.size()) + " joints at this size need about " +
-                      std::to_string(need >> 20) + " MiB, more than --max-memory " + std::to_string(max_memory >> 20) +
-                      " MiB");
+    return bad_option(memory_refusal(std::to_string(skeleton->joints.size()) + " joints at this size", need, max_memory));
   }
   std::vector<PoseSetting> pose_settings(o.pose.size());
   for (size_t i = 0; i < o.pose.size(); ++i)
@@ -296,9 +293,8 @@ int run_render(const RenderOptions& o) {
     const uint64_t need = uint64_t(skin->positions.size()) * (kBytesPerSkinVertex + kBytesPerSkinVertexStep * uint64_t(steps)) +
                           uint64_t(o.width) * uint64_t(o.height) * (exr ? kBytesPerPixelExr : kBytesPerPixel);
     if (need > max_memory)
-      return bad_option("a mesh of " + std::to_string(skin->positions.size()) + " vertices at this size needs about " +
-                        std::to_string(need >> 20) + " MiB, more than --max-memory " +
-                        std::to_string(max_memory >> 20) + " MiB");
+      return bad_option(memory_refusal(
+          "a mesh of " + std::to_string(skin->positions.size()) + " vertices at this size", need, max_memory));
     if (!skin->texture.empty()) {
       // A texture that cannot be used is a warning: the mesh renders in its plain colour.
       std::string problem;

@@ -159,6 +159,7 @@ std::string ViewSession::check_settings() const {
   if (settings_.width < 16 || settings_.height < 16 || settings_.width > 8192 || settings_.height > 8192)
     return "--width and --height must be between 16 and 8192";
   if (settings_.spp < 1 || settings_.spp > 1 << 16) return "--spp must be between 1 and 65536";
+  if (std::string err = check_threads(settings_.threads); !err.empty()) return err;
   return check_look(settings_);
 }
 
