@@ -113,8 +113,12 @@ std::string parse_lighting(const LookOptions& o, scene::Lighting& out) {
   out.sun.angle_deg = float(o.sun_angle);
   if (!o.sun_dir.empty()) {
     glm::dvec3 d;
-    if (!parse_vec3(o.sun_dir, d) || glm::length(d) == 0) return "--sun-dir expects a non-zero X,Y,Z, found '" + o.sun_dir + "'";
-    out.sun.direction = glm::vec3(glm::normalize(d));
+    // Scaled by its largest component before normalising: 1e308,1e308,0 is
+    // a fine direction whose length overflows.
+    const bool read = parse_vec3(o.sun_dir, d);
+    const double size = read ? std::max({std::abs(d.x), std::abs(d.y), std::abs(d.z)}) : 0.0;
+    if (!(size > 0)) return "--sun-dir expects a non-zero X,Y,Z, found '" + o.sun_dir + "'";
+    out.sun.direction = glm::vec3(glm::normalize(d / size));
   }
   out.sun.irradiance *= float(o.sun_strength);
   return {};
