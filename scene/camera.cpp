@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include <glm/geometric.hpp>
 
@@ -13,16 +14,52 @@ glm::vec3 CameraFrame::direction(float x, float y) const {
   return glm::normalize(forward + sx * right + sy * up);
 }
 
+namespace {
+
+// The largest magnitude of v's components (NaN if any is NaN).
+double max_abs(const glm::dvec3& v) {
+  if (std::isnan(v.x) || std::isnan(v.y) || std::isnan(v.z)) return std::nan("");
+  return std::max({std::abs(v.x), std::abs(v.y), std::abs(v.z)});
+}
+
+// v scaled to unit length without overflow or underflow: divided by its
+// largest component first (1e308,1e308,0 is a fine direction). v non-zero, finite.
+glm::dvec3 safe_normalize(const glm::dvec3& v) { return glm::normalize(v / max_abs(v)); }
+
+std::string point_problem(const char* what, const glm::dvec3& p) {
+  const double m = max_abs(p);
+  if (std::isfinite(m) && m <= kMaxCoordinate) return {};
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "expected a camera %s within +-%g of the origin, found (%g, %g, %g)", what,
+                kMaxCoordinate, p.x, p.y, p.z);
+  return buf;
+}
+
+}  // namespace
+
+std::string check_camera(const Camera& c) {
+  if (std::string err = point_problem("position", c.position); !err.empty()) return err;
+  if (std::string err = point_problem("look-at point", c.look_at); !err.empty()) return err;
+  if (!(c.fov_y_deg >= kMinFovDeg && c.fov_y_deg <= kMaxFovDeg)) {
+    char buf[120];
+    std::snprintf(buf, sizeof buf, "expected a field of view between %g and %g degrees, found %g", kMinFovDeg,
+                  kMaxFovDeg, c.fov_y_deg);
+    return buf;
+  }
+  const glm::dvec3 f = c.look_at - c.position;
+  if (max_abs(f) == 0.0) return "camera position and look-at point are the same";
+  const double up_size = max_abs(c.up);
+  if (!std::isfinite(up_size) || up_size == 0.0) return "up vector is zero or parallel to the view direction";
+  const glm::dvec3 r = glm::cross(safe_normalize(f), safe_normalize(c.up));
+  if (!(glm::length(r) >= 1e-9)) return "up vector is zero or parallel to the view direction";
+  return {};
+}
+
 std::string make_camera_frame(const Camera& c, int width, int height, CameraFrame& out) {
   if (width <= 0 || height <= 0) return "image size must be positive";
-  const glm::dvec3 f = c.look_at - c.position;
-  if (glm::length(f) <= 0.0) return "camera position and look-at point are the same";
-  if (!(c.fov_y_deg > 0.0 && c.fov_y_deg < 180.0)) return "field of view must be between 0 and 180 degrees";
-  const glm::dvec3 fwd = glm::normalize(f);
-  const glm::dvec3 r = glm::cross(fwd, c.up);
-  if (glm::length(r) < 1e-9 * glm::length(c.up) || glm::length(c.up) == 0.0)
-    return "up vector is zero or parallel to the view direction";
-  const glm::dvec3 right = glm::normalize(r);
+  if (std::string err = check_camera(c); !err.empty()) return err;
+  const glm::dvec3 fwd = safe_normalize(c.look_at - c.position);
+  const glm::dvec3 right = glm::normalize(glm::cross(fwd, safe_normalize(c.up)));
   out.origin = glm::vec3(c.position);
   out.forward = glm::vec3(fwd);
   out.right = glm::vec3(right);

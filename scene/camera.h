@@ -10,6 +10,17 @@
 
 namespace scene {
 
+// The largest coordinate rendered, for box corners, skinned vertices and
+// cameras alike: Embree traces in float, and beyond this rays lose all
+// precision (Embree 3 asserts on ray origins past about 1.8e18, and float
+// overflows at 3.4e38).
+constexpr double kMaxCoordinate = 1e15;
+
+// The field of view a camera may have, in degrees: narrower puts an
+// auto-framed camera far beyond kMaxCoordinate, wider is all distortion.
+constexpr double kMinFovDeg = 0.001;
+constexpr double kMaxFovDeg = 179.0;
+
 // A pinhole camera; `fov_y_deg` is the vertical field of view.
 struct Camera {
   glm::dvec3 position = {0, 0, 5};
@@ -34,8 +45,15 @@ struct CameraFrame {
   glm::vec3 direction(float x, float y) const;
 };
 
+// Whether `camera` can be traced: "" or why not (a position or look-at point
+// not finite or beyond kMaxCoordinate, the two the same, an up vector not
+// finite, zero or parallel to the view, a field of view outside
+// [kMinFovDeg, kMaxFovDeg]).
+std::string check_camera(const Camera& camera);
+
 // The basis of `camera` for a film of `width`×`height` pixels; empty string
-// on success, otherwise why the camera is unusable (up parallel to the view...).
+// on success, otherwise why the camera is unusable (check_camera, or an
+// empty film); `out` is left as it was then.
 std::string make_camera_frame(const Camera& camera, int width, int height, CameraFrame& out);
 
 // The standard views auto-framing offers.

@@ -89,9 +89,21 @@ constexpr uint64_t kBytesPerSkinVertexStep = 192;
 // The most frames a sequence may have.
 constexpr double kMaxFrames = 1000000;
 
-// The largest coordinate rendered: beyond it float rays lose all precision
-// (and beyond 3.4e38 they are infinite).
-constexpr double kMaxCoordinate = 1e15;
+// The largest turntable angle, in degrees either way: beyond it the angle
+// of frame i (start + degrees·i/N) loses its precision, and near 1e308 it
+// overflows.
+constexpr double kMaxTurntableDegrees = 1e6;
+
+// "X,Y,Z" finite and within kMaxCoordinate: "" or what --OPTION expected.
+std::string check_point_option(const char* option, const std::string& text, glm::dvec3& out) {
+  if (!parse_vec3(text, out)) return std::string(option) + " expects X,Y,Z, found '" + text + "'";
+  if (std::max({std::abs(out.x), std::abs(out.y), std::abs(out.z)}) > scene::kMaxCoordinate) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%g", scene::kMaxCoordinate);
+    return std::string(option) + " expects X,Y,Z within +-" + buf + " of the origin, found '" + text + "'";
+  }
+  return {};
+}
 
 // Transform steps over the shutter for motion blur (quaternion-interpolated,
 // so three follow a rotating joint closely over a fraction of a frame).
@@ -242,20 +254,32 @@ int run_render(const RenderOptions& o) {
   scene::Camera camera;
   const bool explicit_camera = !o.camera_pos.empty();
   if (explicit_camera) {
-    if (!parse_vec3(o.camera_pos, camera.position))
-      return bad_option("--camera-pos expects X,Y,Z, found '" + o.camera_pos + "'");
-    if (!o.look_at.empty() && !parse_vec3(o.look_at, camera.look_at))
-      return bad_option("--look-at expects X,Y,Z, found '" + o.look_at + "'");
+    if (std::string err = check_point_option("--camera-pos", o.camera_pos, camera.position); !err.empty())
+      return bad_option(err);
+    if (!o.look_at.empty())
+      if (std::string err = check_point_option("--look-at", o.look_at, camera.look_at); !err.empty())
+        return bad_option(err);
     if (!parse_vec3(o.up, camera.up)) return bad_option("--up expects X,Y,Z, found '" + o.up + "'");
     camera.fov_y_deg = o.fov;
   } else if (!o.look_at.empty()) {
     return bad_option("--look-at needs --camera-pos");
+  }
+  if (!(o.fov >= scene::kMinFovDeg && o.fov <= scene::kMaxFovDeg)) {
+    char buf[96];
+    std::snprintf(buf, sizeof buf, "--fov must be between %g and %g degrees", scene::kMinFovDeg, scene::kMaxFovDeg);
+    return bad_option(buf);
   }
 
   if (o.turntable < 0) return bad_option("--turntable must be 0 (off) or a number of frames");
   if (o.turntable > 0 && !o.camera_path.empty()) return bad_option("--turntable and --camera-path exclude each other");
   if (o.turntable > 0 && explicit_camera) return bad_option("--turntable and --camera-pos exclude each other");
   if (!(o.elevation > -90 && o.elevation < 90)) return bad_option("--elevation must be between -90 and 90 degrees");
+  if (!(std::abs(o.start_angle) <= kMaxTurntableDegrees))
+    return bad_option("--start-angle must be a finite number of degrees, at most 1e6 either way");
+  if (!(std::abs(o.degrees) <= kMaxTurntableDegrees))
+    return bad_option("--degrees must be a finite number of degrees, at most 1e6 either way");
+  if (!(o.distance >= 0 && o.distance <= scene::kMaxCoordinate))
+    return bad_option("--distance must be 0 (fitted) or a length up to 1e15");
   if (!(o.fps > 0 && o.fps <= 10000)) return bad_option("--fps must be positive");
   if (!(o.shutter >= 0 && o.shutter <= 1)) return bad_option("--shutter must be between 0 and 1 (a fraction of a frame)");
   if (!o.contact_sheet.empty() && image_kind_for(o.contact_sheet) != ImageKind::kDisplay)
@@ -397,11 +421,11 @@ int run_render(const RenderOptions& o) {
   if (!all.empty()) {
     const double reach = std::max({std::abs(all.min.x), std::abs(all.min.y), std::abs(all.min.z), std::abs(all.max.x),
                                    std::abs(all.max.y), std::abs(all.max.z)});
-    if (!std::isfinite(reach) || reach > kMaxCoordinate) {
+    if (!std::isfinite(reach) || reach > scene::kMaxCoordinate) {
       char buf[64];
       std::snprintf(buf, sizeof buf, "%g", reach);
       std::fprintf(stderr, "%s:1:1: error: expected box corners within +-%g of the origin to render, found %s\n",
-                   o.file.c_str(), kMaxCoordinate, buf);
+                   o.file.c_str(), scene::kMaxCoordinate, buf);
       return kExitBadInput;
     }
   }
@@ -436,6 +460,13 @@ int run_render(const RenderOptions& o) {
     if (path) return camera_at(*path, double(index));
     return camera;
   };
+  // Every frame's camera is checked before the first frame is written (a
+  // camera-path key at 1e30, a turntable fitted beyond the bound).
+  for (const FrameSpec& f : frames) {
+    scene::CameraFrame frame;
+    if (std::string err = scene::make_camera_frame(camera_for(f.index), o.width, o.height, frame); !err.empty())
+      return bad_option(sequence ? "frame " + std::to_string(f.number) + ": " + err : err);
+  }
 
   SceneView sv;
   sv.scene = &sc;

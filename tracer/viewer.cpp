@@ -100,6 +100,12 @@ std::string command_line_of(const RenderOptions& o, const std::string& camera) {
   return cmd;
 }
 
+// `moved`, or `c` where `moved` cannot be traced (beyond the coordinate
+// bound, not finite, degenerate): no move takes a ray out of the bound.
+scene::Camera usable_or(const scene::Camera& moved, const scene::Camera& c) {
+  return scene::check_camera(moved).empty() ? moved : c;
+}
+
 }  // namespace
 
 scene::Camera orbit_camera(const scene::Camera& c, double yaw_deg, double pitch_deg) {
@@ -115,7 +121,7 @@ scene::Camera orbit_camera(const scene::Camera& c, double yaw_deg, double pitch_
   scene::Camera out = c;
   out.position = c.look_at + r * glm::dvec3(std::cos(el) * std::sin(az), std::sin(el), std::cos(el) * std::cos(az));
   out.up = {0, 1, 0};
-  return out;
+  return usable_or(out, c);
 }
 
 scene::Camera pan_camera(const scene::Camera& c, double dx, double dy) {
@@ -132,14 +138,14 @@ scene::Camera pan_camera(const scene::Camera& c, double dx, double dy) {
   scene::Camera out = c;
   out.position += move;
   out.look_at += move;
-  return out;
+  return usable_or(out, c);
 }
 
 scene::Camera zoom_camera(const scene::Camera& c, double factor) {
   if (!(factor > 0) || !std::isfinite(factor)) return c;
   scene::Camera out = c;
   out.position = c.look_at + (c.position - c.look_at) / factor;
-  return out;
+  return usable_or(out, c);
 }
 
 std::string camera_options(const scene::Camera& c) {

@@ -27,7 +27,9 @@
 
 namespace tracer {
 
-// Camera moves of the view, all about the camera's look-at point.
+// Camera moves of the view, all about the camera's look-at point. A move
+// whose result scene::check_camera refuses (beyond scene::kMaxCoordinate,
+// not finite) returns the camera unmoved.
 // Turns the camera `yaw_deg` about the world's y axis and `pitch_deg` about
 // its own right axis (positive: up), keeping its distance; the pitch stops
 // 1° short of straight up or down, where the up vector would be lost.

@@ -203,6 +203,49 @@ TEST(CameraFrame, RejectsFieldOfViewOutOfRange) {
   }
 }
 
+// Embree asserts on rays from beyond about 1.8e18: a camera is refused past
+// kMaxCoordinate (1e15) on any axis, or when not finite.
+TEST(CameraFrame, RejectsCamerasBeyondTheCoordinateBound) {
+  scene::CameraFrame f;
+  const double inf = std::numeric_limits<double>::infinity(), nan = std::numeric_limits<double>::quiet_NaN();
+  for (const glm::dvec3& p : {glm::dvec3(1e19, 1, 5), glm::dvec3(0, -2e15, 5), glm::dvec3(inf, 0, 5),
+                              glm::dvec3(0, nan, 5)}) {
+    scene::Camera cam = oblique_camera(40);
+    cam.position = p;
+    const std::string err = scene::make_camera_frame(cam, 640, 480, f);
+    EXPECT_NE(err.find("expected a camera position within +-1e+15 of the origin"), std::string::npos)
+        << "position (" << p.x << ", " << p.y << ", " << p.z << "): " << err;
+    EXPECT_EQ(scene::check_camera(cam), err);
+  }
+  scene::Camera far_target = oblique_camera(40);
+  far_target.look_at = {1e300, 0, 0};
+  EXPECT_NE(scene::make_camera_frame(far_target, 640, 480, f).find("look-at point within"), std::string::npos);
+  scene::Camera bad_up = oblique_camera(40);
+  bad_up.up = {0, inf, 0};
+  EXPECT_NE(scene::make_camera_frame(bad_up, 640, 480, f), "");
+  // 1e-30 degrees would auto-frame from 1e30 away.
+  EXPECT_NE(scene::make_camera_frame(oblique_camera(1e-30), 640, 480, f).find("field of view"), std::string::npos);
+  // Within the bound, and at the narrowest field of view, it is a camera.
+  scene::Camera near_bound = oblique_camera(scene::kMinFovDeg);
+  near_bound.position = {9e14, 1, 5};
+  EXPECT_EQ(scene::make_camera_frame(near_bound, 640, 480, f), "");
+  EXPECT_NEAR(f.origin.x, 9e14, 9e14 * 1e-7);
+}
+
+// An up vector whose length overflows still gives the frame it points to.
+TEST(CameraFrame, HugeUpVectorsKeepTheirDirection) {
+  scene::Camera cam;
+  cam.position = {0, 0, 5};
+  cam.look_at = {0, 0, 0};
+  cam.up = {1e308, 1e308, 0};
+  scene::CameraFrame f;
+  ASSERT_EQ(scene::make_camera_frame(cam, 64, 64, f), "");
+  // forward (0, 0, -1) × up (1, 1, 0)/√2 = (1, -1, 0)/√2; up = right × forward = (1, 1, 0)/√2.
+  const double s = std::sqrt(0.5);
+  EXPECT_LT(glm::length(d3(f.right) - glm::dvec3(s, -s, 0)), 1e-6);
+  EXPECT_LT(glm::length(d3(f.up) - glm::dvec3(s, s, 0)), 1e-6);
+}
+
 TEST(CameraFrame, RejectsEmptyImage) {
   scene::CameraFrame f;
   EXPECT_NE(scene::make_camera_frame(oblique_camera(40), 0, 480, f), "");
