@@ -381,6 +381,16 @@ int run_render(const RenderOptions& o) {
   if (sequence)
     if (std::string err = check_frame_names(o.output, frames.front().number, frames.back().number); !err.empty())
       return bad_option(err);
+  if (!o.contact_sheet.empty()) {
+    // The sheet is made after the frames, with the film still held: refuse
+    // it now rather than after the render.
+    const ContactSheetLayout layout = contact_sheet_layout(frames.size(), o.width, o.height);
+    const uint64_t need = contact_sheet_bytes(layout, o.width, o.height) +
+                          uint64_t(o.width) * uint64_t(o.height) * (exr ? kBytesPerPixelExr : kBytesPerPixel);
+    if (need > max_memory)
+      return bad_option(memory_refusal("a contact sheet of " + std::to_string(frames.size()) + " frames at this size",
+                                       need, max_memory));
+  }
 
   // Poses over the shutter of each frame (several steps for motion blur).
   auto pose_steps = [&](int index) {
@@ -623,7 +633,7 @@ int run_render(const RenderOptions& o) {
   if (!o.contact_sheet.empty()) {
     std::vector<std::string> files;
     for (const FrameSpec& f : frames) files.push_back(sequence ? frame_path(o.output, f.number) : o.output);
-    if (std::string err = write_contact_sheet(files, o.contact_sheet); !err.empty()) {
+    if (std::string err = write_contact_sheet(files, o.contact_sheet, max_memory); !err.empty()) {
       std::fprintf(stderr, "skelray render: error: %s\n", err.c_str());
       return kExitFailure;
     }
