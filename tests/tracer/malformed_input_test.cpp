@@ -548,6 +548,45 @@ std::vector<Case> cases() {
                .first_prefix = "skelray render: error: ", .message = "--view expects front, back"});
   c.push_back({.name = "OutputMissing", .skel = kValid, .args = {"render", "{skel}", "--width", "32"}, .exit = 2,
                .stderr_has = "--output"});
+
+  // -- hostile numbers (issue 14, smaller points)
+  // Frames 2147483647, 2147483648, ...: the second is no int (it was named t.-2147483648.png).
+  c.push_back({.name = "StartFrameOverflowsInt", .skel = kValid,
+               .args = {"render", "{skel}", "-o", "{dir}/t.#.png", "--width", "32", "--height", "24", "--spp", "1",
+                        "-q", "--start-frame", "2147483647", "--turntable", "3"},
+               .exit = 2, .first_prefix = "skelray render: error: ",
+               .message = "expected frame numbers up to 2147483647, found --start-frame 2147483647 with 3 frames"});
+  // A key at frame 1e300 is a sequence of 1e300 + 1 frames (it said "0--2147483648").
+  c.push_back({.name = "CameraPathFrame1e300", .skel = kValid,
+               .args = {"render", "{skel}", "-o", "{dir}/f.#.png", "--width", "32", "--height", "24", "--spp", "1",
+                        "-q", "--camera-path", "{dir}/path.json"},
+               .exit = 2, .first_prefix = "skelray render: error: ",
+               .message = "the sequence would have 1e+300 frames (expected 1 to 1000000)",
+               .prepare = [](const fs::path& d) {
+                 write_bytes((d / "path.json").string(),
+                             R"({"keys": [{"frame": 0, "position": [0, 1, 5], "look_at": [0, 0, 0]},)"
+                             R"( {"frame": 1e300, "position": [1, 1, 5], "look_at": [0, 0, 0]}]})");
+                 return std::string();
+               }});
+  // A direction whose length overflows is still a direction (hostile_numbers_test checks it is kept).
+  c.push_back({.name = "SunDirectionOfHugeComponents", .skel = kValid,
+               .args = render_args({"--sun-dir", "1e308,1e308,0"})});
+  c.push_back({.name = "BenchWidthZero", .skel = kValid, .args = {"bench", "{skel}", "--width", "0"}, .exit = 2,
+               .first_prefix = "skelray bench: error: ", .message = "--width and --height must be between 1 and 32768"});
+  c.push_back({.name = "BenchSppZero", .skel = kValid,
+               .args = {"bench", "{skel}", "--width", "32", "--height", "24", "--spp", "0"}, .exit = 2,
+               .first_prefix = "skelray bench: error: ", .message = "--spp must be between 1 and 1048576"});
+  c.push_back({.name = "BenchRepeatsNegative", .skel = kValid,
+               .args = {"bench", "{skel}", "--width", "32", "--height", "24", "--spp", "1", "--repeats", "-1"},
+               .exit = 2, .first_prefix = "skelray bench: error: ", .message = "--repeats must be between 1 and 1000"});
+  // 32·24 pixels at 64 bytes: 49152 bytes, 48 KiB (it said "0 MiB, more than 0 MiB").
+  c.push_back({.name = "MaxMemoryOneByte", .skel = kValid, .args = render_args({"--max-memory", "1"}), .exit = 2,
+               .first_prefix = "skelray render: error: ",
+               .message = "a 32x24 image needs about 48 KiB, more than --max-memory 1 B"});
+  // One byte short: both round to 48 KiB, so the message gives bytes.
+  c.push_back({.name = "MaxMemoryOneByteShort", .skel = kValid, .args = render_args({"--max-memory", "49151"}),
+               .exit = 2, .first_prefix = "skelray render: error: ",
+               .message = "a 32x24 image needs about 49152 bytes, more than --max-memory 49151 bytes"});
   return c;
 }
 
