@@ -274,19 +274,25 @@ std::string write_image(const Film& film, const std::string& path, const ImageOp
   });
 }
 
-std::string write_display_pixels(const std::string& path, int width, int height, const std::vector<uint8_t>& rgba) {
-  if (width <= 0 || height <= 0 || rgba.size() != size_t(width) * size_t(height) * 4) return "no pixels to write";
+std::string write_display_pixels(const std::string& path, int width, int height, const std::vector<uint8_t>& pixels,
+                                 int channels) {
+  if (width <= 0 || height <= 0 || (channels != 3 && channels != 4) ||
+      pixels.size() != size_t(width) * size_t(height) * size_t(channels))
+    return "no pixels to write";
   const std::string ext = lower_extension(path);
-  if (image_kind_for(path) != ImageKind::kDisplay || ext == ".jpg" || ext == ".jpeg")
-    return "expected a .png or .tif file for pixels with alpha, found '" + path + "'";
-  OIIO::ImageSpec spec(width, height, 4, OIIO::TypeDesc::UINT8);
+  if (image_kind_for(path) != ImageKind::kDisplay || (channels == 4 && (ext == ".jpg" || ext == ".jpeg")))
+    return std::string("expected a .png or .tif file") + (channels == 3 ? ", or .jpg," : "") +
+           " for display pixels, found '" + path + "'";
+  OIIO::ImageSpec spec(width, height, channels, OIIO::TypeDesc::UINT8);
   spec.attribute("oiio:ColorSpace", "sRGB");
-  spec.alpha_channel = 3;
-  spec.attribute("oiio:UnassociatedAlpha", 1);
+  if (channels == 4) {
+    spec.alpha_channel = 3;
+    spec.attribute("oiio:UnassociatedAlpha", 1);
+  }
   spec.attribute("Software", "skelray");
   spec.attribute("DateTime", date_time_stamp());
   return write_atomically(path, ext, spec,
-                          [&](OIIO::ImageOutput& out) { return out.write_image(OIIO::TypeDesc::UINT8, rgba.data()); });
+                          [&](OIIO::ImageOutput& out) { return out.write_image(OIIO::TypeDesc::UINT8, pixels.data()); });
 }
 
 std::string check_image_whole(const std::string& path) {

@@ -58,10 +58,12 @@ struct ImageOptions {
 // reason it failed.
 std::string write_image(const Film& film, const std::string& path, const ImageOptions& options);
 
-// Writes 8-bit RGBA pixels that are already display-encoded (top row
-// first, straight alpha) as a .png or .tif, atomically as write_image does:
-// a window's pixels read back for a screenshot.
-std::string write_display_pixels(const std::string& path, int width, int height, const std::vector<uint8_t>& rgba);
+// Writes 8-bit pixels that are already display-encoded (top row first;
+// `channels` 4: RGBA with straight alpha, as .png or .tif; 3: RGB, also as
+// .jpg) atomically as write_image does: a window's pixels read back for a
+// screenshot, a contact sheet.
+std::string write_display_pixels(const std::string& path, int width, int height, const std::vector<uint8_t>& pixels,
+                                 int channels = 4);
 
 // Whether the image at `path` reads whole: every row of its pixels decodes.
 // "" if so, or why not (a truncated PNG, an EXR missing blocks, an empty

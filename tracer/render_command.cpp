@@ -84,9 +84,24 @@ constexpr uint64_t kBytesPerJoint = 1536;
 constexpr uint64_t kBytesPerSkinVertex = 640;
 constexpr uint64_t kBytesPerSkinVertexStep = 192;
 
-// The largest coordinate rendered: beyond it float rays lose all precision
-// (and beyond 3.4e38 they are infinite).
-constexpr double kMaxCoordinate = 1e15;
+// The most frames a sequence may have.
+constexpr double kMaxFrames = 1000000;
+
+// The largest turntable angle, in degrees either way: beyond it the angle
+// of frame i (start + degrees·i/N) loses its precision, and near 1e308 it
+// overflows.
+constexpr double kMaxTurntableDegrees = 1e6;
+
+// "X,Y,Z" finite and within kMaxCoordinate: "" or what --OPTION expected.
+std::string check_point_option(const char* option, const std::string& text, glm::dvec3& out) {
+  if (!parse_vec3(text, out)) return std::string(option) + " expects X,Y,Z, found '" + text + "'";
+  if (std::max({std::abs(out.x), std::abs(out.y), std::abs(out.z)}) > scene::kMaxCoordinate) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%g", scene::kMaxCoordinate);
+    return std::string(option) + " expects X,Y,Z within +-" + buf + " of the origin, found '" + text + "'";
+  }
+  return {};
+}
 
 // Transform steps over the shutter for motion blur (quaternion-interpolated,
 // so three follow a rotating joint closely over a fraction of a frame).
@@ -123,8 +138,12 @@ std::string parse_lighting(const LookOptions& o, scene::Lighting& out) {
   out.sun.angle_deg = float(o.sun_angle);
   if (!o.sun_dir.empty()) {
     glm::dvec3 d;
-    if (!parse_vec3(o.sun_dir, d) || glm::length(d) == 0) return "--sun-dir expects a non-zero X,Y,Z, found '" + o.sun_dir + "'";
-    out.sun.direction = glm::vec3(glm::normalize(d));
+    // Scaled by its largest component before normalising: 1e308,1e308,0 is
+    // a fine direction whose length overflows.
+    const bool read = parse_vec3(o.sun_dir, d);
+    const double size = read ? std::max({std::abs(d.x), std::abs(d.y), std::abs(d.z)}) : 0.0;
+    if (!(size > 0)) return "--sun-dir expects a non-zero X,Y,Z, found '" + o.sun_dir + "'";
+    out.sun.direction = glm::vec3(glm::normalize(d / size));
   }
   out.sun.irradiance *= float(o.sun_strength);
   return {};
@@ -197,7 +216,7 @@ int run_render(const RenderOptions& o) {
   if (o.width < 1 || o.height < 1 || o.width > 32768 || o.height > 32768)
     return bad_option("--width and --height must be between 1 and 32768");
   if (o.spp < 1 || o.spp > 1 << 20) return bad_option("--spp must be between 1 and 1048576");
-  if (o.threads < 0) return bad_option("--threads must be 0 (all cores) or more");
+  if (std::string err = check_threads(o.threads); !err.empty()) return bad_option(err);
   if (image_kind_for(o.output) == ImageKind::kUnknown)
     return bad_option("cannot tell the image format of '" + o.output + "': expected .exr, .hdr, .png, .jpg or .tif");
   {
@@ -251,20 +270,32 @@ int run_render(const RenderOptions& o) {
   scene::Camera camera;
   const bool explicit_camera = !o.camera_pos.empty();
   if (explicit_camera) {
-    if (!parse_vec3(o.camera_pos, camera.position))
-      return bad_option("--camera-pos expects X,Y,Z, found '" + o.camera_pos + "'");
-    if (!o.look_at.empty() && !parse_vec3(o.look_at, camera.look_at))
-      return bad_option("--look-at expects X,Y,Z, found '" + o.look_at + "'");
+    if (std::string err = check_point_option("--camera-pos", o.camera_pos, camera.position); !err.empty())
+      return bad_option(err);
+    if (!o.look_at.empty())
+      if (std::string err = check_point_option("--look-at", o.look_at, camera.look_at); !err.empty())
+        return bad_option(err);
     if (!parse_vec3(o.up, camera.up)) return bad_option("--up expects X,Y,Z, found '" + o.up + "'");
     camera.fov_y_deg = o.fov;
   } else if (!o.look_at.empty()) {
     return bad_option("--look-at needs --camera-pos");
+  }
+  if (!(o.fov >= scene::kMinFovDeg && o.fov <= scene::kMaxFovDeg)) {
+    char buf[96];
+    std::snprintf(buf, sizeof buf, "--fov must be between %g and %g degrees", scene::kMinFovDeg, scene::kMaxFovDeg);
+    return bad_option(buf);
   }
 
   if (o.turntable < 0) return bad_option("--turntable must be 0 (off) or a number of frames");
   if (o.turntable > 0 && !o.camera_path.empty()) return bad_option("--turntable and --camera-path exclude each other");
   if (o.turntable > 0 && explicit_camera) return bad_option("--turntable and --camera-pos exclude each other");
   if (!(o.elevation > -90 && o.elevation < 90)) return bad_option("--elevation must be between -90 and 90 degrees");
+  if (!(std::abs(o.start_angle) <= kMaxTurntableDegrees))
+    return bad_option("--start-angle must be a finite number of degrees, at most 1e6 either way");
+  if (!(std::abs(o.degrees) <= kMaxTurntableDegrees))
+    return bad_option("--degrees must be a finite number of degrees, at most 1e6 either way");
+  if (!(o.distance >= 0 && o.distance <= scene::kMaxCoordinate))
+    return bad_option("--distance must be 0 (fitted) or a length up to 1e15");
   if (!(o.fps > 0 && o.fps <= 10000)) return bad_option("--fps must be positive");
   if (!(o.shutter >= 0 && o.shutter <= 1)) return bad_option("--shutter must be between 0 and 1 (a fraction of a frame)");
   if (!o.contact_sheet.empty() && image_kind_for(o.contact_sheet) != ImageKind::kDisplay)
@@ -279,9 +310,8 @@ int run_render(const RenderOptions& o) {
     const uint64_t pixels = uint64_t(o.width) * uint64_t(o.height);
     const uint64_t need = pixels * (exr ? kBytesPerPixelExr : kBytesPerPixel);
     if (need > max_memory)
-      return bad_option("a " + std::to_string(o.width) + "x" + std::to_string(o.height) + " image needs about " +
-                        std::to_string(need >> 20) + " MiB, more than --max-memory " +
-                        std::to_string(max_memory >> 20) + " MiB");
+      return bad_option(memory_refusal("a " + std::to_string(o.width) + "x" + std::to_string(o.height) + " image", need,
+                                       max_memory));
   }
   std::optional<skel::Skeleton> skeleton = load_or_report(o.file, o.strict, max_memory);
   if (!skeleton) return kExitBadInput;
@@ -289,9 +319,7 @@ int run_render(const RenderOptions& o) {
                             uint64_t(o.shutter > 0 ? kMotionSteps : 1) +
                             uint64_t(o.width) * uint64_t(o.height) * (exr ? kBytesPerPixelExr : kBytesPerPixel);
       need > max_memory) {
-    return bad_option(std::to_string(skeleton->joints.size()) + " joints at this size need about " +
-                      std::to_string(need >> 20) + " MiB, more than --max-memory " + std::to_string(max_memory >> 20) +
-                      " MiB");
+    return bad_option(memory_refusal(std::to_string(skeleton->joints.size()) + " joints at this size", need, max_memory));
   }
   std::vector<PoseSetting> pose_settings(o.pose.size());
   for (size_t i = 0; i < o.pose.size(); ++i)
@@ -309,9 +337,8 @@ int run_render(const RenderOptions& o) {
     const uint64_t need = uint64_t(skin->positions.size()) * (kBytesPerSkinVertex + kBytesPerSkinVertexStep * uint64_t(steps)) +
                           uint64_t(o.width) * uint64_t(o.height) * (exr ? kBytesPerPixelExr : kBytesPerPixel);
     if (need > max_memory)
-      return bad_option("a mesh of " + std::to_string(skin->positions.size()) + " vertices at this size needs about " +
-                        std::to_string(need >> 20) + " MiB, more than --max-memory " +
-                        std::to_string(max_memory >> 20) + " MiB");
+      return bad_option(memory_refusal(
+          "a mesh of " + std::to_string(skin->positions.size()) + " vertices at this size", need, max_memory));
     if (!skin->texture.empty()) {
       // A texture that cannot be used is a warning: the mesh renders in its plain colour.
       std::string problem;
@@ -351,15 +378,35 @@ int run_render(const RenderOptions& o) {
 
   // The frames: a turntable's N, the animation's span at --fps, or the
   // camera path's keys; a still otherwise.
-  int count = 1;
-  if (o.turntable > 0) count = o.turntable;
-  else if (anim) count = int(std::floor((t1 - t0) * o.fps + 1e-9)) + 1;
-  else if (path) count = int(std::ceil(path->keys.back().frame - 1e-9)) + 1;
-  if (count > 1000000) return bad_option("the sequence would have " + std::to_string(count) + " frames (at most 1000000)");
+  // Counted in double: a key at frame 1e300 must be refused, not wrapped
+  // round an int.
+  double frame_count = 1;
+  if (o.turntable > 0) frame_count = o.turntable;
+  else if (anim) frame_count = std::floor((t1 - t0) * o.fps + 1e-9) + 1;
+  else if (path) frame_count = std::ceil(path->keys.back().frame - 1e-9) + 1;
+  if (!(frame_count >= 1 && frame_count <= kMaxFrames)) {
+    char buf[96];
+    std::snprintf(buf, sizeof buf, "the sequence would have %.6g frames (expected 1 to %.0f)", frame_count, kMaxFrames);
+    return bad_option(buf);
+  }
+  const int count = int(frame_count);
   const bool sequence = count > 1 || has_frame_pattern(o.output) || o.turntable > 0 || (anim && !still_time) || path;
   std::vector<FrameSpec> frames;
   if (std::string err = select_frames(count, o.start_frame, o.frame_step, o.frames, frames); !err.empty())
     return bad_option(err);
+  if (sequence)
+    if (std::string err = check_frame_names(o.output, frames.front().number, frames.back().number); !err.empty())
+      return bad_option(err);
+  if (!o.contact_sheet.empty()) {
+    // The sheet is made after the frames, with the film still held: refuse
+    // it now rather than after the render.
+    const ContactSheetLayout layout = contact_sheet_layout(frames.size(), o.width, o.height);
+    const uint64_t need = contact_sheet_bytes(layout, o.width, o.height) +
+                          uint64_t(o.width) * uint64_t(o.height) * (exr ? kBytesPerPixelExr : kBytesPerPixel);
+    if (need > max_memory)
+      return bad_option(memory_refusal("a contact sheet of " + std::to_string(frames.size()) + " frames at this size",
+                                       need, max_memory));
+  }
   {
     // Nothing written may replace an input or another output of this run.
     std::vector<std::pair<std::string, std::string>> inputs = {{"the skeleton", o.file}, {"--anim", o.anim},
@@ -424,11 +471,11 @@ int run_render(const RenderOptions& o) {
   if (!all.empty()) {
     const double reach = std::max({std::abs(all.min.x), std::abs(all.min.y), std::abs(all.min.z), std::abs(all.max.x),
                                    std::abs(all.max.y), std::abs(all.max.z)});
-    if (!std::isfinite(reach) || reach > kMaxCoordinate) {
+    if (!std::isfinite(reach) || reach > scene::kMaxCoordinate) {
       char buf[64];
       std::snprintf(buf, sizeof buf, "%g", reach);
       std::fprintf(stderr, "%s:1:1: error: expected box corners within +-%g of the origin to render, found %s\n",
-                   o.file.c_str(), kMaxCoordinate, buf);
+                   o.file.c_str(), scene::kMaxCoordinate, buf);
       return kExitBadInput;
     }
   }
@@ -463,6 +510,13 @@ int run_render(const RenderOptions& o) {
     if (path) return camera_at(*path, double(index));
     return camera;
   };
+  // Every frame's camera is checked before the first frame is written (a
+  // camera-path key at 1e30, a turntable fitted beyond the bound).
+  for (const FrameSpec& f : frames) {
+    scene::CameraFrame frame;
+    if (std::string err = scene::make_camera_frame(camera_for(f.index), o.width, o.height, frame); !err.empty())
+      return bad_option(sequence ? "frame " + std::to_string(f.number) + ": " + err : err);
+  }
 
   SceneView sv;
   sv.scene = &sc;
@@ -651,10 +705,21 @@ int run_render(const RenderOptions& o) {
                    frames.size(), out_path.c_str(), update * 1e3, skin_times.c_str(), stats.seconds, left);
     }
   }
-  if (!o.contact_sheet.empty()) {
+  if (!o.contact_sheet.empty() && elsewhere > 0) {
+    // Frames another process holds may not exist yet: whoever renders the
+    // last of them (or a rerun) makes the sheet.
+    std::fprintf(stderr, "skelray: warning: no contact sheet: %d frame%s still being rendered by another process\n",
+                 elsewhere, elsewhere == 1 ? " is" : "s are");
+  } else if (!o.contact_sheet.empty()) {
     std::vector<std::string> files;
     for (const FrameSpec& f : frames) files.push_back(sequence ? frame_path(o.output, f.number) : o.output);
-    if (std::string err = write_contact_sheet(files, o.contact_sheet); !err.empty()) {
+    if (std::string err = write_contact_sheet(files, o.contact_sheet, max_memory, &interrupted); !err.empty()) {
+      if (interrupted) {
+        std::fprintf(stderr, "skelray: %s; no contact sheet written, %d frame%s complete\n",
+                     stop_signal == SIGINT ? "interrupted" : stop_signal == SIGHUP ? "hung up" : "terminated", rendered,
+                     rendered == 1 ? "" : "s");
+        return 128 + stop_signal;
+      }
       std::fprintf(stderr, "skelray render: error: %s\n", err.c_str());
       return kExitFailure;
     }

@@ -101,6 +101,12 @@ std::string command_line_of(const RenderOptions& o, const std::string& camera) {
   return cmd;
 }
 
+// `moved`, or `c` where `moved` cannot be traced (beyond the coordinate
+// bound, not finite, degenerate): no move takes a ray out of the bound.
+scene::Camera usable_or(const scene::Camera& moved, const scene::Camera& c) {
+  return scene::check_camera(moved).empty() ? moved : c;
+}
+
 }  // namespace
 
 scene::Camera orbit_camera(const scene::Camera& c, double yaw_deg, double pitch_deg) {
@@ -116,7 +122,7 @@ scene::Camera orbit_camera(const scene::Camera& c, double yaw_deg, double pitch_
   scene::Camera out = c;
   out.position = c.look_at + r * glm::dvec3(std::cos(el) * std::sin(az), std::sin(el), std::cos(el) * std::cos(az));
   out.up = {0, 1, 0};
-  return out;
+  return usable_or(out, c);
 }
 
 scene::Camera pan_camera(const scene::Camera& c, double dx, double dy) {
@@ -133,14 +139,14 @@ scene::Camera pan_camera(const scene::Camera& c, double dx, double dy) {
   scene::Camera out = c;
   out.position += move;
   out.look_at += move;
-  return out;
+  return usable_or(out, c);
 }
 
 scene::Camera zoom_camera(const scene::Camera& c, double factor) {
   if (!(factor > 0) || !std::isfinite(factor)) return c;
   scene::Camera out = c;
   out.position = c.look_at + (c.position - c.look_at) / factor;
-  return out;
+  return usable_or(out, c);
 }
 
 std::string camera_options(const scene::Camera& c) {
@@ -160,6 +166,7 @@ std::string ViewSession::check_settings() const {
   if (settings_.width < 16 || settings_.height < 16 || settings_.width > 8192 || settings_.height > 8192)
     return "--width and --height must be between 16 and 8192";
   if (settings_.spp < 1 || settings_.spp > 1 << 16) return "--spp must be between 1 and 65536";
+  if (std::string err = check_threads(settings_.threads); !err.empty()) return err;
   return check_look(settings_);
 }
 

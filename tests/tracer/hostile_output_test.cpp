@@ -22,6 +22,7 @@
 #include <regex>
 #include <set>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "tests/test_support.h"
@@ -440,6 +441,50 @@ TEST(Claims, TwoRendersIntoOneFolderRenderEachFrameOnce) {
   EXPECT_EQ(frames_rendered(a) + frames_rendered(b), 8) << a << "\n" << b;
   for (int i = 0; i < 8; ++i) EXPECT_TRUE(reads_whole(tracer::frame_path(pattern, i))) << i;
   EXPECT_EQ(dir.entries().size(), 8u) << "claim or temporary files left";
+}
+
+// Ctrl-C while the contact sheet is being made stops it (exit 130) and
+// writes no sheet; it used to be ignored until the sheet was done.
+TEST(ContactSheet, SigintWhileItIsMadeStopsWithoutWritingIt) {
+  TempDir dir("hostile_out_"), logs("hostile_logs_");
+  const std::string pattern = dir.file("f.####.png"), sheet = dir.file("sheet.png");
+  // 160 frames that exist and read whole (copies of one), so the run goes
+  // straight to the sheet, which reads and scales all of them.
+  const std::string one = dir.file("one.png");
+  ASSERT_EQ(run_skelray(render_args(one, 1920, 1080), logs).exit_code, 0);
+  for (int i = 0; i < 160; ++i) fs::copy_file(one, tracer::frame_path(pattern, i));
+  fs::remove(one);
+  std::vector<std::string> args = {SKELRAY_BINARY};
+  for (const std::string& a : render_args(pattern, 1920, 1080, {"--turntable", "160", "--contact-sheet", sheet}))
+    args.push_back(a);
+  std::vector<char*> argv;
+  for (std::string& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    const int err = ::open(logs.file("err").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    ::dup2(err, 2);
+    ::execv(argv[0], argv.data());
+    ::_exit(121);
+  }
+  // Wait until the program catches SIGINT (its handler is set before the
+  // first frame), then a little into the sheet.
+  const auto t0 = std::chrono::steady_clock::now();
+  auto catches = [&] {
+    const std::string status = file_bytes("/proc/" + std::to_string(pid) + "/status");
+    const size_t at = status.find("SigCgt:");
+    return at != std::string::npos && (std::stoull(status.substr(at + 7, 20), nullptr, 16) >> (SIGINT - 1)) & 1u;
+  };
+  while (!catches() && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(60))
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  ::kill(pid, SIGINT);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status)) << "killed by signal " << WTERMSIG(status);
+  EXPECT_EQ(WEXITSTATUS(status), 130) << file_bytes(logs.file("err"));
+  EXPECT_FALSE(fs::exists(sheet));
+  for (const std::string& n : dir.entries()) EXPECT_NE(n[0], '.') << "temporary file left: " << n;
 }
 
 // A view that is saved is one still: `save sv.####` wrote sv.0000.* while
