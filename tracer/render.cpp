@@ -22,6 +22,7 @@
 #include <tbb/task_arena.h>
 
 #include "tracer/sampler.h"
+#include "tracer/target_clones.h"
 
 namespace tracer {
 namespace {
@@ -174,7 +175,7 @@ void sample_lanes(const Context& c, const TileBounds& b, const TileScrambles& ts
 // Camera rays of sample `s` through the block at (bx, by). The lane loops
 // are kept free of calls and branches so the compiler vectorises them.
 // With `centre`, every ray goes through its pixel's centre (the data layers' ray).
-__attribute__((target_clones("arch=x86-64-v4", "avx2", "default")))
+SKELRAY_TARGET_CLONES("arch=x86-64-v4", "avx2", "default")
 void make_camera_rays(const Context& c, const TileBounds& b, const TileScrambles& ts, uint32_t s, int bx, int by,
                       Packet& pk, TileCounts& n, bool centre = false, const uint8_t* done = nullptr) {
   const scene::CameraFrame& cam = c.view->camera;
@@ -288,7 +289,7 @@ void pick_layers(const TileBounds& b, const TileScrambles& ts, Packet& pk, const
 // vertex normals interpolated, and its light rays start from the
 // shading-normal-curved surface (Hanika 2021, "Hacking the shadow
 // terminator") so that smooth shading shows no faceted shadow line.
-__attribute__((target_clones("arch=x86-64-v4", "avx2", "default")))
+SKELRAY_TARGET_CLONES("arch=x86-64-v4", "avx2", "default")
 void resolve_hits(const Context& c, const TileBounds& b, const TileScrambles& ts, Packet& pk, bool centre,
                   bool bounce = false) {
   const SceneView& view = *c.view;
@@ -408,7 +409,7 @@ inline float ground_twin_weight(const GroundSquare& g, float nx, float ny, float
 
 // Shadow and sky rays from the camera packet's hits (after resolve_hits).
 // `depth` is the path vertex (0: the camera ray's hit), which picks the sample dimensions.
-__attribute__((target_clones("arch=x86-64-v4", "avx2", "default")))
+SKELRAY_TARGET_CLONES("arch=x86-64-v4", "avx2", "default")
 void make_light_rays(const Context& c, const TileBounds& b, const TileScrambles& ts, Packet& pk, TileCounts& n,
                      int depth = 0) {
   float sun_u[kPacket], sun_v[kPacket], sky_u[kPacket], sky_v[kPacket];
@@ -562,7 +563,7 @@ void add_crypto(CryptoSlots& slots, float id) {
 // `bounce`, with --bounces: the radiance each lane's sky ray brought back
 // (sky where it escaped, the lit surface it met otherwise), replacing the
 // sky term.
-__attribute__((target_clones("arch=x86-64-v4", "avx2", "default")))
+SKELRAY_TARGET_CLONES("arch=x86-64-v4", "avx2", "default")
 void shade(const Context& c, const TileBounds& b, const Packet& pk, TileAccum& acc, TileCounts& n,
            const glm::vec3* bounce = nullptr) {
   const SceneView& view = *c.view;

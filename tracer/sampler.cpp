@@ -6,6 +6,8 @@
 #include <immintrin.h>
 #endif
 
+#include "tracer/target_clones.h"
+
 namespace tracer {
 
 SobolTable::SobolTable(uint32_t n) : count(n), x(n), y(n) {
@@ -73,7 +75,7 @@ Scramble scramble_for(uint32_t seed, uint32_t pixel, uint32_t dim, uint32_t coun
 // The hashes vectorise (AVX-512 has rotates; AVX2 and SSE4.1 the 32-bit
 // multiply); the remainders, which no x86 vector unit divides, stay a
 // scalar loop of their own.
-__attribute__((target_clones("arch=x86-64-v4", "avx2", "sse4.1", "default")))
+SKELRAY_TARGET_CLONES("arch=x86-64-v4", "avx2", "sse4.1", "default")
 void scramble_lanes(uint32_t seed, const uint32_t* __restrict pixel, uint32_t dim, uint32_t count,
                     uint32_t* __restrict x_mask, uint32_t* __restrict y_mask, uint32_t* __restrict offset) {
   uint32_t h[kBlockLanes];
@@ -151,7 +153,7 @@ PixelFilter::PixelFilter(FilterKind kind, float radius) : kind_(kind), radius_(r
 // load time (GCC's target_clones): SSE2 has no 32-bit vector multiply, so
 // the baseline clone stays scalar. The gathers are a loop of their own, so
 // the hashing loop after them vectorises.
-__attribute__((target_clones("avx2", "sse4.1", "default")))
+SKELRAY_TARGET_CLONES("avx2", "sse4.1", "default")
 void sample_block_portable(const SobolTable& t, uint32_t index, const uint32_t* __restrict offset,
                            const uint32_t* __restrict sx, const uint32_t* __restrict sy, float* __restrict u,
                            float* __restrict v) {
