@@ -5,7 +5,8 @@
 
 #include <glm/geometric.hpp>
 #include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
+
+#include "scene/parallel.h"
 
 namespace scene {
 namespace {
@@ -28,7 +29,7 @@ void SkinSurface::skin(const std::vector<std::vector<glm::dmat4>>& world) {
     skel::skin_matrices(*mesh_, world[std::min(step, world.size() - 1)], matrices_);
     glm::vec3* p = positions_[step].data();
     glm::vec3* nrm = normals_[step].data();
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, n, kSkinGrain), [&](const tbb::blocked_range<size_t>& r) {
+    scene::parallel_for(tbb::blocked_range<size_t>(0, n, kSkinGrain), [&](const tbb::blocked_range<size_t>& r) {
       skel::skin_range(*mesh_, matrices_, r.begin(), r.end(), p, nrm);
     });
   }

@@ -3,11 +3,12 @@
 # Sanitizer builds and test runs, each in its own build folder:
 #
 #   scripts/sanitize.sh address   ASan+UBSan (+LSan), whole suite, build-asan
-#   scripts/sanitize.sh thread    TSan, the render / end-to-end tests, build-tsan
+#   scripts/sanitize.sh thread    TSan, the render, sequence and view tests, build-tsan
 #   scripts/sanitize.sh all       both (the default)
 #
 # Environment: JOBS (parallel build and test jobs, default 2),
-#              TSAN_TESTS (ctest -R regex for the TSan run),
+#              TSAN_TESTS (ctest -R regex for the TSan run; the targets
+#              built for it are TSAN_TARGETS),
 #              TSAN_TBB_LIB (a folder holding a libtbb.so.12 built with
 #              -fsanitize=thread, e.g. oneTBB 2021.8 configured with
 #              -DTBB_SANITIZE=thread; put first on LD_LIBRARY_PATH for the
@@ -25,7 +26,12 @@ cd "$(dirname "$0")/.."
 root=$(pwd)
 mode=${1:-all}
 jobs=${JOBS:-2}
-tsan_tests=${TSAN_TESTS:-'cli|exr_layers|sequence'}
+# TSan: the parallel paths (tiles on TBB, --threads 1 against 2, sequences
+# with their scene updates and Ctrl-C, the view's bands, in-process and in
+# a window under xvfb-run), and only the targets they need, so the step
+# stays within minutes on two cores.
+tsan_tests=${TSAN_TESTS:-'^(skelray_cli_test\.cli_(render|determinism)|sequence_test\.(Program|MotionBlur)|viewer_test\.ViewRender|view_test\.View)\.'}
+tsan_targets=${TSAN_TARGETS:-skelray skelray_cli_test sequence_test viewer_test view_test}
 supp="$root/tests/sanitizers"
 
 case "$mode" in
@@ -51,10 +57,18 @@ check_logs() {
   fi
 }
 
-# configure_build <folder> <sanitizers>
+# configure_build <folder> <sanitizers> [targets...]: every target when none
+# are named. A compiler launcher (ccache) is taken from the environment
+# (CMAKE_CXX_COMPILER_LAUNCHER, which CMake reads itself); none is needed.
 configure_build() {
-  cmake -S . -B "$1" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSKELRAY_SANITIZE="$2"
-  cmake --build "$1" -j"$jobs"
+  local b=$1 s=$2
+  shift 2
+  cmake -S . -B "$b" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSKELRAY_SANITIZE="$s"
+  if (($#)); then
+    cmake --build "$b" -j"$jobs" --target "$@"
+  else
+    cmake --build "$b" -j"$jobs"
+  fi
 }
 
 run_address() {
@@ -85,7 +99,8 @@ run_thread() {
   logs="$root/$b/sanitizer-logs"
   export TSAN_OPTIONS="suppressions=$supp/tsan.supp:exitcode=99:log_path=$logs/tsan:second_deadlock_stack=1:print_suppressions=0"
   rm -rf "$logs" && mkdir -p "$logs"
-  configure_build "$b" thread
+  # shellcheck disable=SC2086  # a list of target names
+  configure_build "$b" thread $tsan_targets
   check_logs "$logs"
   if [ -n "${TSAN_TBB_LIB:-}" ]; then
     export LD_LIBRARY_PATH="$TSAN_TBB_LIB${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"

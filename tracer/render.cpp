@@ -21,6 +21,7 @@
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
+#include "scene/parallel.h"
 #include "tracer/sampler.h"
 #include "tracer/target_clones.h"
 
@@ -1084,7 +1085,7 @@ RenderStats for_each_tile(const Context& c, int threads, TileFn tile_fn, const P
     body(tbb::blocked_range<int>(0, tiles));
   } else {
     tbb::task_arena arena(threads);
-    arena.execute([&] { tbb::parallel_for(tbb::blocked_range<int>(0, tiles, 1), body); });
+    arena.execute([&] { scene::parallel_for(tbb::blocked_range<int>(0, tiles, 1), body); });
   }
   RenderStats stats;
   stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -10,8 +10,9 @@
 
 #include <glm/geometric.hpp>
 #include <glm/gtc/matrix_transform.hpp>
-#include <tbb/parallel_for.h>
+#include <tbb/blocked_range.h>
 
+#include "scene/parallel.h"
 #include "skel/forward_kinematics.h"
 #include "skel/text_lexer.h"
 #include "tracer/image_output.h"
@@ -429,7 +430,9 @@ bool ViewSession::step() {
     const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     row_seconds_ = sec / (double(st.row_end - st.row_begin) * n);
     const size_t first = size_t(st.row_begin) * size_t(w), last = size_t(st.row_end) * size_t(w);
-    tbb::parallel_for(first, last, [&](size_t i) { sum_[i] += glm::vec3(film.rgba[i]) * float(n); });
+    scene::parallel_for(tbb::blocked_range<size_t>(first, last), [&](const tbb::blocked_range<size_t>& r) {
+      for (size_t i = r.begin(); i != r.end(); ++i) sum_[i] += glm::vec3(film.rgba[i]) * float(n);
+    });
     band_row_ = st.row_end;
     update_display(st.row_begin, st.row_end);
     if (band_row_ >= h) {
@@ -454,19 +457,21 @@ void ViewSession::update_display(int row_begin, int row_end) {
   const int w = settings_.width;
   display_.resize(size_t(w) * size_t(settings_.height) * 4);
   const int s = settings_.preview_scale;
-  tbb::parallel_for(row_begin, row_end, [&](int y) {
-    // Rows the current sweep has passed hold its samples too.
-    const int count = samples_ + (y < band_row_ ? sweep_samples_ : 0);
-    const float inv = 1.0f / float(std::max(count, 1));
-    for (int x = 0; x < w; ++x) {
-      const glm::vec3 c = count > 0 ? sum_[size_t(y) * size_t(w) + size_t(x)] * inv
-                                       : glm::vec3(preview_.at(std::min(x / s, preview_.width - 1),
-                                                               std::min(y / s, preview_.height - 1)));
-      uint8_t* p = &display_[(size_t(y) * size_t(w) + size_t(x)) * 4];
-      p[0] = to_display(table_, c.r * exposure_);
-      p[1] = to_display(table_, c.g * exposure_);
-      p[2] = to_display(table_, c.b * exposure_);
-      p[3] = 255;
+  scene::parallel_for(tbb::blocked_range<int>(row_begin, row_end), [&](const tbb::blocked_range<int>& rows) {
+    for (int y = rows.begin(); y != rows.end(); ++y) {
+      // Rows the current sweep has passed hold its samples too.
+      const int count = samples_ + (y < band_row_ ? sweep_samples_ : 0);
+      const float inv = 1.0f / float(std::max(count, 1));
+      for (int x = 0; x < w; ++x) {
+        const glm::vec3 c = count > 0 ? sum_[size_t(y) * size_t(w) + size_t(x)] * inv
+                                         : glm::vec3(preview_.at(std::min(x / s, preview_.width - 1),
+                                                                 std::min(y / s, preview_.height - 1)));
+        uint8_t* p = &display_[(size_t(y) * size_t(w) + size_t(x)) * 4];
+        p[0] = to_display(table_, c.r * exposure_);
+        p[1] = to_display(table_, c.g * exposure_);
+        p[2] = to_display(table_, c.b * exposure_);
+        p[3] = 255;
+      }
     }
   });
 }
