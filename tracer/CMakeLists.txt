@@ -21,6 +21,7 @@ add_library(tracer STATIC
   generate_command.cpp
   scale_bench.cpp
   viewer.cpp
+  view_script.cpp
 )
 target_link_libraries(tracer PUBLIC scene TBB::tbb PRIVATE PkgConfig::OIIO nlohmann_json::nlohmann_json)
 # sqrt without errno has no branch, so the per-lane ray loops vectorise.

@@ -147,7 +147,7 @@ struct App {
   void run_script() {
     while (!quit && waiting == 0 && screenshot.empty() && next_command < script.size()) {
       const ScriptCommand& c = script[next_command++];
-      auto num = [&](size_t i) { return std::stod(c.args[i]); };
+      auto num = [&](size_t i) { return c.numbers[i]; };  // read and checked by parse_view_script
       auto fail = [&](size_t arg, const std::string& what) {
         const skel::SourceLoc at = arg < c.arg_locs.size() ? c.arg_locs[arg] : c.loc;
         std::fprintf(stderr, "%s:%d:%d: error: %s\n", options.script.c_str(), at.line, at.column, what.c_str());

@@ -1,7 +1,7 @@
 // The interactive view's state apart from any window: the loaded skeleton
 // and its scene, an orbiting camera, the pose, picking, the progressive
-// render and the scripts that drive it. `skelray view` (view_app.cpp) shows
-// it in a window; tests drive it directly.
+// render. Scripts (tracer/view_script.h) drive it; `skelray view`
+// (view_app.cpp) shows it in a window; tests drive it directly.
 #pragma once
 
 #include <cstdint>
@@ -24,6 +24,7 @@
 #include "tracer/film.h"
 #include "tracer/render.h"
 #include "tracer/texture.h"
+#include "tracer/view_script.h"
 
 namespace tracer {
 
@@ -188,24 +189,5 @@ class ViewSession {
   Film preview_;
   std::vector<uint8_t> display_;
 };
-
-// One line of a view script: a verb and its arguments, where it was written.
-struct ScriptCommand {
-  std::string verb = {};
-  std::vector<std::string> args = {};
-  std::vector<skel::SourceLoc> arg_locs = {};
-  skel::SourceLoc loc = {};
-};
-
-// Parses a view script: one command per line, blank lines, and comments
-// from a word starting with `#` (but for #N, a joint by index) to the end
-// of the line.
-// Commands: orbit YAW PITCH | pan DX DY | zoom FACTOR | view NAME | frame |
-// select JOINT | click X Y | dof JOINT DOF VALUE (JOINT: a name or #N) | time T | play | pause |
-// wait PASSES (0: the next frame) | load FILE | labels on|off | ui on|off | camera | save BASE |
-// screenshot FILE.png | quit. A wrong verb, count or number is a located
-// error in `diag` and nothing is returned.
-std::optional<std::vector<ScriptCommand>> parse_view_script(const std::string& text, const std::string& path,
-                                                            skel::Diagnostics& diag);
 
 }  // namespace tracer
