@@ -328,7 +328,7 @@ int run_render(const RenderOptions& o) {
   std::optional<CameraPath> path;
   if (!o.camera_path.empty()) {
     skel::Diagnostics diag;
-    path = load_camera_path(o.camera_path, o.fps, diag);
+    path = load_camera_path(o.camera_path, o.fps, diag, max_memory);
     report_diagnostics(diag, o.camera_path);
     if (!path) return kExitBadInput;
   }

@@ -517,6 +517,131 @@ TEST(CameraPathFile, OtherBadFieldsAreErrors) {
   }
 }
 
+// Writes `text` as DIR/p.json and loads it; `path` is set to the file's name
+// (the name the diagnostics carry).
+std::optional<tracer::CameraPath> load_text_at(const TempDir& dir, const std::string& text, double fps,
+                                               skel::Diagnostics& diag, std::string& path) {
+  static int n = 0;
+  path = dir.file("p" + std::to_string(n++) + ".json");
+  write_bytes(path, text);
+  return tracer::load_camera_path(path, fps, diag);
+}
+
+// A number beyond a double (1e400) is a located error (the JSON library's
+// own exception escaped before: its text and exit 1).
+TEST(CameraPathFile, ANumberBeyondADoubleIsALocatedError) {
+  const std::string line2 = R"(  {"frame": 1e400, "position": [1, 0, 5], "look_at": [0, 0, 0]}]})";
+  ASSERT_EQ(line2.find("1e400") + 1, 13u);
+  TempDir dir;
+  skel::Diagnostics diag;
+  std::string path;
+  const auto p = load_text_at(
+      dir, "{\"keys\": [{\"frame\": 0, \"position\": [0, 0, 5], \"look_at\": [0, 0, 0]},\n" + line2 + "\n", 24, diag,
+      path);
+  EXPECT_TRUE(test_support::single_error_at(p.has_value(), diag, path, 2, 13, {"1e400"}));
+}
+
+// Key frames must be finite and within +-1e6 (a sequence has at most 10^6
+// frames): 1e300 is refused where it is written, as is a time that makes
+// such a frame at the given fps.
+TEST(CameraPathFile, FramesBeyondTheBoundAreLocatedErrors) {
+  const std::string first = R"([{"frame": 0, "position": [0, 0, 5], "look_at": [0, 0, 0]},)";
+  struct Case {
+    std::string member;  // the second key's frame or time
+    double fps;
+    const char* part;
+  };
+  const Case cases[] = {
+      {R"("frame": 1e300)", 24, "1e+300"},
+      {R"("frame": -1000001)", 24, "-1000001"},
+      {R"("time": 1e308)", 24, "frame inf"},       // 2.4e309: beyond a double
+      {R"("time": 50000)", 24, "frame 1200000"},   // 50000 s at 24 fps
+  };
+  TempDir dir;
+  std::string path;
+  for (const Case& c : cases) {
+    // Line 2 is `  {` then the member: its value starts after `"frame": ` or `"time": `.
+    const std::string line2 = "  {" + c.member + R"(, "position": [1, 0, 5], "look_at": [0, 0, 0]}])";
+    const int column = int(c.member.find(": ")) + 2 + 4;
+    skel::Diagnostics diag;
+    const auto p = load_text_at(dir, first + "\n" + line2, c.fps, diag, path);
+    EXPECT_TRUE(test_support::single_error_at(p.has_value(), diag, path, 2, column, {"from -1000000 to 1000000", c.part}))
+        << c.member;
+  }
+  // At the bound itself: accepted.
+  skel::Diagnostics diag;
+  const auto ok =
+      load_text_at(dir, first + R"({"frame": 1e6, "position": [1, 0, 5], "look_at": [0, 0, 0]}])", 24, diag, path);
+  ASSERT_TRUE(ok) << test_support::all_messages(diag);
+  EXPECT_EQ(ok->keys.back().frame, 1e6);
+}
+
+// Errors about a key point at what is wrong, not at 1:1.
+TEST(CameraPathFile, KeyErrorsPointAtTheValue) {
+  struct Case {
+    std::string text;
+    int line, column;
+    const char* part;
+  };
+  const Case cases[] = {
+      // A key without "position": at its opening brace (line 2, column 3).
+      {"[{\"frame\": 0, \"position\": [0, 0, 5], \"look_at\": [0, 0, 0]},\n  {\"frame\": 5, \"look_at\": [0, 0, 0]}]",
+       2, 3, "camera key 1: expected \"position\" and \"look_at\""},
+      // Two numbers for a position: at its '[' (column 28 of line 2).
+      {"[\n  {\"frame\": 0, \"position\": [0, 0], \"look_at\": [0, 0, 0]}]", 2, 28, "found 2 numbers"},
+      // A frame out of order: at that frame's value.
+      {"[{\"frame\": 5, \"position\": [0, 0, 5], \"look_at\": [0, 0, 0]},\n"
+       "{\"frame\": 3, \"position\": [0, 0, 5], \"look_at\": [0, 0, 0]}]",
+       2, 11, "increasing order, found 3 after 5"},
+      // A fov out of range, at its value; a string where a number goes.
+      {"[{\"frame\": 0, \"position\": [0, 0, 5], \"look_at\": [0, 0, 0], \"fov\": 200}]", 1, 67, "fov"},
+      {"[{\"frame\": \"0\", \"position\": [0, 0, 5], \"look_at\": [0, 0, 0]}]", 1, 12, "found a string"},
+      // Something other than an object in the keys array.
+      {"{\"keys\": [3]}", 1, 11, "camera key 0: expected an object"},
+      {"{\"keys\": []}", 1, 10, "non-empty"},
+  };
+  TempDir dir;
+  for (const Case& c : cases) {
+    skel::Diagnostics diag;
+    std::string path;
+    const bool parsed = load_text_at(dir, c.text, 24, diag, path).has_value();
+    EXPECT_TRUE(test_support::single_error_at(parsed, diag, path, c.line, c.column, {c.part})) << c.text;
+  }
+}
+
+// Members the format does not know are skipped unread, however they nest.
+TEST(CameraPathFile, UnknownMembersAreSkipped) {
+  TempDir dir;
+  skel::Diagnostics diag;
+  std::string path;
+  const auto p = load_text_at(dir,
+                              R"({"comment": {"keys": [1, 2]}, "keys": [{"frame": 2, "note": [[{"frame": "x"}]],
+          "position": [1, 2, 3], "look_at": [0, 0, 0], "up": [0, 0, 1]}], "after": null})",
+                              24, diag, path);
+  ASSERT_TRUE(p) << test_support::all_messages(diag);
+  ASSERT_EQ(p->keys.size(), 1u);
+  EXPECT_EQ(p->keys[0].frame, 2);
+  EXPECT_EQ(p->keys[0].camera.position, glm::dvec3(1, 2, 3));
+  EXPECT_EQ(p->keys[0].camera.up, glm::dvec3(0, 0, 1));
+}
+
+// A camera path is refused unread when its parse could need more than
+// --max-memory (kCameraPathBytesPerByte per byte): a 600 KB file under
+// --max-memory 1M (room for 256 KiB), exit 2, nothing written.
+TEST(CameraPathFile, MaxMemoryRefusesATooLargeFile) {
+  TempDir dir, logs;
+  const std::string path = dir.file("big.json");
+  write_bytes(path, R"({"padding": ")" + std::string(600000, 'x') +
+                        R"(", "keys": [{"frame": 0, "position": [0, 1, 5], "look_at": [0, 0, 0]}]})");
+  const RunResult r = run_skelray({"render", test_support::data_file("test.skel"), "--camera-path", path, "--max-memory",
+                                   "1M", "--width", "16", "--height", "9", "--spp", "1", "-o", dir.file("f.####.png")},
+                                  logs);
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find(path + ":1:1: error:"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--max-memory"), std::string::npos) << r.err;
+  EXPECT_EQ(names(dir), std::set<std::string>{"big.json"});
+}
+
 // ---- 5. the program: turntable sequences --------------------------------------------
 
 const std::vector<std::string> kSmall = {"--width", "64", "--height", "48", "--spp", "2"};
