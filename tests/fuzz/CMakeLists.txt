@@ -1,4 +1,5 @@
-# libFuzzer harnesses for the .skel, .anim and .skin readers (option SKELRAY_FUZZ).
+# libFuzzer harnesses for the .skel, .anim and .skin readers, the camera-path
+# JSON and the view scripts (option SKELRAY_FUZZ).
 # Needs clang with its compiler-rt (Debian 12: clang libclang-rt-14-dev).
 # Configure in a build folder of its own, e.g.
 #   cmake -S . -B build-fuzz -DCMAKE_CXX_COMPILER=clang++ -DSKELRAY_FUZZ=ON \
@@ -30,9 +31,21 @@ target_link_libraries(skel_fuzz_objs PUBLIC glm::glm skelray_warnings)
 target_compile_options(skel_fuzz_objs PRIVATE
   -fsanitize=${SKELRAY_FUZZ_SANITIZERS} -fsanitize=fuzzer-no-link ${skelray_fuzz_common_flags})
 
+# The two tracer parsers, and what they call (view names, DOF names), the
+# same way: nlohmann-json is header-only, nothing here needs Embree or TBB.
+add_library(tracer_fuzz_objs OBJECT
+  ../../scene/camera.cpp
+  ../../tracer/camera_path.cpp
+  ../../tracer/cli_common.cpp
+  ../../tracer/view_script.cpp
+)
+target_link_libraries(tracer_fuzz_objs PUBLIC skel_fuzz_objs nlohmann_json::nlohmann_json)
+target_compile_options(tracer_fuzz_objs PRIVATE
+  -fsanitize=${SKELRAY_FUZZ_SANITIZERS} -fsanitize=fuzzer-no-link ${skelray_fuzz_common_flags})
+
 function(skelray_fuzzer name source)
   add_executable(${name} ${source})
-  target_link_libraries(${name} PRIVATE skel_fuzz_objs)
+  target_link_libraries(${name} PRIVATE skel_fuzz_objs ${ARGN})
   target_compile_options(${name} PRIVATE -fsanitize=fuzzer,${SKELRAY_FUZZ_SANITIZERS} ${skelray_fuzz_common_flags})
   target_link_options(${name} PRIVATE -fsanitize=fuzzer,${SKELRAY_FUZZ_SANITIZERS})
 endfunction()
@@ -40,3 +53,5 @@ endfunction()
 skelray_fuzzer(fuzz_skel fuzz_skel.cpp)
 skelray_fuzzer(fuzz_anim fuzz_anim.cpp)
 skelray_fuzzer(fuzz_skin fuzz_skin.cpp)
+skelray_fuzzer(fuzz_camera_path fuzz_camera_path.cpp tracer_fuzz_objs)
+skelray_fuzzer(fuzz_view_script fuzz_view_script.cpp tracer_fuzz_objs)
