@@ -28,16 +28,20 @@ struct CameraPath {
 // most kMaxCameraKeys keys.
 constexpr double kMaxCameraFrame = 1e6;
 constexpr size_t kMaxCameraKeys = 1000000;
-// Parsing takes at most about this many bytes of memory per byte of JSON
-// (the text, the JSON lexer's token buffers, the keys; measured, see
-// camera_path.cpp): a file larger than max_memory / this is refused unread.
-constexpr uint64_t kCameraPathBytesPerByte = 4;
+// Parsing takes at most about this many bytes of memory per byte of JSON:
+// the text, the lexer's buffers for the longest token (twice it), the keys
+// (88 bytes for each 48 or more of text, twice while their array grows).
+// Measured peak (/usr/bin/time -v, above a run with a tiny path): 2.7x for a
+// 60 MB string, 3.7x for 2^19+1 keys of 54 bytes, 1.8x for 20 million empty
+// arrays; nlohmann-json's DOM took 26x on that last file. A file larger than
+// max_memory / this is refused unread.
+constexpr uint64_t kCameraPathBytesPerByte = 6;
 
 // Parses a camera path: {"keys": [{"frame" | "time": N, "position": [x,y,z],
 // "look_at": [x,y,z], "up": [x,y,z]?, "fov": deg?}, ...]} (or the bare
 // array); other members are ignored. A time is turned into a frame with
 // `fps`. The JSON is read as a stream of events, never as a document, so
-// memory stays within kCameraPathBytesPerByte × the text. Every error
+// memory stays within kCameraPathBytesPerByte times the text. Every error
 // (malformed JSON, a number beyond a double, a missing or wrong member, a
 // frame out of order or beyond ±kMaxCameraFrame, too many keys) is one
 // located error in `diag`, FILE:LINE:COL at the value concerned; never throws.

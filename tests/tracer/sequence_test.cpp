@@ -626,8 +626,8 @@ TEST(CameraPathFile, UnknownMembersAreSkipped) {
 }
 
 // A camera path is refused unread when its parse could need more than
-// --max-memory (kCameraPathBytesPerByte per byte): a 600 KB file under
-// --max-memory 1M (room for 256 KiB), exit 2, nothing written.
+// --max-memory (kCameraPathBytesPerByte, 6, per byte): a 600 KB file under
+// --max-memory 1M (room for 170 KiB), exit 2, nothing written.
 TEST(CameraPathFile, MaxMemoryRefusesATooLargeFile) {
   TempDir dir, logs;
   const std::string path = dir.file("big.json");
