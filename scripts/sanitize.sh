@@ -26,11 +26,13 @@ cd "$(dirname "$0")/.."
 root=$(pwd)
 mode=${1:-all}
 jobs=${JOBS:-2}
-# TSan: the parallel paths (tiles on TBB, --threads 1 against 2, sequences
-# with their scene updates and Ctrl-C, the view's bands, in-process and in
-# a window under xvfb-run), and only the targets they need, so the step
-# stays within minutes on two cores.
-tsan_tests=${TSAN_TESTS:-'^(skelray_cli_test\.cli_(render|determinism)|sequence_test\.(Program|MotionBlur)|viewer_test\.ViewRender|view_test\.View)\.'}
+# TSan: one or a few tests of each parallel path (a still's tiles on TBB,
+# --threads 1 against 2, a turntable, Ctrl-C, an animation, motion blur,
+# the view's bands in process and the view in a window under xvfb-run,
+# with a script, a DOF edit, a save and playback), and only the targets
+# they need: under TSan each test takes 10-80 s, and the step must stay
+# within about ten minutes on two cores.
+tsan_tests=${TSAN_TESTS:-'^(skelray_cli_test\.cli_render\.EmptyPixelsArePremultipliedBlack|skelray_cli_test\.cli_determinism\.ThreadCountDoesNotChangeTheBytes|sequence_test\.ProgramTurntable\.WritesSkipsResumesAndForces|sequence_test\.ProgramInterrupt\.|sequence_test\.ProgramAnimation\.ExrFramesCarryFrameAndTime|sequence_test\.MotionBlur\.ShutterSweepsARotatingBar|viewer_test\.ViewRender\.(SampleRangesAddUpToTheFullRender|TheSameViewGivesTheSamePixelsOnOneThreadOrTwo|TheProgressiveImageConvergesToTheSavedStill)|view_test\.View\.(TheScreenshotShowsTheSkeletonAsRenderDrawsIt|ADofSetInTheViewMovesThatJointAndNoOther|AnimationTimeInTheViewPosesAsARenderedFrame))'}
 tsan_targets=${TSAN_TARGETS:-skelray skelray_cli_test sequence_test viewer_test view_test}
 supp="$root/tests/sanitizers"
 
