@@ -140,7 +140,6 @@ class PathReader final : public nlohmann::json_sax<nlohmann::json> {
     size_t at = end_;
     while (at < text_.size() && std::string_view(" \t\r\n,:").find(text_[at]) != std::string_view::npos) ++at;
     end_ = taken;
-    start_ = at;
     return at;
   }
 
@@ -150,6 +149,10 @@ class PathReader final : public nlohmann::json_sax<nlohmann::json> {
     return false;
   }
   std::string key_prefix() const { return "camera key " + std::to_string(out.keys.size()) + ": "; }
+  // An [x, y, z] that is not three numbers, at its '['.
+  bool vector_error(const std::string& found) {
+    return fail(vector_start_, key_prefix() + "expected " + field_usage(vector_field_) + ", found " + found);
+  }
   static const char* field_usage(int f) {
     switch (f) {
       case kPosition: return "\"position\" as [x, y, z] of numbers";
@@ -175,9 +178,8 @@ class PathReader final : public nlohmann::json_sax<nlohmann::json> {
                fail(at, std::string("expected \"keys\" as an array of camera keys, found ") + found);
       case Level::kKeys: return fail(at, key_prefix() + "expected an object, found " + found);
       case Level::kVector:
-        if (!v) return fail(vector_start_, key_prefix() + "expected " + field_usage(vector_field_) + ", found " + found + " in it");
-        if (vector_count_ == 3)
-          return fail(vector_start_, key_prefix() + "expected " + field_usage(vector_field_) + ", found more than 3 numbers");
+        if (!v) return vector_error(std::string(found) + " in it");
+        if (vector_count_ == 3) return vector_error("more than 3 numbers");
         vector_[vector_count_++] = *v;
         return true;
       case Level::kKey: {
@@ -236,8 +238,7 @@ class PathReader final : public nlohmann::json_sax<nlohmann::json> {
         levels_.push_back(Level::kVector);
         return true;
       }
-      case Level::kVector:
-        return fail(vector_start_, key_prefix() + "expected " + field_usage(vector_field_) + ", found " + found + " in it");
+      case Level::kVector: return vector_error(std::string(found) + " in it");
     }
     skip_ = 1;  // a member the format does not know: skip its value
     return true;
@@ -260,8 +261,7 @@ class PathReader final : public nlohmann::json_sax<nlohmann::json> {
         return true;
       case Level::kVector: {
         if (vector_count_ != 3)
-          return fail(vector_start_, key_prefix() + "expected " + field_usage(vector_field_) + ", found " +
-                                         std::to_string(vector_count_) + " number" + (vector_count_ == 1 ? "" : "s"));
+          return vector_error(std::to_string(vector_count_) + " number" + (vector_count_ == 1 ? "" : "s"));
         seen_[vector_field_] = true;
         loc_[vector_field_] = vector_start_;
         vec_[vector_field_] = glm::dvec3(vector_[0], vector_[1], vector_[2]);
@@ -312,8 +312,7 @@ class PathReader final : public nlohmann::json_sax<nlohmann::json> {
   skel::Diagnostics& diag_;
   bool failed_ = false;
   bool keys_done_ = false;
-  size_t end_ = 0;    // where the previous event's token ended
-  size_t start_ = 0;  // where the current event's value starts
+  size_t end_ = 0;  // where the previous event's token ended
   std::vector<Level> levels_;  // at most 4 deep: root object, keys, key, vector
   size_t skip_ = 0;            // depth inside a skipped value
   std::string member_;         // the last member name at the current level
@@ -366,9 +365,10 @@ std::optional<CameraPath> load_camera_path(const std::string& path, double fps, 
   std::error_code ec;
   const uint64_t size = std::filesystem::file_size(path, ec);
   if (!ec && size <= kMaxFileBytes && size > max_memory / kCameraPathBytesPerByte) {
-    diag.error(path, {1, 1}, "expected a camera path of at most " +
-                                 std::to_string((max_memory / kCameraPathBytesPerByte) >> 10) + " KiB for --max-memory " +
-                                 std::to_string(max_memory >> 20) + " MiB, found " + std::to_string(size >> 10) + " KiB");
+    const uint64_t room = max_memory / kCameraPathBytesPerByte;
+    diag.error(path, {1, 1}, "expected a camera path of at most " + std::to_string(room >> 10) +
+                                 " KiB for --max-memory " + std::to_string(max_memory >> 20) + " MiB, found " +
+                                 std::to_string(size >> 10) + " KiB");
     return std::nullopt;
   }
   std::string text;

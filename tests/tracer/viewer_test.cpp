@@ -589,7 +589,8 @@ TEST(ViewScript, ParsesCommandsWithTheirPlaces) {
 // value: a subnormal time or angle is a number like any other.
 TEST(ViewScript, NumbersAreReadOnceAsValues) {
   skel::Diagnostics diag;
-  const auto script = tracer::parse_view_script("orbit 1e-320 -2.5\ntime 0.25\ndof #1 rotx -1e-310\nzoom 1e-6\n", "s.txt", diag);
+  const auto script =
+      tracer::parse_view_script("orbit 1e-320 -2.5\ntime 0.25\ndof #1 rotx -1e-310\nzoom 1e-6\n", "s.txt", diag);
   ASSERT_TRUE(script) << test_support::all_messages(diag);
   ASSERT_EQ(script->size(), 4u);
   EXPECT_EQ((*script)[0].numbers, (std::vector<double>{1e-320, -2.5}));
