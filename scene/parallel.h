@@ -2,11 +2,7 @@
 // between threads made visible to ThreadSanitizer.
 #pragma once
 
-#include <atomic>
-
 #include <tbb/parallel_for.h>
-
-namespace scene {
 
 #if defined(__SANITIZE_THREAD__)
 #define SKELRAY_TSAN_HANDOFFS 1
@@ -17,32 +13,37 @@ namespace scene {
 #endif
 
 #if defined(SKELRAY_TSAN_HANDOFFS)
+#include <sanitizer/tsan_interface.h>
+#endif
+
+namespace scene {
+
+#if defined(SKELRAY_TSAN_HANDOFFS)
 namespace detail {
 
 // TBB passes a loop's chunks between threads inside libtbb.so.12, which is
 // not built with -fsanitize=thread, so TSan sees no order between the
-// caller's writes and a worker's reads, between the thread that splits a
-// chunk off (copying the body) and the one that runs it, or between a
-// worker's last writes and the caller after the loop: it reports races on
-// every piece of data a loop shares. Here each of those steps is a release
-// or an acquire on one atomic, in instrumented code: the order TBB already
-// gives, written where TSan sees it. Only in TSan builds.
-inline std::atomic<unsigned> tsan_handoff{0};
-
-inline void handoff_release() { tsan_handoff.fetch_add(1, std::memory_order_release); }
-inline void handoff_acquire() { (void)tsan_handoff.load(std::memory_order_acquire); }
-
+// thread that makes a task (the caller, or a worker splitting a range off,
+// copying the body) and the thread that runs it, nor between a worker's
+// last writes and the caller after the loop: it reports races on every
+// piece of data a loop shares. Those two orders, which TBB gives, are told
+// to TSan with its annotations (they touch no memory): a body copy
+// releases on its own address and whoever runs it acquires there first;
+// each chunk releases on the loop's `done` when it ends, and only the
+// caller acquires that. No order is made between two chunks, so a race
+// between chunks is still reported. Only in TSan builds.
 template <typename Body>
 struct HandoffBody {
   Body body;
-  explicit HandoffBody(const Body& b) : body(b) {}
-  HandoffBody(const HandoffBody& other) : body(other.body) { handoff_release(); }  // a split: then a spawn
+  int* done;
+  HandoffBody(const Body& b, int* d) : body(b), done(d) {}
+  HandoffBody(const HandoffBody& other) : body(other.body), done(other.done) { __tsan_release(this); }
   HandoffBody& operator=(const HandoffBody&) = delete;
   template <typename Range>
   void operator()(const Range& r) const {
-    handoff_acquire();
+    __tsan_acquire(const_cast<HandoffBody*>(this));
     body(r);
-    handoff_release();
+    __tsan_release(done);
   }
 };
 
@@ -53,9 +54,9 @@ struct HandoffBody {
 template <typename Range, typename Body>
 void parallel_for(const Range& range, const Body& body) {
 #if defined(SKELRAY_TSAN_HANDOFFS)
-  detail::handoff_release();
-  tbb::parallel_for(range, detail::HandoffBody<Body>(body));
-  detail::handoff_acquire();
+  int done = 0;  // only its address is used: the chunks' hand-off to the caller
+  tbb::parallel_for(range, detail::HandoffBody<Body>(body, &done));
+  __tsan_acquire(&done);
 #else
   tbb::parallel_for(range, body);
 #endif
