@@ -10,8 +10,9 @@
 
 #include <glm/geometric.hpp>
 #include <glm/gtc/matrix_transform.hpp>
-#include <tbb/parallel_for.h>
+#include <tbb/blocked_range.h>
 
+#include "scene/parallel.h"
 #include "skel/forward_kinematics.h"
 #include "skel/text_lexer.h"
 #include "tracer/frame_pattern.h"
@@ -437,7 +438,9 @@ bool ViewSession::step() {
     const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     row_seconds_ = sec / (double(st.row_end - st.row_begin) * n);
     const size_t first = size_t(st.row_begin) * size_t(w), last = size_t(st.row_end) * size_t(w);
-    tbb::parallel_for(first, last, [&](size_t i) { sum_[i] += glm::vec3(film.rgba[i]) * float(n); });
+    scene::parallel_for(tbb::blocked_range<size_t>(first, last), [&](const tbb::blocked_range<size_t>& r) {
+      for (size_t i = r.begin(); i != r.end(); ++i) sum_[i] += glm::vec3(film.rgba[i]) * float(n);
+    });
     band_row_ = st.row_end;
     update_display(st.row_begin, st.row_end);
     if (band_row_ >= h) {
@@ -462,19 +465,21 @@ void ViewSession::update_display(int row_begin, int row_end) {
   const int w = settings_.width;
   display_.resize(size_t(w) * size_t(settings_.height) * 4);
   const int s = settings_.preview_scale;
-  tbb::parallel_for(row_begin, row_end, [&](int y) {
-    // Rows the current sweep has passed hold its samples too.
-    const int count = samples_ + (y < band_row_ ? sweep_samples_ : 0);
-    const float inv = 1.0f / float(std::max(count, 1));
-    for (int x = 0; x < w; ++x) {
-      const glm::vec3 c = count > 0 ? sum_[size_t(y) * size_t(w) + size_t(x)] * inv
-                                       : glm::vec3(preview_.at(std::min(x / s, preview_.width - 1),
-                                                               std::min(y / s, preview_.height - 1)));
-      uint8_t* p = &display_[(size_t(y) * size_t(w) + size_t(x)) * 4];
-      p[0] = to_display(table_, c.r * exposure_);
-      p[1] = to_display(table_, c.g * exposure_);
-      p[2] = to_display(table_, c.b * exposure_);
-      p[3] = 255;
+  scene::parallel_for(tbb::blocked_range<int>(row_begin, row_end), [&](const tbb::blocked_range<int>& rows) {
+    for (int y = rows.begin(); y != rows.end(); ++y) {
+      // Rows the current sweep has passed hold its samples too.
+      const int count = samples_ + (y < band_row_ ? sweep_samples_ : 0);
+      const float inv = 1.0f / float(std::max(count, 1));
+      for (int x = 0; x < w; ++x) {
+        const glm::vec3 c = count > 0 ? sum_[size_t(y) * size_t(w) + size_t(x)] * inv
+                                         : glm::vec3(preview_.at(std::min(x / s, preview_.width - 1),
+                                                                 std::min(y / s, preview_.height - 1)));
+        uint8_t* p = &display_[(size_t(y) * size_t(w) + size_t(x)) * 4];
+        p[0] = to_display(table_, c.r * exposure_);
+        p[1] = to_display(table_, c.g * exposure_);
+        p[2] = to_display(table_, c.b * exposure_);
+        p[3] = 255;
+      }
     }
   });
 }
@@ -532,132 +537,6 @@ std::string ViewSession::save(const std::string& base) const {
     if (rc != kExitOk) return "cannot write " + base + ext + " (skelray render exit " + std::to_string(rc) + ")";
   }
   return {};
-}
-
-namespace {
-
-struct VerbSpec {
-  const char* verb;
-  int args;
-  const char* kinds;  // per argument: n number, s word, d DOF name, v view name, o on/off
-  const char* usage;
-};
-
-constexpr VerbSpec kVerbs[] = {
-    {"orbit", 2, "nn", "orbit YAW PITCH (degrees)"},
-    {"pan", 2, "nn", "pan DX DY (fractions of the view)"},
-    {"zoom", 1, "n", "zoom FACTOR (2: twice as close)"},
-    {"view", 1, "v", "view front|back|left|right|top|three-quarter"},
-    {"frame", 0, "", "frame"},
-    {"select", 1, "s", "select JOINT"},
-    {"click", 2, "nn", "click X Y (window pixels)"},
-    {"dof", 3, "sdn", "dof JOINT rotx|roty|rotz|transx|transy|transz VALUE"},
-    {"time", 1, "n", "time SECONDS"},
-    {"play", 0, "", "play"},
-    {"pause", 0, "", "pause"},
-    {"wait", 1, "n", "wait PASSES"},
-    {"load", 1, "s", "load FILE"},
-    {"labels", 1, "o", "labels on|off"},
-    {"ui", 1, "o", "ui on|off"},
-    {"camera", 0, "", "camera"},
-    {"save", 1, "s", "save BASE (writes BASE.png and BASE.exr)"},
-    {"screenshot", 1, "s", "screenshot FILE.png"},
-    {"quit", 0, "", "quit"},
-};
-
-}  // namespace
-
-std::optional<std::vector<ScriptCommand>> parse_view_script(const std::string& text, const std::string& path,
-                                                            skel::Diagnostics& diag) {
-  std::vector<ScriptCommand> out;
-  int line = 1;
-  size_t pos = 0;
-  while (pos <= text.size()) {
-    size_t end = text.find('\n', pos);
-    if (end == std::string::npos) end = text.size();
-    std::string_view row(text.data() + pos, end - pos);
-    if (!row.empty() && row.back() == '\r') row.remove_suffix(1);
-    // Words and their columns (bytes; scripts are ASCII).
-    std::vector<std::pair<std::string, int>> words;
-    for (size_t i = 0; i < row.size();) {
-      // A word starting with # begins a comment, but for #N (a joint index).
-      if (row[i] == '#' && !(i + 1 < row.size() && std::isdigit(static_cast<unsigned char>(row[i + 1])))) break;
-      if (row[i] == ' ' || row[i] == '\t') {
-        ++i;
-        continue;
-      }
-      size_t j = i;
-      while (j < row.size() && row[j] != ' ' && row[j] != '\t') ++j;
-      words.emplace_back(std::string(row.substr(i, j - i)), int(i) + 1);
-      i = j;
-    }
-    if (!words.empty()) {
-      ScriptCommand cmd;
-      cmd.verb = words[0].first;
-      cmd.loc = {line, words[0].second};
-      const VerbSpec* spec = nullptr;
-      for (const VerbSpec& v : kVerbs)
-        if (cmd.verb == v.verb) spec = &v;
-      if (!spec) {
-        diag.error(path, cmd.loc, "expected a command (orbit, pan, zoom, view, frame, select, click, dof, time, play, "
-                                  "pause, wait, load, labels, ui, camera, save, screenshot, quit), found '" + cmd.verb + "'");
-        return std::nullopt;
-      }
-      if (int(words.size()) - 1 != spec->args) {
-        const skel::SourceLoc at = int(words.size()) - 1 > spec->args
-                                       ? skel::SourceLoc{line, words[size_t(spec->args) + 1].second}
-                                       : skel::SourceLoc{line, int(row.size()) + 1};
-        diag.error(path, at, std::string("expected ") + spec->usage + ", found " + std::to_string(words.size() - 1) +
-                                 " argument" + (words.size() == 2 ? "" : "s"));
-        return std::nullopt;
-      }
-      for (int a = 0; a < spec->args; ++a) {
-        const std::string& w = words[size_t(a) + 1].first;
-        const skel::SourceLoc at{line, words[size_t(a) + 1].second};
-        const char kind = spec->kinds[a];
-        double v;
-        skel::Dof dof;
-        scene::View view;
-        if (kind == 'n' && (skel::parse_number(w, v) != skel::NumberParse::kOk || !std::isfinite(v))) {
-          diag.error(path, at, std::string("expected a number in ") + spec->usage + ", found '" + w + "'");
-          return std::nullopt;
-        }
-        if (kind == 'd' && !parse_dof_name(w, dof)) {
-          diag.error(path, at, "expected rotx, roty, rotz, transx, transy or transz, found '" + w + "'");
-          return std::nullopt;
-        }
-        if (kind == 'v' && !scene::parse_view(w, view)) {
-          diag.error(path, at, "expected front, back, left, right, top or three-quarter, found '" + w + "'");
-          return std::nullopt;
-        }
-        if (kind == 'o' && w != "on" && w != "off") {
-          diag.error(path, at, "expected on or off, found '" + w + "'");
-          return std::nullopt;
-        }
-        cmd.args.push_back(w);
-        cmd.arg_locs.push_back(at);
-      }
-      if (cmd.verb == "wait" && !(std::stod(cmd.args[0]) >= 0 && std::stod(cmd.args[0]) <= 1e6)) {
-        diag.error(path, cmd.arg_locs[0], "expected a count of passes from 0 to 1000000, found '" + cmd.args[0] + "'");
-        return std::nullopt;
-      }
-      if (cmd.verb == "zoom" && !(std::stod(cmd.args[0]) > 0)) {
-        diag.error(path, cmd.arg_locs[0], "expected a positive zoom factor, found '" + cmd.args[0] + "'");
-        return std::nullopt;
-      }
-      if ((cmd.verb == "save" || cmd.verb == "screenshot") && has_frame_pattern(cmd.args[0])) {
-        // A save is one still: a pattern would be filled in with frame 0.
-        diag.error(path, cmd.arg_locs[0], "expected a file name without a frame pattern ('#' or '%d'), found '" +
-                                              cmd.args[0] + "'");
-        return std::nullopt;
-      }
-      out.push_back(std::move(cmd));
-    }
-    if (end == text.size()) break;
-    pos = end + 1;
-    ++line;
-  }
-  return out;
 }
 
 }  // namespace tracer
