@@ -188,7 +188,11 @@ TEST(CameraBound, ACameraWellInsideTheBoundStillRenders) {
 TEST(CameraBound, ViewScriptZoomAndPanPastTheBoundLeaveTheCamera) {
   if (!have_xvfb()) GTEST_SKIP() << "xvfb-run is not installed";
   TempDir dir("hostile_view"), logs("hostile_logs");
-  write_bytes(dir.file("s.txt"), "camera\nzoom 1e-20\nwait 1\npan 1e20 0\nwait 1\ncamera\nquit\n");
+  // One factor past 1e6 is a script error (ViewScript tests); steps within
+  // it add up: two take the camera from about 5 to about 5e12 away, a third
+  // would pass 1e15, and so would a pan of a million views from there.
+  write_bytes(dir.file("s.txt"),
+              "zoom 0.000001\nzoom 0.000001\nwait 1\ncamera\nzoom 0.000001\nwait 1\npan 1000000 0\nwait 1\ncamera\nquit\n");
   const RunResult r = run_view({data_file("test.skel"), "--no-ui", "--width", "64", "--height", "48", "--spp", "2",
                                 "--script", dir.file("s.txt")},
                                logs);
