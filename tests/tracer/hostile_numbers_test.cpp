@@ -109,32 +109,7 @@ TEST(WideFramePattern, APatternNoFileSystemTakesIsRefusedBeforeRendering) {
 
 // ---- 7. cameras within the coordinate bound ----------------------------------------
 
-scene::Camera looking_down_z() {
-  scene::Camera c;
-  c.position = {0, 0, 5};
-  c.look_at = {0, 0, 0};
-  c.up = {0, 1, 0};
-  c.fov_y_deg = 90;
-  return c;
-}
-
-bool same_camera(const scene::Camera& a, const scene::Camera& b) {
-  return a.position == b.position && a.look_at == b.look_at && a.up == b.up && a.fov_y_deg == b.fov_y_deg;
-}
-
-TEST(CameraBound, ViewMovesThatWouldLeaveTheBoundLeaveTheCamera) {
-  const scene::Camera c = looking_down_z();
-  // zoom 1e-20 would put the camera 5e20 away, pan 1e20 (fov 90 at
-  // distance 5: 10 units a view) at x = 1e21: both beyond 1e15.
-  EXPECT_TRUE(same_camera(tracer::zoom_camera(c, 1e-20), c));
-  EXPECT_TRUE(same_camera(tracer::pan_camera(c, 1e20, 0), c));
-  EXPECT_TRUE(same_camera(tracer::pan_camera(c, 0, 1e300), c));
-  // Within the bound they still move: a zoom of 1e-14 puts it 5e14 away.
-  EXPECT_NEAR(tracer::zoom_camera(c, 1e-14).position.z, 5e14, 1.0);
-  EXPECT_NEAR(tracer::pan_camera(c, 0.5, 0).position.x, 5.0, 1e-12);
-  // An orbit keeps the distance, so it stays usable.
-  EXPECT_EQ(scene::check_camera(tracer::orbit_camera(c, 1e300, 0)), "");
-}
+// (The view's moves past the bound: viewer_test, beside the moves.)
 
 TEST(CameraBound, RenderRefusesCamerasBeyondTheBound) {
   const std::string skel = data_file("test.skel");

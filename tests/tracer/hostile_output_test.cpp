@@ -52,6 +52,12 @@ std::vector<std::string> render_args(const std::string& out, int w, int h, std::
   return a;
 }
 
+// Runs skelray with `args` but for -q, so that warnings and the summary show.
+RunResult run_verbose(std::vector<std::string> args, const TempDir& logs) {
+  args.erase(std::remove(args.begin(), args.end(), std::string("-q")), args.end());
+  return run_skelray(args, logs);
+}
+
 // Whether the image at `path` reads back whole, as a user's tool would read it.
 bool reads_whole(const std::string& path) { return test_support::read_image(path).ok; }
 
@@ -312,9 +318,7 @@ TEST(Resume, CutShortExrFramesAreRenderedAgain) {
   const auto before2 = fs::last_write_time(f2);
   write_bytes(f0, good0.substr(0, good0.size() - 3));
   write_bytes(f1, good1.substr(0, good1.size() * 2 / 3));
-  std::vector<std::string> verbose = args;
-  verbose.erase(std::find(verbose.begin(), verbose.end(), "-q"));
-  const RunResult r = run_skelray(verbose, logs);
+  const RunResult r = run_verbose(args, logs);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.err.find("warning: frame 0 exists but does not read whole"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("warning: frame 1 exists but does not read whole"), std::string::npos) << r.err;
@@ -338,9 +342,7 @@ TEST(Resume, TruncatedEmptyAndForeignFramesAreRenderedAgain) {
   write_bytes(f2, "");                                  // an empty placeholder
   write_bytes(f3, "not an image at all\n");
   const std::string f0_before = file_bytes(tracer::frame_path(pattern, 0));
-  std::vector<std::string> verbose = args;
-  verbose.erase(std::find(verbose.begin(), verbose.end(), "-q"));
-  const RunResult r = run_skelray(verbose, logs);
+  const RunResult r = run_verbose(args, logs);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   for (int n : {1, 2, 3})
     EXPECT_NE(r.err.find("warning: frame " + std::to_string(n) + " exists but does not read whole"), std::string::npos)

@@ -45,6 +45,25 @@ void expect_near(const glm::dvec3& a, const glm::dvec3& b, double tol = 1e-12) {
   EXPECT_NEAR(a.z, b.z, tol);
 }
 
+bool same_camera(const scene::Camera& a, const scene::Camera& b) {
+  return a.position == b.position && a.look_at == b.look_at && a.up == b.up && a.fov_y_deg == b.fov_y_deg;
+}
+
+TEST(viewer_camera, MovesThatWouldLeaveTheCoordinateBoundLeaveTheCamera) {
+  const scene::Camera c = looking_down_z();
+  // zoom 1e-20 would put the camera 5e20 away, pan 1e20 (fov 90 at
+  // distance 5: 10 units a view) at x = 1e21: both beyond 1e15.
+  EXPECT_TRUE(same_camera(tracer::zoom_camera(c, 1e-20), c));
+  EXPECT_TRUE(same_camera(tracer::pan_camera(c, 1e20, 0), c));
+  EXPECT_TRUE(same_camera(tracer::pan_camera(c, 0, 1e300), c));
+  // Within the bound they still move: a zoom of 1e-14 puts it 5e14 away.
+  EXPECT_NEAR(tracer::zoom_camera(c, 1e-14).position.z, 5e14, 1.0);
+  EXPECT_NEAR(tracer::pan_camera(c, 0.5, 0).position.x, 5.0, 1e-12);
+  // An orbit keeps the distance, so it stays usable.
+  EXPECT_EQ(scene::check_camera(tracer::orbit_camera(c, 1e300, 0)), "");
+}
+
+
 TEST(ViewCamera, OrbitTurnsAboutTheTargetAtTheSameDistance) {
   // From +z, a quarter turn of yaw puts the camera on +x (azimuth measured
   // from +z toward +x); 30° of pitch raises it to y = 5 sin 30° = 2.5.
