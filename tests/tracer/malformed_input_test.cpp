@@ -556,18 +556,25 @@ std::vector<Case> cases() {
                         "-q", "--start-frame", "2147483647", "--turntable", "3"},
                .exit = 2, .first_prefix = "skelray render: error: ",
                .message = "expected frame numbers up to 2147483647, found --start-frame 2147483647 with 3 frames"});
-  // A key at frame 1e300 is a sequence of 1e300 + 1 frames (it said "0--2147483648").
+  // A key at frame 1e300 (it said "0--2147483648"): refused where it stands,
+  // column 80 being the '1' of 1e300, before a frame count is made of it.
   c.push_back({.name = "CameraPathFrame1e300", .skel = kValid,
                .args = {"render", "{skel}", "-o", "{dir}/f.#.png", "--width", "32", "--height", "24", "--spp", "1",
                         "-q", "--camera-path", "{dir}/path.json"},
-               .exit = 2, .first_prefix = "skelray render: error: ",
-               .message = "the sequence would have 1e+300 frames (expected 1 to 1000000)",
+               .exit = 2, .first_prefix = "{dir}/path.json:1:80: error: ",
+               .message = "expected a frame from -1000000 to 1000000, found 1e+300",
                .prepare = [](const fs::path& d) {
                  write_bytes((d / "path.json").string(),
                              R"({"keys": [{"frame": 0, "position": [0, 1, 5], "look_at": [0, 0, 0]},)"
                              R"( {"frame": 1e300, "position": [1, 1, 5], "look_at": [0, 0, 0]}]})");
                  return std::string();
                }});
+  // An animation's span at --fps, counted in double: 1e12 s at 24 fps is
+  // 2.4e13 frames, refused (an int would have wrapped round).
+  c.push_back({.name = "AnimSpanOfTrillionsOfFrames", .skel = kOneJoint, .anim = anim_file(kPlainChannel),
+               .args = {"render", "{skel}", "--anim", "{anim}", "--time-range", "0-1e12", "-o", "{dir}/f.#.png", "-q"},
+               .exit = 2, .first_prefix = "skelray render: error: ",
+               .message = "the sequence would have 2.4e+13 frames (expected 1 to 1000000)"});
   // A direction whose length overflows is still a direction (hostile_numbers_test checks it is kept).
   c.push_back({.name = "SunDirectionOfHugeComponents", .skel = kValid,
                .args = render_args({"--sun-dir", "1e308,1e308,0"})});
