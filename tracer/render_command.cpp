@@ -122,6 +122,9 @@ bool same_file(const std::string& a, const std::string& b) {
   return folder(a) == folder(b);
 }
 
+// What stopped the render, for its last line.
+const char* stop_text(int sig) { return sig == SIGINT ? "interrupted" : sig == SIGHUP ? "hung up" : "terminated"; }
+
 int bad_option(const std::string& message) {
   std::fprintf(stderr, "skelray render: error: %s\n", message.c_str());
   return kExitBadInput;
@@ -418,17 +421,14 @@ int run_render(const RenderOptions& o) {
         if (!in.empty() && same_file(out, in)) return "'" + out + "' is " + what + " ('" + in + "'); it would be overwritten";
       return {};
     };
-    for (const FrameSpec& f : frames)
-      if (std::string err = clash(sequence ? frame_path(o.output, f.number) : o.output); !err.empty())
-        return bad_option(err);
-    if (!o.contact_sheet.empty()) {
+    if (!o.contact_sheet.empty())
       if (std::string err = clash(o.contact_sheet); !err.empty()) return bad_option("--contact-sheet " + err);
-      for (const FrameSpec& f : frames) {
-        const std::string p = sequence ? frame_path(o.output, f.number) : o.output;
-        if (same_file(o.contact_sheet, p))
-          return bad_option("--contact-sheet '" + o.contact_sheet + "' is frame " + std::to_string(f.number) +
-                            " of the sequence; it would overwrite it");
-      }
+    for (const FrameSpec& f : frames) {
+      const std::string p = sequence ? frame_path(o.output, f.number) : o.output;
+      if (std::string err = clash(p); !err.empty()) return bad_option(err);
+      if (!o.contact_sheet.empty() && same_file(o.contact_sheet, p))
+        return bad_option("--contact-sheet '" + o.contact_sheet + "' is frame " + std::to_string(f.number) +
+                          " of the sequence; it would overwrite it");
     }
   }
 
@@ -652,7 +652,7 @@ int run_render(const RenderOptions& o) {
     meter.finish();
     if (interrupted) {
       std::fprintf(stderr, "skelray: %s; frame %d not written, %d frame%s complete\n",
-                   stop_signal == SIGINT ? "interrupted" : stop_signal == SIGHUP ? "hung up" : "terminated", f.number, rendered, rendered == 1 ? "" : "s");
+                   stop_text(stop_signal), f.number, rendered, rendered == 1 ? "" : "s");
       return 128 + stop_signal;
     }
     if (!device.error().empty()) {
@@ -716,7 +716,7 @@ int run_render(const RenderOptions& o) {
     if (std::string err = write_contact_sheet(files, o.contact_sheet, max_memory, &interrupted); !err.empty()) {
       if (interrupted) {
         std::fprintf(stderr, "skelray: %s; no contact sheet written, %d frame%s complete\n",
-                     stop_signal == SIGINT ? "interrupted" : stop_signal == SIGHUP ? "hung up" : "terminated", rendered,
+                     stop_text(stop_signal), rendered,
                      rendered == 1 ? "" : "s");
         return 128 + stop_signal;
       }
