@@ -43,6 +43,11 @@ std::string random_hex() {
   return hex;
 }
 
+// A fresh name of the temporary pattern in folder `dir`.
+std::string temp_name(const std::string& dir) {
+  return (std::filesystem::path(dir) / (kTempPrefix + random_hex() + kTempSuffix)).string();
+}
+
 // A whole-file write lock without waiting; false if another process holds one.
 bool lock_whole_file(int fd) {
   struct flock lk {};
@@ -72,7 +77,7 @@ AtomicFile::AtomicFile(std::string target) : target_(std::move(target)) {
   // No unnamed files here (NFS, some FUSE file systems): a named one, made
   // exclusively so a planted file or link is never written through.
   for (int attempt = 0; attempt < 16 && fd_ < 0; ++attempt) {
-    temp_path_ = (std::filesystem::path(dir) / (kTempPrefix + random_hex() + kTempSuffix)).string();
+    temp_path_ = temp_name(dir);
     fd_ = ::open(temp_path_.c_str(), O_CREAT | O_EXCL | O_RDWR | O_NOFOLLOW | O_CLOEXEC, 0666);
     if (fd_ < 0 && errno != EEXIST) break;
   }
@@ -138,7 +143,7 @@ std::string AtomicFile::commit() {
     // over the target (linkat cannot replace an existing file).
     const std::string proc = "/proc/self/fd/" + std::to_string(fd_);
     for (int attempt = 0; attempt < 16; ++attempt) {
-      const std::string name = (std::filesystem::path(folder_of(target_)) / (kTempPrefix + random_hex() + kTempSuffix)).string();
+      const std::string name = temp_name(folder_of(target_));
       if (::linkat(AT_FDCWD, proc.c_str(), AT_FDCWD, name.c_str(), AT_SYMLINK_FOLLOW) == 0) {
         temp_path_ = name;
         break;
