@@ -345,16 +345,20 @@ void resolve_hits(const Context& c, const TileBounds& b, const TileScrambles& ts
   for (int k = 0; k < kPacket; ++k) {
     if (pk.kind[k] != kSkin) continue;
     const glm::vec3 d(r.dir_x[k], r.dir_y[k], r.dir_z[k]);
-    glm::vec3 ng(h.Ng_x[k], h.Ng_y[k], h.Ng_z[k]);
-    const float len = glm::length(ng);
-    ng = len > 0 ? ng / len : -d;
-    const float facing = glm::dot(ng, d) > 0 ? -1.0f : 1.0f;
-    ng *= facing;
     const float u = h.u[k], v = h.v[k];
     glm::vec3 p[3], vn[3];
     skin.triangle_at(h.primID[k], r.time[k], p, vn);
     glm::vec3 ns = vn[0] * (1.0f - u - v) + vn[1] * u + vn[2] * v;
     const float ns_len = glm::length(ns);
+    // The file's vertex normals say which side is out, never the winding:
+    // the face normal is turned to agree with them (exactly negated if the
+    // triangle is wound the other way), and only then both face the ray.
+    glm::vec3 ng(h.Ng_x[k], h.Ng_y[k], h.Ng_z[k]);
+    const float len = glm::length(ng);
+    ng = len > 0 ? ng / len : -d;
+    if (ns_len > 1e-12f && glm::dot(ng, ns) < 0) ng = -ng;
+    const float facing = glm::dot(ng, d) > 0 ? -1.0f : 1.0f;
+    ng *= facing;
     ns = ns_len > 1e-12f ? ns * (facing / ns_len) : ng;
     // The hit point pushed out to the surface the vertex normals describe:
     // P' = P - sum_i b_i min(0, (P - p_i)·n_i) n_i.

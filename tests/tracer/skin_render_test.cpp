@@ -409,4 +409,90 @@ TEST(SkinProgram, AnimatedSkinRendersEveryFrame) {
   EXPECT_NE(a.pixels, b.pixels) << "the walk moves the mesh";
 }
 
+// The .skin at `from` written to `to` with every triangle wound the other
+// way (its second and third indices swapped); nothing else changes.
+void write_reversed_winding(const std::string& from, const std::string& to) {
+  std::string text = test_support::file_bytes(from);
+  const size_t at = text.find("triangles");
+  ASSERT_NE(at, std::string::npos) << from;
+  const size_t open = text.find('{', at), close = text.find('}', at);
+  ASSERT_TRUE(open != std::string::npos && close != std::string::npos && open < close) << from;
+  std::istringstream in(text.substr(open + 1, close - open - 1));
+  std::string body = "\n";
+  int count = 0;
+  for (long a, b, c; in >> a >> b >> c; ++count)
+    body += " " + std::to_string(a) + " " + std::to_string(c) + " " + std::to_string(b) + "\n";
+  ASSERT_GT(count, 0) << from;
+  text.replace(open + 1, close - open - 1, body);
+  test_support::write_bytes(to, text);
+}
+
+// Renders `skel` with the mesh `skin` to an EXR with the N and P layers.
+test_support::Exr render_skin_exr(const TempDir& dir, const std::string& skel, const std::string& skin,
+                                  const std::string& name, std::vector<std::string> extra = {}) {
+  std::vector<std::string> args = {"render", skel, "--skin", skin, "-o", dir.file(name), "--width", "96",
+                                   "--height", "72", "--spp", "8", "-q", "--aov", "N,P"};
+  args.insert(args.end(), extra.begin(), extra.end());
+  const RunResult r = run_skelray(args, dir);
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  return test_support::read_exr(dir.file(name));
+}
+
+// The file's vertex normals, not the triangles' winding, say which side of
+// the mesh is out: wound the other way, tube and wasp render the same
+// pixels, beauty and normals alike. (tube.skin is wound clockwise against
+// its normals and rendered nearly black; wasp.skin did once reversed.)
+TEST(SkinProgram, ReversingTheWindingLeavesTheRenderTheSame) {
+  TempDir dir("skelray_winding");
+  for (const std::string name : {"tube", "wasp"}) {
+    SCOPED_TRACE(name);
+    const std::string reversed = dir.file(name + "_reversed.skin");
+    write_reversed_winding(data_file(name + ".skin"), reversed);
+    const test_support::Exr a = render_skin_exr(dir, data_file(name + ".skel"), data_file(name + ".skin"), name + ".exr");
+    const test_support::Exr b = render_skin_exr(dir, data_file(name + ".skel"), reversed, name + "_r.exr");
+    ASSERT_TRUE(a.ok && b.ok);
+    ASSERT_EQ(a.width, b.width);
+    // The hits differ by at most the rounding of Embree's barycentrics, so
+    // the light rays start from the same points: the samples agree.
+    for (const char* ch : {"R", "G", "B", "A", "N.X", "N.Y", "N.Z"}) {
+      float worst = 0;
+      for (int y = 0; y < a.height; ++y)
+        for (int x = 0; x < a.width; ++x) worst = std::max(worst, std::abs(a.at(x, y, ch) - b.at(x, y, ch)));
+      EXPECT_LE(worst, 1e-3f) << "channel " << ch;
+    }
+  }
+}
+
+// Tube with --skin is lit as its normals say: seen with no ground, every
+// mesh pixel's N agrees with the skinned normal of the nearest vertex (the
+// outside), and the mean red is at least 70 % of what the sky alone gives a
+// surface it fully sees (albedo 0.72 × sky radiance 0.30; a bent tube hides
+// little of its own sky). Before, the normals pointed in and the red was 0.015.
+TEST(SkinProgram, TubeIsLitFromOutside) {
+  TempDir dir("skelray_tube_lit");
+  const test_support::Exr e =
+      render_skin_exr(dir, data_file("tube.skel"), data_file("tube.skin"), "tube.exr", {"--no-ground", "--transparent"});
+  ASSERT_TRUE(e.ok);
+  auto s = make_skinned("tube.skel", "tube.skin", 8, 8);
+  ASSERT_TRUE(s);
+  int mesh = 0, outward = 0;
+  double red = 0;
+  for (int y = 0; y < e.height; ++y) {
+    for (int x = 0; x < e.width; ++x) {
+      if (e.at(x, y, "A") < 0.999f) continue;
+      ++mesh;
+      red += e.at(x, y, "R");
+      const glm::vec3 p(e.at(x, y, "P.X"), e.at(x, y, "P.Y"), e.at(x, y, "P.Z"));
+      const glm::vec3 n(e.at(x, y, "N.X"), e.at(x, y, "N.Y"), e.at(x, y, "N.Z"));
+      size_t best = 0;
+      for (size_t v = 1; v < s->p.size(); ++v)
+        if (glm::distance(s->p[v], p) < glm::distance(s->p[best], p)) best = v;
+      outward += glm::dot(n, s->n[best]) > 0;
+    }
+  }
+  ASSERT_GT(mesh, 200) << "the tube fills part of the frame";
+  EXPECT_GE(outward, mesh * 99 / 100) << outward << " of " << mesh << " mesh pixels face out";
+  EXPECT_GE(red / mesh, 0.7 * 0.72 * 0.30) << "mean red of the mesh";
+}
+
 }  // namespace
