@@ -21,6 +21,16 @@ std::string one_line(std::string message) {
   return message;
 }
 
+// `message` with every mention of `path` (quoted or bare) said as "the
+// file": the caller names the file once, at the start of its line.
+std::string without_path(std::string message, const std::string& path) {
+  if (path.empty()) return message;
+  for (const std::string& form : {"\"" + path + "\"", "'" + path + "'", path})
+    for (size_t p = 0; (p = message.find(form, p)) != std::string::npos; p += 8)  // past "the file"
+      message.replace(p, form.size(), "the file");
+  return message;
+}
+
 }  // namespace
 
 uint64_t texture_decode_bytes(long long texels, int channels, int native_texel_bytes) {
@@ -45,14 +55,14 @@ std::unique_ptr<Texture> Texture::load(const std::string& path, uint64_t max_mem
   // Opening reads the header only: the size is checked before any texel is decoded.
   std::unique_ptr<OIIO::ImageInput> in = OIIO::ImageInput::open(path);
   if (!in) {
-    error = one_line(OIIO::geterror());
-    if (error.empty()) error = "cannot read '" + path + "'";
+    error = without_path(one_line(OIIO::geterror()), path);
+    if (error.empty()) error = "cannot read it";
     return nullptr;
   }
   const OIIO::ImageSpec spec = in->spec();
   const long long texels = (long long)spec.width * spec.height;
   if (spec.width < 1 || spec.height < 1 || spec.nchannels < 1 || texels > kMaxTextureTexels) {
-    error = "'" + path + "' is " + std::to_string(spec.width) + "x" + std::to_string(spec.height) +
+    error = "the image is " + std::to_string(spec.width) + "x" + std::to_string(spec.height) +
             " texels; expected 1 to 16384x16384";
     return nullptr;
   }
@@ -60,7 +70,7 @@ std::unique_ptr<Texture> Texture::load(const std::string& path, uint64_t max_mem
   const int channels = std::min(spec.nchannels, 3);
   if (const uint64_t need = texture_decode_bytes(texels, spec.nchannels, int(spec.pixel_bytes(true)));
       need > max_memory) {
-    error = "'" + path + "' is " + std::to_string(w) + "x" + std::to_string(h) + " texels and needs about " +
+    error = "the image is " + std::to_string(w) + "x" + std::to_string(h) + " texels and needs about " +
             std::to_string(need >> 20) + " MiB to decode, more than the memory limit (--max-memory) of " +
             std::to_string(max_memory >> 20) + " MiB";
     return nullptr;
@@ -71,8 +81,8 @@ std::unique_ptr<Texture> Texture::load(const std::string& path, uint64_t max_mem
   std::vector<float> raw(size_t(texels) * size_t(channels));
   // The first subimage's finest level, as floats (8- and 16-bit scaled to [0, 1]).
   if (!in->read_image(0, 0, 0, channels, OIIO::TypeDesc::FLOAT, raw.data())) {
-    error = one_line(in->geterror());
-    if (error.empty()) error = "cannot read the texels of '" + path + "'";
+    error = without_path(one_line(in->geterror()), path);
+    if (error.empty()) error = "cannot read its texels";
     return nullptr;
   }
   in->close();

@@ -24,7 +24,8 @@ class Texture {
   // before OpenImageIO sees it, and an image whose decoding would need more
   // than `max_memory` bytes (texture_decode_bytes, from the header) before
   // any texel is decoded. On failure returns null and sets `error` to what
-  // is wrong (without the file's location: the caller knows where it was named).
+  // is wrong, never naming the file (OpenImageIO's own mentions of it read
+  // "the file"): the caller names it once, where it was given.
   static std::unique_ptr<Texture> load(const std::string& path, uint64_t max_memory, std::string& error);
 
   // Builds one from linear RGB texels, rows top to bottom (for tests).

@@ -258,7 +258,7 @@ TEST(HostileInput, AnEnvironmentTooLargeForMaxMemoryIsRefusedBeforeDecoding) {
       with_small({"render", test_support::data_file("test.skel"), "--env", env, "--max-memory", "256M", "-o", out}),
       dir, 1024);
   EXPECT_EQ(r.exit_code, 2) << r.err;
-  EXPECT_EQ(first_line(r.err).rfind(env + ":1:1: error: --env: '" + env + "' is 16384x16384 texels and ", 0), 0u)
+  EXPECT_EQ(first_line(r.err).rfind(env + ":1:1: error: --env: the image is 16384x16384 texels and ", 0), 0u)
       << r.err;
   EXPECT_NE(r.err.find(kHugeNeed), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(out));

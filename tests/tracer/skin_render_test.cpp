@@ -276,6 +276,37 @@ TEST(SkinProgram, AMissingTextureIsALocatedWarningAndThePlainColour) {
   EXPECT_FALSE(std::filesystem::exists(strict_out));
 }
 
+// A texture OpenImageIO refuses in words that name the file (a JPEG that
+// is not one): the warning names it once, where it says which texture, and
+// OpenImageIO's mention reads "the file". So does --env's error.
+TEST(SkinProgram, AnUnreadableTextureIsNamedOnce) {
+  Plate p;
+  write_plate(p, false);
+  const std::string jpeg = p.dir.file("plate.jpg");
+  std::string skin = test_support::file_bytes(p.skin);
+  skin.replace(skin.find("plate.png"), 9, "plate.jpg");
+  test_support::write_bytes(p.skin, skin);
+  test_support::write_bytes(jpeg, "not a picture at all\n");
+  auto count = [](const std::string& text, const std::string& word) {
+    int n = 0;
+    for (size_t at = text.find(word); at != std::string::npos; at = text.find(word, at + 1)) ++n;
+    return n;
+  };
+  const RunResult r = run_skelray({"render", p.skel, "--skin", p.skin, "-o", p.dir.file("o.png"), "--width", "32",
+                                   "--height", "32", "--spp", "1", "-q"},
+                                  p.dir);
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("warning: cannot use texture '" + jpeg + "': the file is not a JPEG file"), std::string::npos)
+      << r.err;
+  EXPECT_EQ(count(r.err, "plate.jpg"), 1) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "one line: " << r.err;
+
+  const RunResult e = run_skelray({"render", p.skel, "--env", jpeg, "-o", p.dir.file("e.png"), "-q"}, p.dir);
+  EXPECT_EQ(e.exit_code, 2) << e.err;
+  EXPECT_EQ(e.err.rfind(jpeg + ":1:1: error: --env: the file is not a JPEG file", 0), 0u) << e.err;
+  EXPECT_EQ(count(e.err, "plate.jpg"), 1) << e.err;
+}
+
 TEST(SkinProgram, ATextureWithoutTexcoordsIsAWarning) {
   Plate p;
   write_plate(p, true, false);
