@@ -6,6 +6,7 @@ add_library(tracer STATIC
   frame_pattern.cpp
   camera_path.cpp
   sequence.cpp
+  follow_camera.cpp
   contact_sheet.cpp
   render.cpp
   atomic_file.cpp

@@ -167,6 +167,8 @@ struct RenderOptions : LookOptions {
   double start_angle = 0;
   double degrees = 360;
   std::string camera_path = {};
+  bool follow = false;        // the camera follows the animated figure
+  double follow_smooth = 1.0;  // seconds of the smoothing window
   std::string frames = {};
   int frame_step = 1;
   int start_frame = 0;

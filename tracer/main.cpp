@@ -86,6 +86,9 @@ int main(int argc, char** argv) {
   render_cmd->add_option("--start-angle", r.start_angle, "Turntable azimuth of frame 0 (0: front)")->capture_default_str();
   render_cmd->add_option("--degrees", r.degrees, "Turntable sweep in degrees")->capture_default_str();
   render_cmd->add_option("--camera-path", r.camera_path, "Keyframed camera path (JSON, see README)");
+  render_cmd->add_flag("--follow", r.follow, "With --anim: the camera follows the figure, framed on its size, not its path");
+  render_cmd->add_option("--follow-smooth", r.follow_smooth, "--follow: seconds over which the followed centre is averaged")
+      ->capture_default_str();
   render_cmd->add_option("--frames", r.frames, "Only frame numbers FIRST-LAST");
   render_cmd->add_option("--frame-step", r.frame_step, "Every Nth frame")->capture_default_str();
   render_cmd->add_option("--start-frame", r.start_frame, "Number of the first frame in file names (plates: 1001)")

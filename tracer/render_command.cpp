@@ -21,6 +21,7 @@
 #include "tracer/commands.h"
 #include "tracer/cryptomatte.h"
 #include "tracer/exr_camera.h"
+#include "tracer/follow_camera.h"
 #include "tracer/image_output.h"
 #include "tracer/progress.h"
 #include "tracer/render.h"
@@ -292,6 +293,10 @@ int run_render(const RenderOptions& o) {
   if (o.turntable < 0) return bad_option("--turntable must be 0 (off) or a number of frames");
   if (o.turntable > 0 && !o.camera_path.empty()) return bad_option("--turntable and --camera-path exclude each other");
   if (o.turntable > 0 && explicit_camera) return bad_option("--turntable and --camera-pos exclude each other");
+  if (o.follow && o.anim.empty()) return bad_option("--follow needs --anim");
+  if (o.follow && (o.turntable > 0 || !o.camera_path.empty() || explicit_camera))
+    return bad_option("--follow excludes --turntable, --camera-path and --camera-pos");
+  if (std::string err = check_follow_smooth(o.follow_smooth); !err.empty()) return bad_option(err);
   if (!(o.elevation > -90 && o.elevation < 90)) return bad_option("--elevation must be between -90 and 90 degrees");
   if (!(std::abs(o.start_angle) <= kMaxTurntableDegrees))
     return bad_option("--start-angle must be a finite number of degrees, at most 1e6 either way");
@@ -455,14 +460,52 @@ int run_render(const RenderOptions& o) {
     if (corners.size() < (size_t{1} << 22)) corners.push_back(c);
   };
   std::vector<glm::vec3> skinned, skinned_normals;
-  for (const FrameSpec& f : anim ? frames : std::vector<FrameSpec>{frames.front()}) {
-    for (const auto& world : pose_steps(f.index)) {
-      if (!skin || o.boxes)
-        for (const glm::dvec3& c : skel::all_box_corners(*skeleton, world)) add_point(c);
-      if (!skin) continue;
-      skel::skin_vertices(*skin, world, skinned, skinned_normals);
-      for (const glm::vec3& v : skinned) add_point(glm::dvec3(v));
+  // What is drawn of a pose: box corners, skinned vertices.
+  auto visit_drawn = [&](const std::vector<glm::dmat4>& world, const auto& visit) {
+    if (!skin || o.boxes)
+      for (const glm::dvec3& c : skel::all_box_corners(*skeleton, world)) visit(c);
+    if (!skin) return;
+    skel::skin_vertices(*skin, world, skinned, skinned_normals);
+    for (const glm::vec3& v : skinned) visit(glm::dvec3(v));
+  };
+  for (const FrameSpec& f : anim ? frames : std::vector<FrameSpec>{frames.front()})
+    for (const auto& world : pose_steps(f.index)) visit_drawn(world, add_point);
+
+  // --follow: the camera tracks the smoothed centre of what is drawn, and
+  // is framed once on every frame of the sequence (not only those this run
+  // renders) about that centre, so the figure keeps its size on screen.
+  std::optional<FollowPath> follow;
+  scene::Camera follow_framing;
+  if (o.follow) {
+    auto centre_at = [&](double time) {
+      skel::apply_animation(*anim, time, *skeleton);
+      apply_pose_settings();
+      skel::Bounds b;
+      visit_drawn(skel::world_from_joints(*skeleton), [&](const glm::dvec3& p) { b.extend(p); });
+      return b.empty() ? glm::dvec3(0) : b.center();
+    };
+    follow.emplace(centre_at, anim->range_start, anim->range_end, o.fps, o.follow_smooth);
+    std::vector<glm::dvec3> relative, pose_points;
+    for (int i = 0; i < count; ++i) {
+      const glm::dvec3 centre = follow->at_frame(t0, i);  // every centre the frames' cameras need, now
+      for (const auto& world : pose_steps(i)) {
+        pose_points.clear();
+        visit_drawn(world, [&](const glm::dvec3& p) {
+          all.extend(p);  // the ground and the ray offsets too suit the whole sequence, whichever frames run
+          pose_points.push_back(p - centre);
+        });
+        if (relative.size() + pose_points.size() <= (size_t{1} << 22)) {
+          relative.insert(relative.end(), pose_points.begin(), pose_points.end());
+          continue;
+        }
+        // Past 4M points a pose gives its bounds' corners: a looser fit, never a figure cut off.
+        skel::Bounds b;
+        for (const glm::dvec3& p : pose_points) b.extend(p);
+        for (int c = 0; c < 8 && !b.empty(); ++c)
+          relative.push_back({c & 1 ? b.max.x : b.min.x, c & 2 ? b.max.y : b.min.y, c & 4 ? b.max.z : b.min.z});
+      }
     }
+    follow_framing = scene::frame_points(relative, view, o.width, o.height, o.fov);
   }
 
   // Embree works in float: a skeleton reaching beyond it (a 1e39 offset
@@ -507,6 +550,7 @@ int run_render(const RenderOptions& o) {
   }
   auto camera_for = [&](int index) {
     if (o.turntable > 0) return turntable_camera(turntable, all.center(), index, o.fov);
+    if (follow) return follow_camera(follow_framing, follow->at_frame(t0, index));
     if (path) return camera_at(*path, double(index));
     return camera;
   };
