@@ -484,7 +484,10 @@ int run_render(const RenderOptions& o) {
       visit_drawn(skel::world_from_joints(*skeleton), [&](const glm::dvec3& p) { b.extend(p); });
       return b.empty() ? glm::dvec3(0) : b.center();
     };
-    follow.emplace(centre_at, anim->range_start, anim->range_end, o.fps, o.follow_smooth);
+    // Reflected past the file's range or the sequence's span, whichever reaches further: a
+    // --time-range beyond the range follows the extrapolated motion, and a
+    // --time still gets the camera of the sequence frame at that time.
+    follow.emplace(centre_at, std::min(anim->range_start, t0), std::max(anim->range_end, t1), o.fps, o.follow_smooth);
     std::vector<glm::dvec3> relative, pose_points;
     for (int i = 0; i < count; ++i) {
       const glm::dvec3 centre = follow->at_frame(t0, i);  // every centre the frames' cameras need, now

@@ -95,14 +95,15 @@ TEST(FollowPath, SmoothingWindowIsChecked) {
 struct Walker {
   TempDir dir{"skelray_follow"};
   std::string skel = dir.file("walker.skel"), anim = dir.file("walker.anim");
-  Walker() {
+  // `x_channel`: the root's x channel, keys and extrapolation.
+  explicit Walker(const std::string& x_channel = "extrapolate constant constant\n    keys 2 {\n      0 0 linear linear\n"
+                                                 "      2 10 linear linear\n    }") {
     test_support::write_bytes(skel,
                               "balljoint root {\n  offset 0 1 0\n  boxmin -0.2 -0.3 -0.15\n  boxmax 0.2 0.3 0.15\n"
                               "  balljoint head {\n    offset 0 0.3 0\n    boxmin -0.1 0 -0.1\n    boxmax 0.1 0.25 0.1\n"
                               "  }\n}\n");
     std::string a = "animation {\n  range 0 2\n  numchannels 9\n";
-    a += "  channel {\n    extrapolate constant constant\n    keys 2 {\n      0 0 linear linear\n"
-         "      2 10 linear linear\n    }\n  }\n";
+    a += "  channel {\n    " + x_channel + "\n  }\n";
     for (int c = 1; c < 9; ++c)
       a += "  channel {\n    extrapolate constant constant\n    keys 1 {\n      0 " + std::string(c == 1 ? "1" : "0") +
            " flat flat\n    }\n  }\n";
@@ -160,6 +161,24 @@ TEST(ProgramFollow, TheFigureStaysCentredAndKeepsItsSize) {
     // Framed over the whole 10 m path instead, the figure is small.
     const PixelBox n = figure_box(w.dir.file("n_000" + std::to_string(i) + ".png"));
     EXPECT_LT(n.width(), f.width() / 3);
+  }
+}
+
+// A --time-range past the file's range follows the motion the animation
+// extrapolates there: strides of 10 m every 2 s (flat at each key, so not
+// steady), six seconds of them at 4 fps, followed unsmoothed so the figure
+// sits in the middle of every frame. Reflecting about the file's range end
+// (2 s) would have held the camera at 20 m while the figure went on to 30.
+TEST(ProgramFollow, ATimeRangePastTheFilesRangeIsFollowed) {
+  Walker w("extrapolate cycle_offset cycle_offset\n    keys 2 {\n      0 0 flat flat\n      2 10 flat flat\n    }");
+  const RunResult a = run_skelray(walker_args(w, w.dir.file("f_##.png"), {"--follow", "--follow-smooth", "0", "--time-range", "0-6"}), w.dir);
+  ASSERT_EQ(a.exit_code, 0) << a.err;
+  for (int i = 0; i <= 24; ++i) {
+    char name[16];
+    std::snprintf(name, sizeof name, "f_%02d.png", i);
+    const PixelBox f = figure_box(w.dir.file(name));
+    ASSERT_GE(f.x1, 0) << name;
+    EXPECT_NEAR(f.centre_x(), 80, 0.05 * 160) << name;
   }
 }
 
