@@ -486,7 +486,8 @@ int run_render(const RenderOptions& o) {
     };
     // Reflected past the file's range or the sequence's span, whichever reaches further: a
     // --time-range beyond the range follows the extrapolated motion, and a
-    // --time still gets the camera of the sequence frame at that time.
+    // --time still tracks the centre a sequence frame at that time tracks
+    // (framed on its own pose, not on a sequence's).
     follow.emplace(centre_at, std::min(anim->range_start, t0), std::max(anim->range_end, t1), o.fps, o.follow_smooth);
     std::vector<glm::dvec3> relative, pose_points;
     for (int i = 0; i < count; ++i) {
