@@ -94,6 +94,10 @@ struct App {
   bool started = false;  // a first frame has been shown
   int passes = 0;  // progressive passes (sweeps of the whole image) since the last input
 
+  // Whether every pixel of the image shown has a sample of the current
+  // scene at full size (a finished pass, not the preview).
+  bool shown_in_full() const { return !session.restarting() && session.samples() >= 1; }
+
   void note_input() {
     // Before the first frame is shown the time would be the start-up's.
     if (!started) return;
@@ -433,12 +437,18 @@ struct App {
           note_input();
         }
       }
-      if (playing && session.has_animation()) {
+      // Playing moves the clock on only once the pose shown has had a full
+      // pass (every pixel a sample at full size), so that a played frame is
+      // a rendered image and not just the preview, and so that passes, which
+      // `wait` counts, go on while playing; a slow scene drops frames. A
+      // screenshot the script asked for holds the clock until it is taken.
+      if (playing && session.has_animation() && shown_in_full() && screenshot.empty()) {
         double t = session.time() + std::chrono::duration<double>(now - last_tick).count();
         if (t > session.time_end()) t = session.time_start();
         session.set_time(t);
+        last_tick = now;
       }
-      last_tick = now;
+      if (!playing) last_tick = now;
       run_script();
       if (quit) break;
       // A resized window renders at its new size (in window units, so a
@@ -475,7 +485,9 @@ struct App {
         latencies.push_back(std::chrono::duration<double, std::milli>(Clock::now() - input_time).count());
         latency_pending = false;
       }
-      if (!screenshot.empty()) take_screenshot();
+      // A screenshot shows a rendered image: it waits for a full pass of
+      // what is on screen, never the preview.
+      if (!screenshot.empty() && shown_in_full()) take_screenshot();
       if (screenshot_mode && (passes >= options.after || session.converged()) && next_command >= script.size() &&
           !latency_pending) {
         screenshot = options.screenshot;

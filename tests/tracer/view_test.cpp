@@ -36,6 +36,14 @@ RunResult run_view(const std::vector<std::string>& args, const TempDir& dir) {
   return test_support::run_program("xvfb-run", a, dir);
 }
 
+// The same, stopped after `seconds` (exit 124: it hung).
+RunResult run_view_within(int seconds, const std::vector<std::string>& args, const TempDir& dir) {
+  std::vector<std::string> a = {std::to_string(seconds), "xvfb-run", "-a", "-s", "-screen 0 1280x1024x24",
+                                SKELRAY_BINARY, "view"};
+  a.insert(a.end(), args.begin(), args.end());
+  return test_support::run_program("timeout", a, dir);
+}
+
 #define REQUIRE_XVFB() \
   if (!have_xvfb()) GTEST_SKIP() << "xvfb-run is not installed (scripts/bootstrap.sh installs it)"
 
@@ -334,6 +342,61 @@ TEST(View, AnimationTimeInTheViewPosesAsARenderedFrame) {
   ASSERT_GT(joints, 100);
   EXPECT_EQ(same, joints) << "every joint pixel of the rendered frame names the same joint in the view's save";
   EXPECT_GT(differ, 20) << "0.5 s later the wasp has moved";
+}
+
+// The --time a saved view's EXR records in its command line (NaN if none).
+double saved_time(const Exr& e) {
+  const std::string cmd = e.string_attr("skelray/commandLine");
+  const size_t at = cmd.find(" --time ");
+  return at == std::string::npos ? std::nan("") : std::stod(cmd.substr(at + 8));
+}
+
+TEST(View, WaitCountsPassesWhilePlaying) {
+  REQUIRE_XVFB();
+  TempDir dir("view_play_wait");
+  for (const bool skin : {false, true}) {
+    SCOPED_TRACE(skin ? "skin" : "boxes");
+    write_bytes(dir.file("s.txt"), "play\nwait 2\npause\nsave " + dir.file("p") + "\nquit\n");
+    std::vector<std::string> args = {data_file("wasp.skel"), "--anim", data_file("wasp_walk.anim"), "--width", "160",
+                                     "--height", "120", "--spp", "4", "--script", dir.file("s.txt")};
+    if (skin) args.insert(args.end(), {"--skin", data_file("wasp.skin")});
+    const RunResult r = run_view_within(60, args, dir);
+    ASSERT_NE(r.exit_code, 124) << "play, then wait 2, never returned";
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const Exr e = read_exr(dir.file("p.exr"));
+    ASSERT_TRUE(e.ok);
+    // The first pass shows time 0; the clock then moves on by the time that
+    // pass took, so the pose paused on is later than the start (and inside
+    // wasp_walk's 0..1 s range, where playing wraps).
+    const double t = saved_time(e);
+    EXPECT_GT(t, 0.0) << e.string_attr("skelray/commandLine");
+    EXPECT_LE(t, 1.0);
+  }
+}
+
+TEST(View, AScreenshotAfterPauseIsARenderedPassNotThePreview) {
+  REQUIRE_XVFB();
+  TempDir dir("view_play_shot");
+  write_bytes(dir.file("s.txt"), "ui off\nplay\nwait 0\npause\nscreenshot " + dir.file("shot.png") + "\nquit\n");
+  const RunResult r = run_view_within(60, {data_file("wasp.skel"), "--anim", data_file("wasp_walk.anim"), "--width",
+                                           "320", "--height", "240", "--preview-scale", "4", "--script",
+                                           dir.file("s.txt")},
+                                      dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const test_support::Image img = read_image(dir.file("shot.png"));
+  ASSERT_TRUE(img.ok);
+  // The preview is enlarged by pixel repetition: every aligned 4×4 block is
+  // one colour. A pass at full size has edges inside blocks wherever the
+  // wasp's outline or its shadow crosses them.
+  int mixed = 0;
+  for (int by = 0; by < 240; by += 4)
+    for (int bx = 0; bx < 320; bx += 4) {
+      bool uniform = true;
+      for (int y = by; y < by + 4; ++y)
+        for (int x = bx; x < bx + 4; ++x) uniform &= rgb8(img, x, y) == rgb8(img, bx, by);
+      mixed += !uniform;
+    }
+  EXPECT_GT(mixed, 40) << "blocks with more than one colour";
 }
 
 TEST(View, BadInputIsRefusedBeforeAWindowOpens) {
