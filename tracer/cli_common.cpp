@@ -77,6 +77,11 @@ std::string check_threads(int threads) {
   return {};
 }
 
+std::string parse_view_option(const std::string& name, scene::View& out) {
+  if (scene::parse_view(name, out)) return {};
+  return "--view expects front, back, left, right, top or three-quarter, found '" + name + "'";
+}
+
 // Parsing takes about this many bytes of memory per byte of text (the
 // text, its tokens, the tree or arrays), measured on .skel and .skin files.
 constexpr uint64_t kParseBytesPerByte = 48;

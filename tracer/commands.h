@@ -9,6 +9,7 @@
 
 #include <glm/vec3.hpp>
 
+#include "scene/camera.h"
 #include "scene/lights.h"
 #include "tracer/image_output.h"
 #include "skel/animation.h"
@@ -63,6 +64,10 @@ std::string memory_refusal(const std::string& what, uint64_t need, uint64_t max_
 
 // "" or why `--threads N` is refused: it must be 0 (all cores) to kMaxThreads.
 std::string check_threads(int threads);
+
+// `--view NAME` (render and view, one list of names) as a standard view:
+// "" or why it is refused.
+std::string parse_view_option(const std::string& name, scene::View& out);
 
 // Parses "X,Y,Z" into `out`; false if it is not three finite numbers.
 bool parse_vec3(const std::string& text, glm::dvec3& out);

@@ -43,6 +43,11 @@ void add_look_options(CLI::App* cmd, tracer::LookOptions& look) {
       ->capture_default_str();
 }
 
+// `--view`, the same for `render` and `view` (checked by parse_view_option).
+void add_view_option(CLI::App* cmd, std::string& view) {
+  cmd->add_option("--view", view, "front|back|left|right|top|three-quarter (auto-framed)")->capture_default_str();
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -101,8 +106,7 @@ int main(int argc, char** argv) {
   render_cmd->add_option("--shutter", r.shutter, "Motion blur: shutter open for this fraction of a frame")
       ->capture_default_str();
   render_cmd->add_flag("--transparent", r.transparent, "Alpha 0 where nothing is hit (no sky)");
-  render_cmd->add_option("--view", r.view, "front|back|left|right|top|three-quarter (auto-framed)")
-      ->capture_default_str();
+  add_view_option(render_cmd, r.view);
   render_cmd->add_option("--camera-pos", r.camera_pos, "Explicit camera position X,Y,Z");
   render_cmd->add_option("--look-at", r.look_at, "Point the explicit camera looks at (default: bounds centre)");
   render_cmd->add_option("--up", r.up, "Up vector of the explicit camera")->capture_default_str();
@@ -146,6 +150,7 @@ int main(int argc, char** argv) {
   view_cmd->add_option("--seed", v.settings.seed, "Random seed")->capture_default_str();
   view_cmd->add_option("--threads", v.settings.threads, "Worker threads (0: all cores)")->capture_default_str();
   add_look_options(view_cmd, v.settings);
+  add_view_option(view_cmd, v.settings.view);
   view_cmd->add_option("--anim", v.settings.anim, "A .anim to play (Space), scrub in the panel");
   view_cmd->add_option("--preview-scale", v.settings.preview_scale, "After a change, first an image this many times smaller")
       ->capture_default_str();

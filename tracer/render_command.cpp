@@ -256,8 +256,7 @@ int run_render(const RenderOptions& o) {
     return bad_option("--exr-compression " + o.exr_compression +
                       " is lossy and would corrupt the ID and data layers; use a lossless one or --aov none");
   scene::View view;
-  if (!scene::parse_view(o.view, view))
-    return bad_option("--view expects front, back, left, right, top or three-quarter, found '" + o.view + "'");
+  if (std::string err = parse_view_option(o.view, view); !err.empty()) return bad_option(err);
   scene::Lighting lighting;
   if (std::string err = parse_lighting(o, lighting); !err.empty()) return bad_option(err);
   std::unique_ptr<Texture> environment;

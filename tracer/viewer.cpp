@@ -161,6 +161,8 @@ ViewSession::ViewSession(const ViewSettings& settings)
   display_.assign(size_t(settings_.width) * size_t(settings_.height) * 4, 0);
   table_ = make_display_table(look_tone_map(settings_));  // as `render` writes a PNG
   exposure_ = float(std::exp2(settings_.exposure));
+  // An unknown name stays front here; check_settings refuses it.
+  parse_view_option(settings_.view, standard_view_);
 }
 
 std::string ViewSession::check_settings() const {
@@ -168,6 +170,8 @@ std::string ViewSession::check_settings() const {
     return "--width and --height must be between 16 and 8192";
   if (settings_.spp < 1 || settings_.spp > 1 << 16) return "--spp must be between 1 and 65536";
   if (std::string err = check_threads(settings_.threads); !err.empty()) return err;
+  scene::View view;
+  if (std::string err = parse_view_option(settings_.view, view); !err.empty()) return err;
   return check_look(settings_);
 }
 

@@ -53,6 +53,7 @@ struct ViewSettings : LookOptions {
   int spp = 64;  // the progressive render stops there; saving renders this many
   uint32_t seed = 0;
   int threads = 0;
+  std::string view = "front";  // the standard view a file opens in (--view, as render takes it)
   std::string anim = {};   // a .anim to play
   int preview_scale = 4;   // after a change, a first image at 1/4 of the size
   bool strict = false;

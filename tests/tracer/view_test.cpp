@@ -344,6 +344,22 @@ TEST(View, AnimationTimeInTheViewPosesAsARenderedFrame) {
   EXPECT_GT(differ, 20) << "0.5 s later the wasp has moved";
 }
 
+TEST(View, TakesTheViewOptionRenderTakes) {
+  REQUIRE_XVFB();
+  TempDir dir("view_left");
+  write_bytes(dir.file("s.txt"), "camera\nquit\n");
+  const RunResult r = run_view({data_file("test.skel"), "--view", "left", "--width", "160", "--height", "120",
+                                "--script", dir.file("s.txt")},
+                               dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const Camera cam = printed_camera(r.out);
+  // `left` looks from the -x side, 12° above the horizon.
+  const glm::dvec3 back = glm::normalize(cam.position - cam.look_at);
+  EXPECT_NEAR(back.x, -std::cos(12 * M_PI / 180), 1e-9);
+  EXPECT_NEAR(back.y, std::sin(12 * M_PI / 180), 1e-9);
+  EXPECT_NEAR(back.z, 0, 1e-9);
+}
+
 // The --time a saved view's EXR records in its command line (NaN if none).
 double saved_time(const Exr& e) {
   const std::string cmd = e.string_attr("skelray/commandLine");
@@ -411,6 +427,11 @@ TEST(View, BadInputIsRefusedBeforeAWindowOpens) {
   EXPECT_NE(r.err.find(dir.file("broken.skel") + ":2:"), std::string::npos) << r.err;
   r = test_support::run_skelray({"view", data_file("test.skel"), "--screenshot", dir.file("x.exr")}, dir);
   EXPECT_EQ(r.exit_code, 2);
+  r = test_support::run_skelray({"view", data_file("test.skel"), "--view", "sideways"}, dir);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--view expects front, back, left, right, top or three-quarter, found 'sideways'"),
+            std::string::npos)
+      << r.err;
   r = test_support::run_skelray({"view", data_file("test.skel"), "--material", "chrome"}, dir);
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("'chrome'"), std::string::npos);

@@ -162,6 +162,29 @@ TEST(ViewSession, StandardViewsFrameTheSkeletonAsRenderDoes) {
   }
 }
 
+TEST(ViewSession, TheViewSettingOpensInThatStandardViewAsRenderTakesIt) {
+  tracer::ViewSettings settings = small();
+  settings.view = "left";
+  tracer::ViewSession s(settings);
+  ASSERT_EQ(s.check_settings(), "");
+  ASSERT_TRUE(s.load(data_file("test.skel"))) << s.error();
+  const auto corners = skel::all_box_corners(s.skeleton(), skel::world_from_joints(s.skeleton()));
+  const scene::Camera want = scene::frame_points(corners, scene::View::kLeft, 96, 64, 35.0);
+  EXPECT_EQ(s.camera().position, want.position);
+  EXPECT_EQ(s.camera().look_at, want.look_at);
+  // Left: from the -x side, 12° up.
+  const glm::dvec3 back = glm::normalize(s.camera().position - s.camera().look_at);
+  expect_near(back, {-std::cos(12 * M_PI / 180), std::sin(12 * M_PI / 180), 0}, 1e-9);
+  // Every name render takes is taken; others are refused naming the option.
+  for (const char* name : {"front", "back", "left", "right", "top", "three-quarter"}) {
+    settings.view = name;
+    EXPECT_EQ(tracer::ViewSession(settings).check_settings(), "") << name;
+  }
+  settings.view = "sideways";
+  EXPECT_EQ(tracer::ViewSession(settings).check_settings(),
+            "--view expects front, back, left, right, top or three-quarter, found 'sideways'");
+}
+
 TEST(ViewSession, FrameKeepsTheDirectionAndFitsEveryCorner) {
   tracer::ViewSession s(small());
   ASSERT_TRUE(s.load(data_file("dragon.skel"))) << s.error();
