@@ -67,6 +67,7 @@ struct App {
   ViewSession session;
   GLFWwindow* window = nullptr;
   GLuint texture = 0;
+  uint64_t uploaded_version = ~uint64_t{0};  // the session's display_version() in the texture
   bool ui = true;
   bool labels = false;
   bool playing = false;
@@ -386,6 +387,7 @@ struct App {
   }
 
   void upload() {
+    uploaded_version = session.display_version();
     const int w = session.settings().width, h = session.settings().height;
     glBindTexture(GL_TEXTURE_2D, texture);
     glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
@@ -472,7 +474,7 @@ struct App {
       const bool was_restart = session.restarting();
       const int before = session.samples();
       const bool rendered = session.step();
-      if (rendered) upload();
+      if (session.display_version() != uploaded_version) upload();
       if (session.samples() > before) {
         // A sweep over the whole image finished: one progressive pass.
         ++passes;

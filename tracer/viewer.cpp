@@ -350,6 +350,32 @@ int ViewSession::pick(double x, double y) const {
   return scene::pick_joint(*scene_, f.origin, f.direction(float(x), float(y)));
 }
 
+void ViewSession::select(int joint) {
+  if (joint == selected_) return;
+  selected_ = joint;
+  update_display(0, settings_.height);
+}
+
+void ViewSession::pick_rows(const scene::CameraFrame& f, int row_begin, int row_end, std::vector<int>& ids) const {
+  ids.resize(size_t(f.width) * size_t(f.height), -1);
+  scene::parallel_for(tbb::blocked_range<int>(row_begin, row_end), [&](const tbb::blocked_range<int>& rows) {
+    for (int y = rows.begin(); y != rows.end(); ++y)
+      for (int x = 0; x < f.width; ++x)
+        ids[size_t(y) * size_t(f.width) + size_t(x)] =
+            scene::pick_joint(*scene_, f.origin, f.direction(float(x) + 0.5f, float(y) + 0.5f));
+  });
+}
+
+int ViewSession::shown_joint(int x, int y) const {
+  const int w = settings_.width;
+  const bool full = samples_ > 0 || y < band_row_;
+  if (full) return ids_.empty() ? -1 : ids_[size_t(y) * size_t(w) + size_t(x)];
+  if (preview_ids_.empty()) return -1;
+  const int s = settings_.preview_scale;
+  const int px = std::min(x / s, preview_.width - 1), py = std::min(y / s, preview_.height - 1);
+  return preview_ids_[size_t(py) * size_t(preview_.width) + size_t(px)];
+}
+
 int ViewSession::find_joint(const std::string& name) const { return skeleton_ ? tracer::find_joint(*skeleton_, name) : -1; }
 
 void ViewSession::set_dof(int joint, skel::Dof dof, double value) {
@@ -414,6 +440,9 @@ bool ViewSession::step() {
     st.spp = 1;
     scene::make_camera_frame(camera_, st.width, st.height, view_.camera);
     preview_ = render(view_, st, stats);
+    preview_ids_.clear();
+    pick_rows(view_.camera, 0, st.height, preview_ids_);
+    ids_.assign(size_t(w) * size_t(h), -1);
     sum_.assign(size_t(w) * size_t(h), glm::vec3(0));
     samples_ = 0;
     band_row_ = 0;
@@ -439,6 +468,9 @@ bool ViewSession::step() {
     view_.camera = full;
     const auto t0 = std::chrono::steady_clock::now();
     const Film film = render(view_, st, stats);
+    // The first sweep also finds the joint each pixel shows (one ray a
+    // pixel), for the selection's marking.
+    if (samples_ == 0) pick_rows(full, st.row_begin, st.row_end, ids_);
     const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     row_seconds_ = sec / (double(st.row_end - st.row_begin) * n);
     const size_t first = size_t(st.row_begin) * size_t(w), last = size_t(st.row_end) * size_t(w);
@@ -446,7 +478,8 @@ bool ViewSession::step() {
       for (size_t i = r.begin(); i != r.end(); ++i) sum_[i] += glm::vec3(film.rgba[i]) * float(n);
     });
     band_row_ = st.row_end;
-    update_display(st.row_begin, st.row_end);
+    // A row either side too: the selection's ring there depends on these rows.
+    update_display(std::max(0, st.row_begin - 1), std::min(h, st.row_end + 1));
     if (band_row_ >= h) {
       band_row_ = 0;
       samples_ += n;
@@ -467,6 +500,8 @@ std::vector<glm::vec3> ViewSession::linear() const {
 
 void ViewSession::update_display(int row_begin, int row_end) {
   const int w = settings_.width;
+  if (preview_.width == 0) return;  // nothing rendered yet
+  ++display_version_;
   display_.resize(size_t(w) * size_t(settings_.height) * 4);
   const int s = settings_.preview_scale;
   scene::parallel_for(tbb::blocked_range<int>(row_begin, row_end), [&](const tbb::blocked_range<int>& rows) {
@@ -483,6 +518,27 @@ void ViewSession::update_display(int row_begin, int row_end) {
         p[1] = to_display(table_, c.g * exposure_);
         p[2] = to_display(table_, c.b * exposure_);
         p[3] = 255;
+      }
+      if (selected_ < 0) continue;
+      // The selected joint: its pixels tinted, a ring of one pixel round them.
+      for (int x = 0; x < w; ++x) {
+        uint8_t* p = &display_[(size_t(y) * size_t(w) + size_t(x)) * 4];
+        float amount = 0;
+        if (shown_joint(x, y) == selected_) {
+          amount = kHighlightTint;
+        } else {
+          for (int dy = -1; dy <= 1 && amount == 0; ++dy)
+            for (int dx = -1; dx <= 1; ++dx) {
+              const int nx = x + dx, ny = y + dy;
+              if (nx >= 0 && ny >= 0 && nx < w && ny < settings_.height && shown_joint(nx, ny) == selected_) {
+                amount = 1;
+                break;
+              }
+            }
+        }
+        if (amount == 0) continue;
+        for (int c = 0; c < 3; ++c)
+          p[c] = uint8_t(std::lround(float(p[c]) + amount * (float(kHighlight[c]) - float(p[c]))));
       }
     }
   });

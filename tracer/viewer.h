@@ -59,6 +59,13 @@ struct ViewSettings : LookOptions {
   bool strict = false;
 };
 
+// The colour the view marks the selected joint with (its pixels, outline
+// and label), 8-bit sRGB.
+constexpr uint8_t kHighlight[3] = {255, 220, 80};
+// How far the selected joint's pixels are moved toward kHighlight (in
+// display values): shown = seen + kHighlightTint * (kHighlight - seen).
+constexpr float kHighlightTint = 0.4f;
+
 // A joint's name where the view draws it, in window pixels.
 struct JointLabel {
   int joint = -1;
@@ -110,7 +117,11 @@ class ViewSession {
   // The joint JOINT names (tracer::find_joint: a name or #N); -1 if none.
   int find_joint(const std::string& name) const;
   int selected() const { return selected_; }
-  void select(int joint) { selected_ = joint; }
+  // Selects a joint (-1: none). The display marks its pixels, those whose
+  // centre ray meets it (as pick() would), with kHighlight: tinted by
+  // kHighlightTint, and a one-pixel outline of kHighlight just outside
+  // them. The render itself does not restart.
+  void select(int joint);
   // Sets a DOF, clamped into its limits (an inactive one stays at 0).
   void set_dof(int joint, skel::Dof dof, double value);
   // Where each joint's pivot is seen (joints behind the camera left out).
@@ -138,6 +149,9 @@ class ViewSession {
   // with the exposure and tone curve `skelray render` gives a PNG, the
   // preview enlarged by pixel repetition.
   const std::vector<uint8_t>& display() const { return display_; }
+  // Counts the changes of display() (a pass, a selection): the window
+  // uploads it again when this moves.
+  uint64_t display_version() const { return display_version_; }
   // The mean of the samples so far, linear RGB (empty before the first full pass).
   std::vector<glm::vec3> linear() const;
 
@@ -158,6 +172,12 @@ class ViewSession {
   std::string rebuild();
   void restart() { dirty_ = true; }
   void update_display(int row_begin, int row_end);
+  // The joint seen through each pixel centre of rows [row_begin, row_end)
+  // of `frame`, into `ids` (frame.width per row).
+  void pick_rows(const scene::CameraFrame& frame, int row_begin, int row_end, std::vector<int>& ids) const;
+  // The joint the display shows at (x, y): the full image's where that row
+  // has a sample, else the preview's.
+  int shown_joint(int x, int y) const;
   std::vector<glm::dvec3> visible_points() const;
 
   ViewSettings settings_;
@@ -190,7 +210,10 @@ class ViewSession {
   double last_pass_seconds_ = 0;
   std::vector<glm::vec3> sum_;
   Film preview_;
+  std::vector<int> ids_;          // per pixel of the full image: the joint its centre sees, -1 none
+  std::vector<int> preview_ids_;  // the same for the preview
   std::vector<uint8_t> display_;
+  uint64_t display_version_ = 0;
 };
 
 }  // namespace tracer

@@ -310,6 +310,65 @@ TEST(View, LabelsDrawJointNamesAtTheirPivots) {
   EXPECT_EQ(stray, 0);
 }
 
+TEST(View, TheSelectedJointIsMarkedInTheImageAndNothingElse) {
+  REQUIRE_XVFB();
+  TempDir dir("view_highlight");
+  // spp 2: both screenshots show the converged image, so only the
+  // selection can tell them apart.
+  write_bytes(dir.file("s.txt"), "ui off\nwait 2\ncamera\nscreenshot " + dir.file("plain.png") +
+                                     "\nselect knee_l\nscreenshot " + dir.file("sel.png") + "\nquit\n");
+  const RunResult r = run_view({data_file("test.skel"), "--width", "320", "--height", "240", "--spp", "2", "--script",
+                                dir.file("s.txt")},
+                               dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const Camera cam = printed_camera(r.out);
+  const test_support::Image plain = read_image(dir.file("plain.png")), sel = read_image(dir.file("sel.png"));
+  ASSERT_TRUE(plain.ok && sel.ok);
+  auto skeleton = test_support::load_sample("test.skel");
+  const int knee = 3;
+  ASSERT_EQ(skeleton->joints[knee].name, "knee_l");
+  const skel::Joint& j = skeleton->joints[knee];
+  const glm::dmat4 world = skel::world_from_joints(*skeleton)[knee];
+  // The shin's box on screen: the rectangle round its eight corners.
+  glm::dvec2 lo(1e9), hi(-1e9);
+  for (int c = 0; c < 8; ++c) {
+    const glm::dvec3 local((c & 1) ? j.box_max.x : j.box_min.x, (c & 2) ? j.box_max.y : j.box_min.y,
+                           (c & 4) ? j.box_max.z : j.box_min.z);
+    const glm::dvec2 px = project(cam, 320, 240, glm::dvec3(world * glm::dvec4(local, 1.0)));
+    lo = glm::min(lo, px);
+    hi = glm::max(hi, px);
+  }
+  ASSERT_GT(hi.x - lo.x, 6.0);
+  ASSERT_GT(hi.y - lo.y, 12.0);
+  // The label: a dot on the pivot and the name to its right, one line high.
+  const glm::dvec2 pivot = project(cam, 320, 240, glm::dvec3(world[3]));
+  auto in_label = [&](int x, int y) { return x >= pivot.x - 4 && x <= pivot.x + 60 && y >= pivot.y - 10 && y <= pivot.y + 10; };
+  int changed = 0, stray = 0;
+  for (int y = 0; y < 240; ++y)
+    for (int x = 0; x < 320; ++x) {
+      if (in_label(x, y) || rgb8(plain, x, y) == rgb8(sel, x, y)) continue;
+      ++changed;
+      // The box's pixels and a one-pixel ring round them (one more for
+      // the pixel centres at the rectangle's edge).
+      stray += x < lo.x - 2 || x > hi.x + 2 || y < lo.y - 2 || y > hi.y + 2;
+    }
+  EXPECT_EQ(stray, 0) << "pixels changed away from the selected joint";
+  EXPECT_GT(changed, int(0.5 * (hi.x - lo.x) * (hi.y - lo.y))) << "the shin is marked over most of its rectangle";
+  // Inside the box each colour is moved 40 % of the way to (255, 220, 80).
+  const glm::dvec3 highlight(255, 220, 80);
+  const glm::dvec2 centre = project(cam, 320, 240, box_centre(j, world));
+  int checked = 0;
+  for (int y = int(centre.y) - 2; y <= int(centre.y) + 2; ++y)
+    for (int x = int(centre.x) - 2; x <= int(centre.x) + 2; ++x) {
+      if (in_label(x, y)) continue;
+      const glm::dvec3 seen(rgb8(plain, x, y)), want = seen + 0.4 * (highlight - seen);
+      const glm::dvec3 got(rgb8(sel, x, y));
+      EXPECT_LE(glm::length(got - want), 1.8) << x << "," << y;
+      ++checked;
+    }
+  EXPECT_GT(checked, 10);
+}
+
 TEST(View, AnimationTimeInTheViewPosesAsARenderedFrame) {
   REQUIRE_XVFB();
   TempDir dir("view_anim");
