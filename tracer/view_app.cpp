@@ -339,14 +339,25 @@ struct App {
     // Over the image, under the panel.
     ImDrawList* dl = ImGui::GetBackgroundDrawList();
     const skel::Skeleton& sk = session.skeleton();
+    // Each label's rectangle (the dot, the name and its shadow), thinned so
+    // that none covers another: the selected joint's, then the nearest.
+    std::vector<JointLabel> all;
+    std::vector<LabelBox> boxes;
     for (const JointLabel& l : session.labels()) {
+      if (!labels && l.joint != session.selected()) continue;  // the selected joint is always named
+      const ImVec2 text = ImGui::CalcTextSize(sk.joints[size_t(l.joint)].name.c_str());
+      all.push_back(l);
+      boxes.push_back({l.joint, {l.pixel.x - 3.0f, l.pixel.y - 8.0f},
+                       {l.pixel.x + 5.0f + text.x, l.pixel.y - 7.0f + std::max(text.y, 11.0f)}, l.depth});
+    }
+    for (int i : place_labels(boxes, session.selected())) {
+      const JointLabel& l = all[size_t(i)];
       const bool sel = l.joint == session.selected();
-      if (!labels && !sel) continue;  // the selected joint is always named
       const ImVec2 p(l.pixel.x, l.pixel.y);
-      dl->AddCircleFilled(p, 2.5f, sel ? IM_COL32(255, 220, 80, 255) : IM_COL32(255, 255, 255, 220));
+      dl->AddCircleFilled(p, 2.5f, sel ? IM_COL32(kHighlight[0], kHighlight[1], kHighlight[2], 255) : IM_COL32(255, 255, 255, 220));
       const char* name = sk.joints[size_t(l.joint)].name.c_str();
       dl->AddText(ImVec2(p.x + 5, p.y - 7), IM_COL32(0, 0, 0, 200), name);
-      dl->AddText(ImVec2(p.x + 4, p.y - 8), sel ? IM_COL32(255, 220, 80, 255) : IM_COL32(255, 255, 255, 255), name);
+      dl->AddText(ImVec2(p.x + 4, p.y - 8), sel ? IM_COL32(kHighlight[0], kHighlight[1], kHighlight[2], 255) : IM_COL32(255, 255, 255, 255), name);
     }
   }
 

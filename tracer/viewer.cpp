@@ -388,6 +388,32 @@ void ViewSession::set_dof(int joint, skel::Dof dof, double value) {
   restart();
 }
 
+std::vector<int> place_labels(const std::vector<LabelBox>& boxes, int selected) {
+  std::vector<int> order(boxes.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = int(i);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+    const LabelBox &p = boxes[size_t(a)], &q = boxes[size_t(b)];
+    const bool ps = p.joint == selected, qs = q.joint == selected;
+    if (ps != qs) return ps;
+    if (p.depth != q.depth) return p.depth < q.depth;
+    return p.joint < q.joint;
+  });
+  std::vector<int> out;
+  for (int i : order) {
+    const LabelBox& b = boxes[size_t(i)];
+    bool free = true;
+    for (int k : out) {
+      const LabelBox& o = boxes[size_t(k)];
+      if (b.min.x < o.max.x && o.min.x < b.max.x && b.min.y < o.max.y && o.min.y < b.max.y) {
+        free = false;
+        break;
+      }
+    }
+    if (free || b.joint == selected) out.push_back(i);
+  }
+  return out;
+}
+
 std::vector<JointLabel> ViewSession::labels() const {
   std::vector<JointLabel> out;
   if (!skeleton_) return out;
@@ -400,7 +426,7 @@ std::vector<JointLabel> ViewSession::labels() const {
     if (!(z > 0)) continue;
     const float sx = glm::dot(d, f.right) / (z * f.tan_half_fov_y * f.aspect);
     const float sy = glm::dot(d, f.up) / (z * f.tan_half_fov_y);
-    out.push_back({int(j), {(sx + 1.0f) * 0.5f * float(f.width), (1.0f - sy) * 0.5f * float(f.height)}});
+    out.push_back({int(j), {(sx + 1.0f) * 0.5f * float(f.width), (1.0f - sy) * 0.5f * float(f.height)}, z});
   }
   return out;
 }

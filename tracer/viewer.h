@@ -70,7 +70,23 @@ constexpr float kHighlightTint = 0.4f;
 struct JointLabel {
   int joint = -1;
   glm::vec2 pixel = {0, 0};
+  float depth = 0;  // the pivot's distance along the view axis
 };
+
+// The rectangle a label covers on screen (window pixels, min inclusive,
+// max exclusive), and how near its joint is.
+struct LabelBox {
+  int joint = -1;
+  glm::vec2 min = {0, 0};
+  glm::vec2 max = {0, 0};
+  float depth = 0;
+};
+
+// Thins labels that would pile up: the indices into `boxes` of those to
+// draw, none overlapping another. The selected joint's label comes first
+// and is always drawn; then the nearer ones (smaller depth; ties by joint
+// index), each drawn unless it overlaps one already drawn.
+std::vector<int> place_labels(const std::vector<LabelBox>& boxes, int selected);
 
 class ViewSession {
  public:

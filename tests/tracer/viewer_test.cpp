@@ -269,6 +269,79 @@ TEST(ViewSession, LabelsSitOnTheProjectedPivots) {
   }
 }
 
+bool overlap(const tracer::LabelBox& a, const tracer::LabelBox& b) {
+  return a.min.x < b.max.x && b.min.x < a.max.x && a.min.y < b.max.y && b.min.y < a.max.y;
+}
+
+// Dragon's 81 labels as the window lays them out: a 7-pixel-wide character,
+// 13 pixels high, right of the pivot.
+std::vector<tracer::LabelBox> label_boxes(const tracer::ViewSession& s) {
+  std::vector<tracer::LabelBox> boxes;
+  for (const tracer::JointLabel& l : s.labels()) {
+    const float w = 7.0f * float(s.skeleton().joints[size_t(l.joint)].name.size());
+    boxes.push_back({l.joint, {l.pixel.x - 3, l.pixel.y - 8}, {l.pixel.x + 5 + w, l.pixel.y + 6}, l.depth});
+  }
+  return boxes;
+}
+
+TEST(ViewLabels, CrowdedLabelsAreThinnedSoThatNoneOverlaps) {
+  tracer::ViewSettings settings = small();
+  settings.width = 640;
+  settings.height = 360;
+  tracer::ViewSession s(settings);
+  ASSERT_TRUE(s.load(data_file("dragon.skel"))) << s.error();
+  const std::vector<tracer::LabelBox> boxes = label_boxes(s);
+  ASSERT_EQ(boxes.size(), 81u);
+  // The label depth is the pivot's distance along the view axis.
+  const auto world = skel::world_from_joints(s.skeleton());
+  const glm::dvec3 fwd = glm::normalize(s.camera().look_at - s.camera().position);
+  for (const tracer::LabelBox& b : boxes)
+    EXPECT_NEAR(b.depth, glm::dot(glm::dvec3(world[size_t(b.joint)][3]) - s.camera().position, fwd), 1e-3);
+  int crowded = 0;  // labels that overlap some other one
+  for (size_t a = 0; a < boxes.size(); ++a)
+    for (size_t b = 0; b < boxes.size(); ++b)
+      if (a != b && overlap(boxes[a], boxes[b])) {
+        ++crowded;
+        break;
+      }
+  ASSERT_GT(crowded, 40) << "the test needs a clump";
+
+  // The selected joint: the one whose label the most others cover.
+  int selected = -1, most = -1;
+  for (size_t a = 0; a < boxes.size(); ++a) {
+    int n = 0;
+    for (size_t b = 0; b < boxes.size(); ++b) n += a != b && overlap(boxes[a], boxes[b]);
+    if (n > most) most = n, selected = boxes[a].joint;
+  }
+  for (int sel : {-1, selected}) {
+    SCOPED_TRACE(sel);
+    const std::vector<int> drawn = tracer::place_labels(boxes, sel);
+    std::vector<bool> is_drawn(boxes.size(), false);
+    for (int i : drawn) is_drawn[size_t(i)] = true;
+    for (size_t a = 0; a < drawn.size(); ++a)
+      for (size_t b = a + 1; b < drawn.size(); ++b)
+        EXPECT_FALSE(overlap(boxes[size_t(drawn[a])], boxes[size_t(drawn[b])]))
+            << boxes[size_t(drawn[a])].joint << " and " << boxes[size_t(drawn[b])].joint;
+    if (sel >= 0) {
+      bool has = false;
+      for (int i : drawn) has |= boxes[size_t(i)].joint == sel;
+      EXPECT_TRUE(has) << "the selected joint is always named";
+    }
+    // Each label left out is covered by one drawn that comes before it:
+    // the selected one, or one nearer.
+    for (size_t a = 0; a < boxes.size(); ++a) {
+      if (is_drawn[a]) continue;
+      bool reason = false;
+      for (int i : drawn)
+        reason |= overlap(boxes[a], boxes[size_t(i)]) &&
+                  (boxes[size_t(i)].joint == sel || boxes[size_t(i)].depth <= boxes[a].depth);
+      EXPECT_TRUE(reason) << "joint " << boxes[a].joint << " was left out for nothing";
+    }
+    EXPECT_GT(drawn.size(), 8u);
+    EXPECT_LT(drawn.size(), boxes.size());
+  }
+}
+
 // Gives `path` a modification time `seconds` after its current one, so a
 // rewrite is seen as a change whatever the file system's clock resolution.
 void bump_mtime(const std::string& path, int seconds) {
