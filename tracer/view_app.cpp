@@ -251,9 +251,21 @@ struct App {
     if (ImGui::IsKeyPressed(GLFW_KEY_Q, false) || ImGui::IsKeyPressed(GLFW_KEY_ESCAPE, false)) quit = true;
   }
 
+  // Puts the next widget, a button (or with `extra`, a checkbox) showing
+  // `label`, on the line of the last one if it fits there, so that rows of
+  // buttons wrap in a narrow panel.
+  static void flow(const char* label, float extra = 0) {
+    const ImGuiStyle& st = ImGui::GetStyle();
+    const float w = ImGui::CalcTextSize(label).x + 2 * st.FramePadding.x + extra;
+    const float right = ImGui::GetWindowPos().x + ImGui::GetWindowContentRegionMax().x;
+    if (ImGui::GetItemRectMax().x + st.ItemSpacing.x + w <= right) ImGui::SameLine();
+  }
+
   void draw_panel() {
-    ImGui::SetNextWindowPos(ImVec2(8, 8), ImGuiCond_FirstUseEver);
-    ImGui::SetNextWindowSizeConstraints(ImVec2(340, 0), ImVec2(340, float(session.settings().height) - 16));
+    const PanelLayout layout =
+        panel_layout(session.settings().width, session.settings().height, ImGui::GetFontSize());
+    ImGui::SetNextWindowPos(ImVec2(layout.x, layout.y), ImGuiCond_FirstUseEver);
+    ImGui::SetNextWindowSizeConstraints(ImVec2(layout.width, 0), ImVec2(layout.width, layout.max_height));
     ImGui::SetNextWindowBgAlpha(0.8f);
     ImGui::Begin("skelray view", nullptr, ImGuiWindowFlags_AlwaysAutoResize);
     ImGui::TextWrapped("%s", session.path().c_str());
@@ -271,22 +283,27 @@ struct App {
       ImGui::SetKeyboardFocusHere();
       focus_path = false;
     }
+    // Widgets take the panel's width less room for their labels.
+    ImGui::PushItemWidth(-4.0f * ImGui::GetFontSize());
+    const float load_width = ImGui::CalcTextSize("Load").x + 2 * ImGui::GetStyle().FramePadding.x;
+    ImGui::SetNextItemWidth(-load_width - ImGui::GetStyle().ItemSpacing.x);
     const bool entered = ImGui::InputText("##path", path_input, sizeof path_input, ImGuiInputTextFlags_EnterReturnsTrue);
     ImGui::SameLine();
     if (ImGui::Button("Load") || entered) load(path_input);
     if (ImGui::Button("Front")) session.set_view(scene::View::kFront), note_input();
-    ImGui::SameLine();
+    flow("Side");
     if (ImGui::Button("Side")) session.set_view(scene::View::kLeft), note_input();
-    ImGui::SameLine();
+    flow("Top");
     if (ImGui::Button("Top")) session.set_view(scene::View::kTop), note_input();
-    ImGui::SameLine();
+    flow("3/4");
     if (ImGui::Button("3/4")) session.set_view(scene::View::kThreeQuarter), note_input();
-    ImGui::SameLine();
+    flow("Frame");
     if (ImGui::Button("Frame")) session.frame(), note_input();
+    flow("Camera");
     if (ImGui::Button("Camera")) print_camera();
-    ImGui::SameLine();
+    flow("Save");
     if (ImGui::Button("Save")) save(next_save_base(session.path()));
-    ImGui::SameLine();
+    flow("Labels", ImGui::GetFrameHeight() + ImGui::GetStyle().ItemInnerSpacing.x);
     ImGui::Checkbox("Labels", &labels);
     if (!camera_text.empty()) ImGui::TextWrapped("%s", camera_text.c_str());
     if (!message.empty()) ImGui::TextWrapped("%s", message.c_str());
@@ -322,16 +339,20 @@ struct App {
           const float lo = float(unlimited ? std::max(s.min, s.value - span) : s.min);
           const float hi = float(unlimited ? std::min(s.max, s.value + span) : s.max);
           float v = float(s.value);
+          // The limits inside the slider, not a line each: the panel stays short.
+          char format[64];
+          if (unlimited) std::snprintf(format, sizeof format, "%%.4f");
+          else std::snprintf(format, sizeof format, "%%.4f [%.3g, %.3g]", s.min, s.max);
           ImGui::PushID(d);
-          if (ImGui::SliderFloat(dof_name(static_cast<skel::Dof>(d)), &v, lo, hi, "%.4f", ImGuiSliderFlags_AlwaysClamp))
+          if (ImGui::SliderFloat(dof_name(static_cast<skel::Dof>(d)), &v, lo, hi, format, ImGuiSliderFlags_AlwaysClamp))
             session.set_dof(sel, static_cast<skel::Dof>(d), double(v)), note_input();
+          if (unlimited && ImGui::IsItemHovered()) ImGui::SetTooltip("unlimited");
           ImGui::PopID();
-          if (unlimited) ImGui::TextDisabled("  unlimited");
-          else ImGui::TextDisabled("  limits [%.4g, %.4g]", s.min, s.max);
         }
       }
     }
-    if (ImGui::CollapsingHeader("Keys")) ImGui::TextUnformatted(kHelp);
+    if (ImGui::CollapsingHeader("Keys")) ImGui::TextWrapped("%s", kHelp);
+    ImGui::PopItemWidth();
     ImGui::End();
   }
 

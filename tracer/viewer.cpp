@@ -388,6 +388,14 @@ void ViewSession::set_dof(int joint, skel::Dof dof, double value) {
   restart();
 }
 
+PanelLayout panel_layout(int width, int height, float font_px) {
+  PanelLayout p;
+  const float w = float(std::max(width, 1)), h = float(std::max(height, 1));
+  p.width = std::min(std::clamp(0.3f * w, 16.0f * font_px, 26.0f * font_px), 0.5f * w);
+  p.max_height = std::max(1.0f, std::min(h - 2.0f * p.y, w * h / (3.0f * p.width)));
+  return p;
+}
+
 std::vector<int> place_labels(const std::vector<LabelBox>& boxes, int selected) {
   std::vector<int> order(boxes.size());
   for (size_t i = 0; i < order.size(); ++i) order[i] = int(i);

@@ -66,6 +66,21 @@ constexpr uint8_t kHighlight[3] = {255, 220, 80};
 // display values): shown = seen + kHighlightTint * (kHighlight - seen).
 constexpr float kHighlightTint = 0.4f;
 
+// Where the window's panel goes and how large it may grow, in window pixels.
+struct PanelLayout {
+  float x = 8;
+  float y = 8;
+  float width = 0;       // the panel is this wide
+  float max_height = 0;  // and at most this high (it scrolls beyond)
+};
+
+// The panel's layout for a width×height window and a font `font_px` high:
+// 30 % of the width, kept between 16 and 26 font heights (a line of its
+// text) but at most half the window; as high as the window allows less a
+// margin, but never over a third of the window's area, so the image stays
+// visible however small the window is made.
+PanelLayout panel_layout(int width, int height, float font_px);
+
 // A joint's name where the view draws it, in window pixels.
 struct JointLabel {
   int joint = -1;

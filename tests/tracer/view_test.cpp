@@ -369,6 +369,32 @@ TEST(View, TheSelectedJointIsMarkedInTheImageAndNothingElse) {
   EXPECT_GT(checked, 10);
 }
 
+TEST(View, AtASmallWindowThePanelCoversLessThanAThird) {
+  REQUIRE_XVFB();
+  TempDir dir("view_panel");
+  // A selected joint gives the panel its tallest content (the DOF sliders).
+  // spp 2: both screenshots show the same converged image.
+  write_bytes(dir.file("s.txt"), "select #40\nui off\nwait 2\nscreenshot " + dir.file("off.png") +
+                                     "\nui on\nwait 0\nscreenshot " + dir.file("on.png") + "\nquit\n");
+  const RunResult r = run_view({data_file("dragon.skel"), "--width", "640", "--height", "360", "--spp", "2",
+                                "--script", dir.file("s.txt")},
+                               dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const test_support::Image off = read_image(dir.file("off.png")), on = read_image(dir.file("on.png"));
+  ASSERT_TRUE(off.ok && on.ok);
+  int x0 = 640, y0 = 360, x1 = -1, y1 = -1;
+  for (int y = 0; y < 360; ++y)
+    for (int x = 0; x < 640; ++x)
+      if (rgb8(off, x, y) != rgb8(on, x, y)) x0 = std::min(x0, x), y0 = std::min(y0, y), x1 = std::max(x1, x), y1 = std::max(y1, y);
+  ASSERT_GE(x1, 0) << "the panel shows";
+  // The panel (all the pixels it changed) at the top left, 16 lines of
+  // 13 pixels wide, no more than a third of the window, the right half free.
+  EXPECT_GE(x0, 7);
+  EXPECT_GE(y0, 7);
+  EXPECT_LE(x1, 8 + 208);
+  EXPECT_LE(double(x1 - x0 + 1) * (y1 - y0 + 1), 640.0 * 360 / 3) << x0 << "," << y0 << " to " << x1 << "," << y1;
+}
+
 TEST(View, AnimationTimeInTheViewPosesAsARenderedFrame) {
   REQUIRE_XVFB();
   TempDir dir("view_anim");

@@ -342,6 +342,29 @@ TEST(ViewLabels, CrowdedLabelsAreThinnedSoThatNoneOverlaps) {
   }
 }
 
+TEST(ViewPanel, ThePanelLeavesMostOfTheWindowToTheImage) {
+  // 640×360 with the 13-pixel font: 30 % of 640 is 192, under the 16 lines'
+  // 208, so 208 wide; 360 - 2·8 = 344 high, under 640·360 / (3·208) = 369.
+  tracer::PanelLayout p = tracer::panel_layout(640, 360, 13);
+  EXPECT_FLOAT_EQ(p.width, 208);
+  EXPECT_FLOAT_EQ(p.max_height, 344);
+  EXPECT_FLOAT_EQ(p.x, 8);
+  EXPECT_FLOAT_EQ(p.y, 8);
+  // 1920×1080: 576 is over 26 lines (338).
+  EXPECT_FLOAT_EQ(tracer::panel_layout(1920, 1080, 13).width, 338);
+  // 320×180: at most half the width, 160; then a third of the area is 120 high.
+  p = tracer::panel_layout(320, 180, 13);
+  EXPECT_FLOAT_EQ(p.width, 160);
+  EXPECT_FLOAT_EQ(p.max_height, 120);
+  for (int w : {320, 480, 640, 960, 1280, 1920, 3840})
+    for (int h : {180, 240, 360, 540, 720, 1080, 2160}) {
+      p = tracer::panel_layout(w, h, 13);
+      EXPECT_LE(p.width * p.max_height, double(w) * h / 3 * (1 + 1e-6)) << w << "x" << h;
+      EXPECT_LE(p.width, 0.5 * w) << w << "x" << h;
+      EXPECT_LE(p.y + p.max_height, h) << w << "x" << h;
+    }
+}
+
 // Gives `path` a modification time `seconds` after its current one, so a
 // rewrite is seen as a change whatever the file system's clock resolution.
 void bump_mtime(const std::string& path, int seconds) {
