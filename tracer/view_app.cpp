@@ -522,8 +522,8 @@ struct App {
       // A screenshot shows a rendered image: it waits for a full pass of
       // what is on screen, never the preview.
       if (!screenshot.empty() && shown_in_full()) take_screenshot();
-      if (screenshot_mode && (passes >= options.after || session.converged()) && next_command >= script.size() &&
-          !latency_pending) {
+      if (screenshot_mode && (passes >= options.after || session.converged()) && shown_in_full() &&
+          next_command >= script.size() && !latency_pending) {
         screenshot = options.screenshot;
         take_screenshot();
         quit = true;

@@ -13,7 +13,7 @@ struct ViewOptions {
   std::vector<std::string> files = {};  // shown one after another (N / P keys)
   ViewSettings settings = {};
   std::string screenshot = {};  // save the window's pixels here after `after` passes, then quit
-  int after = 16;
+  int after = 16;               // (0: the first full pass; never the preview)
   std::string script = {};      // a view script (viewer.h) run in the window
   bool no_ui = false;           // start with the panel hidden (H toggles it)
   bool quiet = false;

@@ -30,7 +30,9 @@ constexpr double kMaxScriptZoom = 1e6;
 // Commands: orbit YAW PITCH | pan DX DY | zoom FACTOR | view NAME | frame |
 // select JOINT | click X Y | dof JOINT DOF VALUE (JOINT: a name or #N) | time T | play | pause |
 // wait PASSES (0: the next frame) | load FILE | labels on|off | ui on|off | camera | save BASE |
-// screenshot FILE.png | quit. A wrong verb, count or number (not a finite
+// screenshot FILE.png | quit. (Run in the window, view_app.cpp: a pass is a
+// sweep over the full image, counted while playing too; a screenshot
+// waits for one of what is shown.) A wrong verb, count or number (not a finite
 // decimal, a zoom factor outside [1/kMaxScriptZoom, kMaxScriptZoom], a
 // count of passes that is not a whole number from 0 to 1000000) is one
 // located error in `diag` (SCRIPT:LINE:COL) and nothing is returned; it

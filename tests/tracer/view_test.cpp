@@ -475,6 +475,22 @@ TEST(View, WaitCountsPassesWhilePlaying) {
   }
 }
 
+// The aligned 4×4 blocks of `img` with more than one colour. The preview
+// (--preview-scale 4) is enlarged by pixel repetition, so it has none; a
+// pass at full size has them wherever an outline or a shadow crosses one.
+int mixed_blocks(const test_support::Image& img) {
+  EXPECT_TRUE(img.ok);
+  int mixed = 0;
+  for (int by = 0; by + 4 <= img.height; by += 4)
+    for (int bx = 0; bx + 4 <= img.width; bx += 4) {
+      bool uniform = true;
+      for (int y = by; y < by + 4; ++y)
+        for (int x = bx; x < bx + 4; ++x) uniform &= rgb8(img, x, y) == rgb8(img, bx, by);
+      mixed += !uniform;
+    }
+  return mixed;
+}
+
 TEST(View, AScreenshotAfterPauseIsARenderedPassNotThePreview) {
   REQUIRE_XVFB();
   TempDir dir("view_play_shot");
@@ -484,20 +500,13 @@ TEST(View, AScreenshotAfterPauseIsARenderedPassNotThePreview) {
                                            dir.file("s.txt")},
                                       dir);
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  const test_support::Image img = read_image(dir.file("shot.png"));
-  ASSERT_TRUE(img.ok);
-  // The preview is enlarged by pixel repetition: every aligned 4×4 block is
-  // one colour. A pass at full size has edges inside blocks wherever the
-  // wasp's outline or its shadow crosses them.
-  int mixed = 0;
-  for (int by = 0; by < 240; by += 4)
-    for (int bx = 0; bx < 320; bx += 4) {
-      bool uniform = true;
-      for (int y = by; y < by + 4; ++y)
-        for (int x = bx; x < bx + 4; ++x) uniform &= rgb8(img, x, y) == rgb8(img, bx, by);
-      mixed += !uniform;
-    }
-  EXPECT_GT(mixed, 40) << "blocks with more than one colour";
+  EXPECT_GT(mixed_blocks(read_image(dir.file("shot.png"))), 40) << "blocks with more than one colour";
+  // So does --screenshot with --after 0 (the first full pass).
+  const RunResult first = run_view_within(60, {data_file("wasp.skel"), "--width", "320", "--height", "240", "--no-ui",
+                                               "--screenshot", dir.file("first.png"), "--after", "0"},
+                                          dir);
+  ASSERT_EQ(first.exit_code, 0) << first.err;
+  EXPECT_GT(mixed_blocks(read_image(dir.file("first.png"))), 40) << "blocks with more than one colour";
 }
 
 TEST(View, BadInputIsRefusedBeforeAWindowOpens) {
