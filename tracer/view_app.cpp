@@ -67,6 +67,7 @@ struct App {
   ViewSession session;
   GLFWwindow* window = nullptr;
   GLuint texture = 0;
+  uint64_t uploaded_version = ~uint64_t{0};  // the session's display_version() in the texture
   bool ui = true;
   bool labels = false;
   bool playing = false;
@@ -93,6 +94,10 @@ struct App {
   std::vector<double> latencies;
   bool started = false;  // a first frame has been shown
   int passes = 0;  // progressive passes (sweeps of the whole image) since the last input
+
+  // Whether every pixel of the image shown has a sample of the current
+  // scene at full size (a finished pass, not the preview).
+  bool shown_in_full() const { return !session.restarting() && session.samples() >= 1; }
 
   void note_input() {
     // Before the first frame is shown the time would be the start-up's.
@@ -246,9 +251,21 @@ struct App {
     if (ImGui::IsKeyPressed(GLFW_KEY_Q, false) || ImGui::IsKeyPressed(GLFW_KEY_ESCAPE, false)) quit = true;
   }
 
+  // Puts the next widget, a button (or with `extra`, a checkbox) showing
+  // `label`, on the line of the last one if it fits there, so that rows of
+  // buttons wrap in a narrow panel.
+  static void flow(const char* label, float extra = 0) {
+    const ImGuiStyle& st = ImGui::GetStyle();
+    const float w = ImGui::CalcTextSize(label).x + 2 * st.FramePadding.x + extra;
+    const float right = ImGui::GetWindowPos().x + ImGui::GetWindowContentRegionMax().x;
+    if (ImGui::GetItemRectMax().x + st.ItemSpacing.x + w <= right) ImGui::SameLine();
+  }
+
   void draw_panel() {
-    ImGui::SetNextWindowPos(ImVec2(8, 8), ImGuiCond_FirstUseEver);
-    ImGui::SetNextWindowSizeConstraints(ImVec2(340, 0), ImVec2(340, float(session.settings().height) - 16));
+    const PanelLayout layout =
+        panel_layout(session.settings().width, session.settings().height, ImGui::GetFontSize());
+    ImGui::SetNextWindowPos(ImVec2(layout.x, layout.y), ImGuiCond_FirstUseEver);
+    ImGui::SetNextWindowSizeConstraints(ImVec2(layout.width, 0), ImVec2(layout.width, layout.max_height));
     ImGui::SetNextWindowBgAlpha(0.8f);
     ImGui::Begin("skelray view", nullptr, ImGuiWindowFlags_AlwaysAutoResize);
     ImGui::TextWrapped("%s", session.path().c_str());
@@ -266,22 +283,27 @@ struct App {
       ImGui::SetKeyboardFocusHere();
       focus_path = false;
     }
+    // Widgets take the panel's width less room for their labels.
+    ImGui::PushItemWidth(-4.0f * ImGui::GetFontSize());
+    const float load_width = ImGui::CalcTextSize("Load").x + 2 * ImGui::GetStyle().FramePadding.x;
+    ImGui::SetNextItemWidth(-load_width - ImGui::GetStyle().ItemSpacing.x);
     const bool entered = ImGui::InputText("##path", path_input, sizeof path_input, ImGuiInputTextFlags_EnterReturnsTrue);
     ImGui::SameLine();
     if (ImGui::Button("Load") || entered) load(path_input);
     if (ImGui::Button("Front")) session.set_view(scene::View::kFront), note_input();
-    ImGui::SameLine();
+    flow("Side");
     if (ImGui::Button("Side")) session.set_view(scene::View::kLeft), note_input();
-    ImGui::SameLine();
+    flow("Top");
     if (ImGui::Button("Top")) session.set_view(scene::View::kTop), note_input();
-    ImGui::SameLine();
+    flow("3/4");
     if (ImGui::Button("3/4")) session.set_view(scene::View::kThreeQuarter), note_input();
-    ImGui::SameLine();
+    flow("Frame");
     if (ImGui::Button("Frame")) session.frame(), note_input();
+    flow("Camera");
     if (ImGui::Button("Camera")) print_camera();
-    ImGui::SameLine();
+    flow("Save");
     if (ImGui::Button("Save")) save(next_save_base(session.path()));
-    ImGui::SameLine();
+    flow("Labels", ImGui::GetFrameHeight() + ImGui::GetStyle().ItemInnerSpacing.x);
     ImGui::Checkbox("Labels", &labels);
     if (!camera_text.empty()) ImGui::TextWrapped("%s", camera_text.c_str());
     if (!message.empty()) ImGui::TextWrapped("%s", message.c_str());
@@ -317,16 +339,20 @@ struct App {
           const float lo = float(unlimited ? std::max(s.min, s.value - span) : s.min);
           const float hi = float(unlimited ? std::min(s.max, s.value + span) : s.max);
           float v = float(s.value);
+          // The limits inside the slider, not a line each: the panel stays short.
+          char format[64];
+          if (unlimited) std::snprintf(format, sizeof format, "%%.4f");
+          else std::snprintf(format, sizeof format, "%%.4f [%.3g, %.3g]", s.min, s.max);
           ImGui::PushID(d);
-          if (ImGui::SliderFloat(dof_name(static_cast<skel::Dof>(d)), &v, lo, hi, "%.4f", ImGuiSliderFlags_AlwaysClamp))
+          if (ImGui::SliderFloat(dof_name(static_cast<skel::Dof>(d)), &v, lo, hi, format, ImGuiSliderFlags_AlwaysClamp))
             session.set_dof(sel, static_cast<skel::Dof>(d), double(v)), note_input();
+          if (unlimited && ImGui::IsItemHovered()) ImGui::SetTooltip("unlimited");
           ImGui::PopID();
-          if (unlimited) ImGui::TextDisabled("  unlimited");
-          else ImGui::TextDisabled("  limits [%.4g, %.4g]", s.min, s.max);
         }
       }
     }
-    if (ImGui::CollapsingHeader("Keys")) ImGui::TextUnformatted(kHelp);
+    if (ImGui::CollapsingHeader("Keys")) ImGui::TextWrapped("%s", kHelp);
+    ImGui::PopItemWidth();
     ImGui::End();
   }
 
@@ -334,14 +360,25 @@ struct App {
     // Over the image, under the panel.
     ImDrawList* dl = ImGui::GetBackgroundDrawList();
     const skel::Skeleton& sk = session.skeleton();
+    // Each label's rectangle (the dot, the name and its shadow), thinned so
+    // that none covers another: the selected joint's, then the nearest.
+    std::vector<JointLabel> all;
+    std::vector<LabelBox> boxes;
     for (const JointLabel& l : session.labels()) {
+      if (!labels && l.joint != session.selected()) continue;  // the selected joint is always named
+      const ImVec2 text = ImGui::CalcTextSize(sk.joints[size_t(l.joint)].name.c_str());
+      all.push_back(l);
+      boxes.push_back({l.joint, {l.pixel.x - 3.0f, l.pixel.y - 8.0f},
+                       {l.pixel.x + 5.0f + text.x, l.pixel.y - 7.0f + std::max(text.y, 11.0f)}, l.depth});
+    }
+    for (int i : place_labels(boxes, session.selected())) {
+      const JointLabel& l = all[size_t(i)];
       const bool sel = l.joint == session.selected();
-      if (!labels && !sel) continue;  // the selected joint is always named
       const ImVec2 p(l.pixel.x, l.pixel.y);
-      dl->AddCircleFilled(p, 2.5f, sel ? IM_COL32(255, 220, 80, 255) : IM_COL32(255, 255, 255, 220));
+      dl->AddCircleFilled(p, 2.5f, sel ? IM_COL32(kHighlight[0], kHighlight[1], kHighlight[2], 255) : IM_COL32(255, 255, 255, 220));
       const char* name = sk.joints[size_t(l.joint)].name.c_str();
       dl->AddText(ImVec2(p.x + 5, p.y - 7), IM_COL32(0, 0, 0, 200), name);
-      dl->AddText(ImVec2(p.x + 4, p.y - 8), sel ? IM_COL32(255, 220, 80, 255) : IM_COL32(255, 255, 255, 255), name);
+      dl->AddText(ImVec2(p.x + 4, p.y - 8), sel ? IM_COL32(kHighlight[0], kHighlight[1], kHighlight[2], 255) : IM_COL32(255, 255, 255, 255), name);
     }
   }
 
@@ -382,6 +419,7 @@ struct App {
   }
 
   void upload() {
+    uploaded_version = session.display_version();
     const int w = session.settings().width, h = session.settings().height;
     glBindTexture(GL_TEXTURE_2D, texture);
     glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
@@ -433,12 +471,18 @@ struct App {
           note_input();
         }
       }
-      if (playing && session.has_animation()) {
+      // Playing moves the clock on only once the pose shown has had a full
+      // pass (every pixel a sample at full size), so that a played frame is
+      // a rendered image and not just the preview, and so that passes, which
+      // `wait` counts, go on while playing; a slow scene drops frames. A
+      // screenshot the script asked for holds the clock until it is taken.
+      if (playing && session.has_animation() && shown_in_full() && screenshot.empty()) {
         double t = session.time() + std::chrono::duration<double>(now - last_tick).count();
         if (t > session.time_end()) t = session.time_start();
         session.set_time(t);
+        last_tick = now;
       }
-      last_tick = now;
+      if (!playing) last_tick = now;
       run_script();
       if (quit) break;
       // A resized window renders at its new size (in window units, so a
@@ -462,7 +506,7 @@ struct App {
       const bool was_restart = session.restarting();
       const int before = session.samples();
       const bool rendered = session.step();
-      if (rendered) upload();
+      if (session.display_version() != uploaded_version) upload();
       if (session.samples() > before) {
         // A sweep over the whole image finished: one progressive pass.
         ++passes;
@@ -475,9 +519,11 @@ struct App {
         latencies.push_back(std::chrono::duration<double, std::milli>(Clock::now() - input_time).count());
         latency_pending = false;
       }
-      if (!screenshot.empty()) take_screenshot();
-      if (screenshot_mode && (passes >= options.after || session.converged()) && next_command >= script.size() &&
-          !latency_pending) {
+      // A screenshot shows a rendered image: it waits for a full pass of
+      // what is on screen, never the preview.
+      if (!screenshot.empty() && shown_in_full()) take_screenshot();
+      if (screenshot_mode && (passes >= options.after || session.converged()) && shown_in_full() &&
+          next_command >= script.size() && !latency_pending) {
         screenshot = options.screenshot;
         take_screenshot();
         quit = true;

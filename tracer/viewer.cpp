@@ -161,6 +161,8 @@ ViewSession::ViewSession(const ViewSettings& settings)
   display_.assign(size_t(settings_.width) * size_t(settings_.height) * 4, 0);
   table_ = make_display_table(look_tone_map(settings_));  // as `render` writes a PNG
   exposure_ = float(std::exp2(settings_.exposure));
+  // An unknown name stays front here; check_settings refuses it.
+  parse_view_option(settings_.view, standard_view_);
 }
 
 std::string ViewSession::check_settings() const {
@@ -168,6 +170,8 @@ std::string ViewSession::check_settings() const {
     return "--width and --height must be between 16 and 8192";
   if (settings_.spp < 1 || settings_.spp > 1 << 16) return "--spp must be between 1 and 65536";
   if (std::string err = check_threads(settings_.threads); !err.empty()) return err;
+  scene::View view;
+  if (std::string err = parse_view_option(settings_.view, view); !err.empty()) return err;
   return check_look(settings_);
 }
 
@@ -346,6 +350,32 @@ int ViewSession::pick(double x, double y) const {
   return scene::pick_joint(*scene_, f.origin, f.direction(float(x), float(y)));
 }
 
+void ViewSession::select(int joint) {
+  if (joint == selected_) return;
+  selected_ = joint;
+  update_display(0, settings_.height);
+}
+
+void ViewSession::pick_rows(const scene::CameraFrame& f, int row_begin, int row_end, std::vector<int>& ids) const {
+  ids.resize(size_t(f.width) * size_t(f.height), -1);
+  scene::parallel_for(tbb::blocked_range<int>(row_begin, row_end), [&](const tbb::blocked_range<int>& rows) {
+    for (int y = rows.begin(); y != rows.end(); ++y)
+      for (int x = 0; x < f.width; ++x)
+        ids[size_t(y) * size_t(f.width) + size_t(x)] =
+            scene::pick_joint(*scene_, f.origin, f.direction(float(x) + 0.5f, float(y) + 0.5f));
+  });
+}
+
+int ViewSession::shown_joint(int x, int y) const {
+  const int w = settings_.width;
+  const bool full = samples_ > 0 || y < band_row_;
+  if (full) return ids_.empty() ? -1 : ids_[size_t(y) * size_t(w) + size_t(x)];
+  if (preview_ids_.empty()) return -1;
+  const int s = settings_.preview_scale;
+  const int px = std::min(x / s, preview_.width - 1), py = std::min(y / s, preview_.height - 1);
+  return preview_ids_[size_t(py) * size_t(preview_.width) + size_t(px)];
+}
+
 int ViewSession::find_joint(const std::string& name) const { return skeleton_ ? tracer::find_joint(*skeleton_, name) : -1; }
 
 void ViewSession::set_dof(int joint, skel::Dof dof, double value) {
@@ -356,6 +386,40 @@ void ViewSession::set_dof(int joint, skel::Dof dof, double value) {
   if (j.dofs[dof].value == before) return;
   scene_dirty_ = true;
   restart();
+}
+
+PanelLayout panel_layout(int width, int height, float font_px) {
+  PanelLayout p;
+  const float w = float(std::max(width, 1)), h = float(std::max(height, 1));
+  p.width = std::min(std::clamp(0.3f * w, 16.0f * font_px, 26.0f * font_px), 0.5f * w);
+  p.max_height = std::max(1.0f, std::min(h - 2.0f * p.y, w * h / (3.0f * p.width)));
+  return p;
+}
+
+std::vector<int> place_labels(const std::vector<LabelBox>& boxes, int selected) {
+  std::vector<int> order(boxes.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = int(i);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+    const LabelBox &p = boxes[size_t(a)], &q = boxes[size_t(b)];
+    const bool ps = p.joint == selected, qs = q.joint == selected;
+    if (ps != qs) return ps;
+    if (p.depth != q.depth) return p.depth < q.depth;
+    return p.joint < q.joint;
+  });
+  std::vector<int> out;
+  for (int i : order) {
+    const LabelBox& b = boxes[size_t(i)];
+    bool free = true;
+    for (int k : out) {
+      const LabelBox& o = boxes[size_t(k)];
+      if (b.min.x < o.max.x && o.min.x < b.max.x && b.min.y < o.max.y && o.min.y < b.max.y) {
+        free = false;
+        break;
+      }
+    }
+    if (free || b.joint == selected) out.push_back(i);
+  }
+  return out;
 }
 
 std::vector<JointLabel> ViewSession::labels() const {
@@ -370,7 +434,7 @@ std::vector<JointLabel> ViewSession::labels() const {
     if (!(z > 0)) continue;
     const float sx = glm::dot(d, f.right) / (z * f.tan_half_fov_y * f.aspect);
     const float sy = glm::dot(d, f.up) / (z * f.tan_half_fov_y);
-    out.push_back({int(j), {(sx + 1.0f) * 0.5f * float(f.width), (1.0f - sy) * 0.5f * float(f.height)}});
+    out.push_back({int(j), {(sx + 1.0f) * 0.5f * float(f.width), (1.0f - sy) * 0.5f * float(f.height)}, z});
   }
   return out;
 }
@@ -410,6 +474,9 @@ bool ViewSession::step() {
     st.spp = 1;
     scene::make_camera_frame(camera_, st.width, st.height, view_.camera);
     preview_ = render(view_, st, stats);
+    preview_ids_.clear();
+    pick_rows(view_.camera, 0, st.height, preview_ids_);
+    ids_.assign(size_t(w) * size_t(h), -1);
     sum_.assign(size_t(w) * size_t(h), glm::vec3(0));
     samples_ = 0;
     band_row_ = 0;
@@ -435,6 +502,9 @@ bool ViewSession::step() {
     view_.camera = full;
     const auto t0 = std::chrono::steady_clock::now();
     const Film film = render(view_, st, stats);
+    // The first sweep also finds the joint each pixel shows (one ray a
+    // pixel), for the selection's marking.
+    if (samples_ == 0) pick_rows(full, st.row_begin, st.row_end, ids_);
     const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     row_seconds_ = sec / (double(st.row_end - st.row_begin) * n);
     const size_t first = size_t(st.row_begin) * size_t(w), last = size_t(st.row_end) * size_t(w);
@@ -442,7 +512,8 @@ bool ViewSession::step() {
       for (size_t i = r.begin(); i != r.end(); ++i) sum_[i] += glm::vec3(film.rgba[i]) * float(n);
     });
     band_row_ = st.row_end;
-    update_display(st.row_begin, st.row_end);
+    // A row either side too: the selection's ring there depends on these rows.
+    update_display(std::max(0, st.row_begin - 1), std::min(h, st.row_end + 1));
     if (band_row_ >= h) {
       band_row_ = 0;
       samples_ += n;
@@ -463,6 +534,8 @@ std::vector<glm::vec3> ViewSession::linear() const {
 
 void ViewSession::update_display(int row_begin, int row_end) {
   const int w = settings_.width;
+  if (preview_.width == 0) return;  // nothing rendered yet
+  ++display_version_;
   display_.resize(size_t(w) * size_t(settings_.height) * 4);
   const int s = settings_.preview_scale;
   scene::parallel_for(tbb::blocked_range<int>(row_begin, row_end), [&](const tbb::blocked_range<int>& rows) {
@@ -479,6 +552,27 @@ void ViewSession::update_display(int row_begin, int row_end) {
         p[1] = to_display(table_, c.g * exposure_);
         p[2] = to_display(table_, c.b * exposure_);
         p[3] = 255;
+      }
+      if (selected_ < 0) continue;
+      // The selected joint: its pixels tinted, a ring of one pixel round them.
+      for (int x = 0; x < w; ++x) {
+        uint8_t* p = &display_[(size_t(y) * size_t(w) + size_t(x)) * 4];
+        float amount = 0;
+        if (shown_joint(x, y) == selected_) {
+          amount = kHighlightTint;
+        } else {
+          for (int dy = -1; dy <= 1 && amount == 0; ++dy)
+            for (int dx = -1; dx <= 1; ++dx) {
+              const int nx = x + dx, ny = y + dy;
+              if (nx >= 0 && ny >= 0 && nx < w && ny < settings_.height && shown_joint(nx, ny) == selected_) {
+                amount = 1;
+                break;
+              }
+            }
+        }
+        if (amount == 0) continue;
+        for (int c = 0; c < 3; ++c)
+          p[c] = uint8_t(std::lround(float(p[c]) + amount * (float(kHighlight[c]) - float(p[c]))));
       }
     }
   });

@@ -36,6 +36,14 @@ RunResult run_view(const std::vector<std::string>& args, const TempDir& dir) {
   return test_support::run_program("xvfb-run", a, dir);
 }
 
+// The same, stopped after `seconds` (exit 124: it hung).
+RunResult run_view_within(int seconds, const std::vector<std::string>& args, const TempDir& dir) {
+  std::vector<std::string> a = {std::to_string(seconds), "xvfb-run", "-a", "-s", "-screen 0 1280x1024x24",
+                                SKELRAY_BINARY, "view"};
+  a.insert(a.end(), args.begin(), args.end());
+  return test_support::run_program("timeout", a, dir);
+}
+
 #define REQUIRE_XVFB() \
   if (!have_xvfb()) GTEST_SKIP() << "xvfb-run is not installed (scripts/bootstrap.sh installs it)"
 
@@ -302,6 +310,91 @@ TEST(View, LabelsDrawJointNamesAtTheirPivots) {
   EXPECT_EQ(stray, 0);
 }
 
+TEST(View, TheSelectedJointIsMarkedInTheImageAndNothingElse) {
+  REQUIRE_XVFB();
+  TempDir dir("view_highlight");
+  // spp 2: both screenshots show the converged image, so only the
+  // selection can tell them apart.
+  write_bytes(dir.file("s.txt"), "ui off\nwait 2\ncamera\nscreenshot " + dir.file("plain.png") +
+                                     "\nselect knee_l\nscreenshot " + dir.file("sel.png") + "\nquit\n");
+  const RunResult r = run_view({data_file("test.skel"), "--width", "320", "--height", "240", "--spp", "2", "--script",
+                                dir.file("s.txt")},
+                               dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const Camera cam = printed_camera(r.out);
+  const test_support::Image plain = read_image(dir.file("plain.png")), sel = read_image(dir.file("sel.png"));
+  ASSERT_TRUE(plain.ok && sel.ok);
+  auto skeleton = test_support::load_sample("test.skel");
+  const int knee = 3;
+  ASSERT_EQ(skeleton->joints[knee].name, "knee_l");
+  const skel::Joint& j = skeleton->joints[knee];
+  const glm::dmat4 world = skel::world_from_joints(*skeleton)[knee];
+  // The shin's box on screen: the rectangle round its eight corners.
+  glm::dvec2 lo(1e9), hi(-1e9);
+  for (int c = 0; c < 8; ++c) {
+    const glm::dvec3 local((c & 1) ? j.box_max.x : j.box_min.x, (c & 2) ? j.box_max.y : j.box_min.y,
+                           (c & 4) ? j.box_max.z : j.box_min.z);
+    const glm::dvec2 px = project(cam, 320, 240, glm::dvec3(world * glm::dvec4(local, 1.0)));
+    lo = glm::min(lo, px);
+    hi = glm::max(hi, px);
+  }
+  ASSERT_GT(hi.x - lo.x, 6.0);
+  ASSERT_GT(hi.y - lo.y, 12.0);
+  // The label: a dot on the pivot and the name to its right, one line high.
+  const glm::dvec2 pivot = project(cam, 320, 240, glm::dvec3(world[3]));
+  auto in_label = [&](int x, int y) { return x >= pivot.x - 4 && x <= pivot.x + 60 && y >= pivot.y - 10 && y <= pivot.y + 10; };
+  int changed = 0, stray = 0;
+  for (int y = 0; y < 240; ++y)
+    for (int x = 0; x < 320; ++x) {
+      if (in_label(x, y) || rgb8(plain, x, y) == rgb8(sel, x, y)) continue;
+      ++changed;
+      // The box's pixels and a one-pixel ring round them (one more for
+      // the pixel centres at the rectangle's edge).
+      stray += x < lo.x - 2 || x > hi.x + 2 || y < lo.y - 2 || y > hi.y + 2;
+    }
+  EXPECT_EQ(stray, 0) << "pixels changed away from the selected joint";
+  EXPECT_GT(changed, int(0.5 * (hi.x - lo.x) * (hi.y - lo.y))) << "the shin is marked over most of its rectangle";
+  // Inside the box each colour is moved 40 % of the way to (255, 220, 80).
+  const glm::dvec3 highlight(255, 220, 80);
+  const glm::dvec2 centre = project(cam, 320, 240, box_centre(j, world));
+  int checked = 0;
+  for (int y = int(centre.y) - 2; y <= int(centre.y) + 2; ++y)
+    for (int x = int(centre.x) - 2; x <= int(centre.x) + 2; ++x) {
+      if (in_label(x, y)) continue;
+      const glm::dvec3 seen(rgb8(plain, x, y)), want = seen + 0.4 * (highlight - seen);
+      const glm::dvec3 got(rgb8(sel, x, y));
+      EXPECT_LE(glm::length(got - want), 1.8) << x << "," << y;
+      ++checked;
+    }
+  EXPECT_GT(checked, 10);
+}
+
+TEST(View, AtASmallWindowThePanelCoversLessThanAThird) {
+  REQUIRE_XVFB();
+  TempDir dir("view_panel");
+  // A selected joint gives the panel its tallest content (the DOF sliders).
+  // spp 2: both screenshots show the same converged image.
+  write_bytes(dir.file("s.txt"), "select #40\nui off\nwait 2\nscreenshot " + dir.file("off.png") +
+                                     "\nui on\nwait 0\nscreenshot " + dir.file("on.png") + "\nquit\n");
+  const RunResult r = run_view({data_file("dragon.skel"), "--width", "640", "--height", "360", "--spp", "2",
+                                "--script", dir.file("s.txt")},
+                               dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const test_support::Image off = read_image(dir.file("off.png")), on = read_image(dir.file("on.png"));
+  ASSERT_TRUE(off.ok && on.ok);
+  int x0 = 640, y0 = 360, x1 = -1, y1 = -1;
+  for (int y = 0; y < 360; ++y)
+    for (int x = 0; x < 640; ++x)
+      if (rgb8(off, x, y) != rgb8(on, x, y)) x0 = std::min(x0, x), y0 = std::min(y0, y), x1 = std::max(x1, x), y1 = std::max(y1, y);
+  ASSERT_GE(x1, 0) << "the panel shows";
+  // The panel (all the pixels it changed) at the top left, 16 lines of
+  // 13 pixels wide, no more than a third of the window, the right half free.
+  EXPECT_GE(x0, 7);
+  EXPECT_GE(y0, 7);
+  EXPECT_LE(x1, 8 + 208);
+  EXPECT_LE(double(x1 - x0 + 1) * (y1 - y0 + 1), 640.0 * 360 / 3) << x0 << "," << y0 << " to " << x1 << "," << y1;
+}
+
 TEST(View, AnimationTimeInTheViewPosesAsARenderedFrame) {
   REQUIRE_XVFB();
   TempDir dir("view_anim");
@@ -336,6 +429,86 @@ TEST(View, AnimationTimeInTheViewPosesAsARenderedFrame) {
   EXPECT_GT(differ, 20) << "0.5 s later the wasp has moved";
 }
 
+TEST(View, TakesTheViewOptionRenderTakes) {
+  REQUIRE_XVFB();
+  TempDir dir("view_left");
+  write_bytes(dir.file("s.txt"), "camera\nquit\n");
+  const RunResult r = run_view({data_file("test.skel"), "--view", "left", "--width", "160", "--height", "120",
+                                "--script", dir.file("s.txt")},
+                               dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const Camera cam = printed_camera(r.out);
+  // `left` looks from the -x side, 12° above the horizon.
+  const glm::dvec3 back = glm::normalize(cam.position - cam.look_at);
+  EXPECT_NEAR(back.x, -std::cos(12 * M_PI / 180), 1e-9);
+  EXPECT_NEAR(back.y, std::sin(12 * M_PI / 180), 1e-9);
+  EXPECT_NEAR(back.z, 0, 1e-9);
+}
+
+// The --time a saved view's EXR records in its command line (NaN if none).
+double saved_time(const Exr& e) {
+  const std::string cmd = e.string_attr("skelray/commandLine");
+  const size_t at = cmd.find(" --time ");
+  return at == std::string::npos ? std::nan("") : std::stod(cmd.substr(at + 8));
+}
+
+TEST(View, WaitCountsPassesWhilePlaying) {
+  REQUIRE_XVFB();
+  TempDir dir("view_play_wait");
+  for (const bool skin : {false, true}) {
+    SCOPED_TRACE(skin ? "skin" : "boxes");
+    write_bytes(dir.file("s.txt"), "play\nwait 2\npause\nsave " + dir.file("p") + "\nquit\n");
+    std::vector<std::string> args = {data_file("wasp.skel"), "--anim", data_file("wasp_walk.anim"), "--width", "160",
+                                     "--height", "120", "--spp", "4", "--script", dir.file("s.txt")};
+    if (skin) args.insert(args.end(), {"--skin", data_file("wasp.skin")});
+    const RunResult r = run_view_within(60, args, dir);
+    ASSERT_NE(r.exit_code, 124) << "play, then wait 2, never returned";
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const Exr e = read_exr(dir.file("p.exr"));
+    ASSERT_TRUE(e.ok);
+    // The first pass shows time 0; the clock then moves on by the time that
+    // pass took, so the pose paused on is later than the start (and inside
+    // wasp_walk's 0..1 s range, where playing wraps).
+    const double t = saved_time(e);
+    EXPECT_GT(t, 0.0) << e.string_attr("skelray/commandLine");
+    EXPECT_LE(t, 1.0);
+  }
+}
+
+// The aligned 4×4 blocks of `img` with more than one colour. The preview
+// (--preview-scale 4) is enlarged by pixel repetition, so it has none; a
+// pass at full size has them wherever an outline or a shadow crosses one.
+int mixed_blocks(const test_support::Image& img) {
+  EXPECT_TRUE(img.ok);
+  int mixed = 0;
+  for (int by = 0; by + 4 <= img.height; by += 4)
+    for (int bx = 0; bx + 4 <= img.width; bx += 4) {
+      bool uniform = true;
+      for (int y = by; y < by + 4; ++y)
+        for (int x = bx; x < bx + 4; ++x) uniform &= rgb8(img, x, y) == rgb8(img, bx, by);
+      mixed += !uniform;
+    }
+  return mixed;
+}
+
+TEST(View, AScreenshotAfterPauseIsARenderedPassNotThePreview) {
+  REQUIRE_XVFB();
+  TempDir dir("view_play_shot");
+  write_bytes(dir.file("s.txt"), "ui off\nplay\nwait 0\npause\nscreenshot " + dir.file("shot.png") + "\nquit\n");
+  const RunResult r = run_view_within(60, {data_file("wasp.skel"), "--anim", data_file("wasp_walk.anim"), "--width",
+                                           "320", "--height", "240", "--preview-scale", "4", "--script",
+                                           dir.file("s.txt")},
+                                      dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_GT(mixed_blocks(read_image(dir.file("shot.png"))), 40) << "blocks with more than one colour";
+  // So does --screenshot with --after 0 (the first full pass).
+  const RunResult first = run_view_within(60, {data_file("wasp.skel"), "--width", "320", "--height", "240", "--no-ui",
+                                               "--screenshot", dir.file("first.png"), "--after", "0"},
+                                          dir);
+  ASSERT_EQ(first.exit_code, 0) << first.err;
+  EXPECT_GT(mixed_blocks(read_image(dir.file("first.png"))), 40) << "blocks with more than one colour";
+}
+
 TEST(View, BadInputIsRefusedBeforeAWindowOpens) {
   TempDir dir("view_errors");
   write_bytes(dir.file("bad.txt"), "orbit 10 20\nzoom far\n");
@@ -348,6 +521,11 @@ TEST(View, BadInputIsRefusedBeforeAWindowOpens) {
   EXPECT_NE(r.err.find(dir.file("broken.skel") + ":2:"), std::string::npos) << r.err;
   r = test_support::run_skelray({"view", data_file("test.skel"), "--screenshot", dir.file("x.exr")}, dir);
   EXPECT_EQ(r.exit_code, 2);
+  r = test_support::run_skelray({"view", data_file("test.skel"), "--view", "sideways"}, dir);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--view expects front, back, left, right, top or three-quarter, found 'sideways'"),
+            std::string::npos)
+      << r.err;
   r = test_support::run_skelray({"view", data_file("test.skel"), "--material", "chrome"}, dir);
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("'chrome'"), std::string::npos);
