@@ -425,7 +425,7 @@ double evaluate_inside(const std::vector<Key>& keys, double t) {
 
 std::optional<Animation> parse_anim(std::string_view text, const std::string& path, Diagnostics& diag) {
   const std::vector<Token> tokens = tokenize(text, path, diag);
-  if (tokens.empty()) return std::nullopt;
+  if (!check_file_kind(tokens, text, FileKind::kAnimation, path, diag)) return std::nullopt;
   return Parser(tokens, path, diag).run();
 }
 

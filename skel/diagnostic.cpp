@@ -5,8 +5,9 @@
 namespace skel {
 
 std::string format_diagnostic(const Diagnostic& d) {
-  return d.file + ":" + std::to_string(d.loc.line) + ":" + std::to_string(d.loc.column) +
-         (d.severity == Severity::kError ? ": error: " : ": warning: ") + d.message;
+  const std::string place =
+      d.loc.line > 0 ? ":" + std::to_string(d.loc.line) + ":" + std::to_string(d.loc.column) : std::string();
+  return d.file + place + (d.severity == Severity::kError ? ": error: " : ": warning: ") + d.message;
 }
 
 void Diagnostics::warn(const std::string& file, SourceLoc loc, std::string message) {

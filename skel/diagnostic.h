@@ -12,6 +12,10 @@ struct SourceLoc {
   int column = 1;
 };
 
+// The place of a message about a file as a whole (it cannot be opened, it
+// is a folder, it is empty): no line or column is printed for it.
+constexpr SourceLoc kWholeFile{0, 0};
+
 enum class Severity { kWarning, kError };
 
 // One message about one place in one file.
@@ -23,7 +27,8 @@ struct Diagnostic {
 };
 
 // Formats as "FILE:LINE:COL: error: message" (or "warning:"), the form
-// compilers use, so editors and terminals can jump to the place.
+// compilers use, so editors and terminals can jump to the place; a message
+// at kWholeFile as "FILE: error: message".
 std::string format_diagnostic(const Diagnostic& d);
 
 // Collects the warnings and errors of one load. Only the first

@@ -30,20 +30,20 @@ std::optional<InputFile> InputFile::open(const std::string& path, Diagnostics& d
     // A socket cannot be opened at all (ENXIO): say what it is.
     struct stat st{};
     if (e == ENXIO && ::stat(path.c_str(), &st) == 0 && S_ISSOCK(st.st_mode)) {
-      diag.error(path, {1, 1}, "expected a regular file, found a socket");
+      diag.error(path, kWholeFile, "expected a regular file, found a socket");
     } else {
-      diag.error(path, {1, 1}, std::string("cannot open file: ") + std::strerror(e));
+      diag.error(path, kWholeFile, std::string("cannot open file: ") + std::strerror(e));
     }
     return std::nullopt;
   }
   struct stat st{};
   if (::fstat(fd, &st) != 0) {
-    diag.error(path, {1, 1}, std::string("cannot open file: ") + std::strerror(errno));
+    diag.error(path, kWholeFile, std::string("cannot open file: ") + std::strerror(errno));
     ::close(fd);
     return std::nullopt;
   }
   if (!S_ISREG(st.st_mode)) {
-    diag.error(path, {1, 1},
+    diag.error(path, kWholeFile,
                S_ISDIR(st.st_mode) ? std::string("expected a file, found a folder")
                                    : std::string("expected a regular file, found ") + file_kind(st.st_mode));
     ::close(fd);
@@ -71,7 +71,7 @@ InputFile::~InputFile() {
 
 bool InputFile::read_all(std::string& out, Diagnostics& diag, size_t max_bytes) {
   auto too_large = [&](uint64_t found) {
-    diag.error(path_, {1, 1}, "expected a file of at most " + std::to_string(max_bytes >> 20) + " MiB, found " +
+    diag.error(path_, kWholeFile, "expected a file of at most " + std::to_string(max_bytes >> 20) + " MiB, found " +
                                   std::to_string(found >> 20) + " MiB");
     return false;
   };
@@ -97,7 +97,7 @@ bool InputFile::read_all(std::string& out, Diagnostics& diag, size_t max_bytes) 
     if (n == 0) break;
     if (n < 0) {
       if (errno == EINTR) continue;
-      diag.error(path_, {1, 1}, std::string("cannot read file: ") + std::strerror(errno));
+      diag.error(path_, kWholeFile, std::string("cannot read file: ") + std::strerror(errno));
       return false;
     }
     have += size_t(n);

@@ -19,7 +19,7 @@ class InputFile {
  public:
   // Opens `path` read-only and non-blocking (a FIFO with no writer opens at
   // once), then checks with fstat on that same descriptor that it is a
-  // regular file. Otherwise returns nothing and one error at 1:1 of `path`
+  // regular file. Otherwise returns nothing and one error about `path` as a whole
   // in `diag`: "expected a regular file, found a FIFO" (or a character
   // device, a block device, a socket), "expected a file, found a folder",
   // or "cannot open file: <reason>".
@@ -34,7 +34,7 @@ class InputFile {
   // The file's size when it was opened, in bytes.
   uint64_t size() const { return size_; }
 
-  // Reads the rest of the file into `out`; false (and an error at 1:1 in
+  // Reads the rest of the file into `out`; false (and an error about the whole file in
   // `diag`) on a read error or if it holds more than `max_bytes`.
   bool read_all(std::string& out, Diagnostics& diag, size_t max_bytes);
 

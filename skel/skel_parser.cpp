@@ -247,7 +247,7 @@ const char* joint_type_keyword(JointType type) {
 
 std::optional<SkelFile> parse_skel(std::string_view text, const std::string& path, Diagnostics& diag) {
   const std::vector<Token> tokens = tokenize(text, path, diag);
-  if (tokens.empty()) return std::nullopt;
+  if (!check_file_kind(tokens, text, FileKind::kSkeleton, path, diag)) return std::nullopt;
   return Parser(tokens, path, diag).run();
 }
 

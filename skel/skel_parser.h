@@ -18,11 +18,11 @@ namespace skel {
 std::optional<SkelFile> parse_skel(std::string_view text, const std::string& path, Diagnostics& diag);
 
 // Reads the file at `path` and parses it, recording the FNV-1a 64 of the
-// bytes read; an unreadable file is an error at 1:1.
+// bytes read; an unreadable file is an error about the whole file (kWholeFile).
 std::optional<SkelFile> parse_skel_file(const std::string& path, Diagnostics& diag);
 
 // Reads a whole file into `out` through skel::InputFile (so a FIFO or a
-// device is refused, never waited on); false (and an error at 1:1 in `diag`)
+// device is refused, never waited on); false (and an error about the whole file in `diag`)
 // if it cannot, or if it is larger than `max_bytes`.
 bool read_text_file(const std::string& path, std::string& out, Diagnostics& diag,
                     size_t max_bytes = size_t{1} << 30);

@@ -64,7 +64,7 @@ void set_dof(Joint& joint, Dof dof, double value) {
 
 std::optional<Skeleton> build_skeleton(const SkelFile& file, Diagnostics& diag) {
   if (file.joints.empty()) {
-    diag.error(file.path, {1, 1}, "expected at least one joint, found none");
+    diag.error(file.path, kWholeFile, "expected at least one joint, found none");
     return std::nullopt;
   }
   Skeleton skel;
@@ -122,7 +122,7 @@ std::optional<Skeleton> build_skeleton(const SkelFile& file, Diagnostics& diag) 
   }
   // The builder's own guarantee, checked once for everything downstream.
   if (std::string why = validate(skel); !why.empty()) {
-    diag.error(file.path, {1, 1}, "internal: built an invalid skeleton: " + why);
+    diag.error(file.path, kWholeFile, "internal: built an invalid skeleton: " + why);
     return std::nullopt;
   }
   return skel;

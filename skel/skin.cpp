@@ -457,7 +457,7 @@ class Parser {
 
 std::optional<SkinMesh> parse_skin(std::string_view text, const std::string& path, Diagnostics& diag) {
   const std::vector<Token> tokens = tokenize(text, path, diag);
-  if (tokens.empty()) return std::nullopt;
+  if (!check_file_kind(tokens, text, FileKind::kSkin, path, diag)) return std::nullopt;
   return Parser(tokens, path, diag).run();
 }
 

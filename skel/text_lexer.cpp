@@ -177,6 +177,59 @@ bool skip_unknown_keyword(const std::vector<Token>& tokens, size_t& pos, const s
   return true;
 }
 
+FileKind sniff_file_kind(const std::vector<Token>& tokens) {
+  if (tokens.empty() || tokens.front().kind != TokenKind::kWord) return FileKind::kUnknown;
+  const std::string_view w = tokens.front().text;
+  for (const char* k : {"balljoint", "hingejoint", "prismaticjoint", "fixedjoint", "freejoint"})
+    if (w == k) return FileKind::kSkeleton;
+  for (const char* k : {"positions", "normals", "texcoords", "skinweights", "triangles", "bindings", "material"})
+    if (w == k) return FileKind::kSkin;
+  if (w == "animation") return FileKind::kAnimation;
+  if (w == "HIERARCHY") return FileKind::kBvh;
+  return FileKind::kUnknown;
+}
+
+namespace {
+
+struct KindText {
+  const char* what;   // "a .skel skeleton"
+  const char* taken;  // how to pass such a file to skelray
+};
+
+KindText kind_text(FileKind kind) {
+  switch (kind) {
+    case FileKind::kSkeleton:
+      return {"a .skel skeleton", "pass it as the skeleton file"};
+    case FileKind::kSkin: return {"a .skin mesh", "pass it with --skin"};
+    case FileKind::kAnimation: return {"a .anim animation", "pass it with --anim"};
+    case FileKind::kBvh: return {"BVH motion capture", "skelray does not read BVH files yet"};
+    case FileKind::kUnknown: break;
+  }
+  return {"a file", ""};
+}
+
+}  // namespace
+
+bool check_file_kind(const std::vector<Token>& tokens, std::string_view text, FileKind expected,
+                     const std::string& path, Diagnostics& diag) {
+  if (tokens.empty()) return false;
+  if (tokens.front().kind == TokenKind::kEnd) {
+    const bool bom_only = text == "\xEF\xBB\xBF";
+    diag.error(path, kWholeFile,
+               text.empty() || bom_only ? "file is empty"
+                                        : "file is empty (nothing but white space); expected " +
+                                              std::string(kind_text(expected).what));
+    return false;
+  }
+  const FileKind found = sniff_file_kind(tokens);
+  if (found == FileKind::kUnknown || found == expected) return true;
+  const KindText want = kind_text(expected), got = kind_text(found);
+  diag.error(path, tokens.front().loc,
+             std::string("expected ") + want.what + ", found " + got.what + " (" + describe(tokens.front()) +
+                 " opens it); " + got.taken);
+  return false;
+}
+
 std::string describe(const Token& t) {
   switch (t.kind) {
     case TokenKind::kEnd: return "end of file";

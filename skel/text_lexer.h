@@ -39,6 +39,22 @@ NumberParse parse_number(std::string_view word, double& out);
 bool skip_unknown_keyword(const std::vector<Token>& tokens, size_t& pos, const std::string& path, Diagnostics& diag,
                           const std::function<bool(std::string_view)>& is_keyword);
 
+// The text formats skelray reads, told apart by the word that opens them.
+enum class FileKind { kSkeleton, kSkin, kAnimation, kBvh, kUnknown };
+
+// What the first word of `tokens` says the file is: a joint keyword opens a
+// .skel, a block keyword of SKIN_FORMAT.md a .skin, `animation` a .anim,
+// `HIERARCHY` a BVH file; anything else is kUnknown.
+FileKind sniff_file_kind(const std::vector<Token>& tokens);
+
+// Checks that `tokens` (of `text`) can be a file of kind `expected`: false,
+// with one error in `diag`, if the file is empty or white space only ("file
+// is empty", about the whole file), or if its first word opens another
+// format (at that word: what was expected, what was found, and which option
+// takes it). A kUnknown first word passes: the parser says what is wrong.
+bool check_file_kind(const std::vector<Token>& tokens, std::string_view text, FileKind expected,
+                     const std::string& path, Diagnostics& diag);
+
 // "LINE:COL".
 std::string loc_text(SourceLoc loc);
 

@@ -57,3 +57,6 @@ add_dependencies(hostile_output_test skelray)
 # FIFOs, devices and oversized images as input; provenance when inputs change.
 skelray_test(hostile_input_test tracer/hostile_input_test.cpp)
 add_dependencies(hostile_input_test skelray)
+# Mistyped options, files of the wrong format, empty files, help, contact sheets.
+skelray_test(rough_edges_test tracer/rough_edges_test.cpp)
+add_dependencies(rough_edges_test skelray)

@@ -15,6 +15,7 @@ add_library(tracer STATIC
   exr_camera.cpp
   progress.cpp
   cli_common.cpp
+  cli_suggest.cpp
   info_command.cpp
   render_command.cpp
   bench_command.cpp

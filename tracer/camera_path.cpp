@@ -349,11 +349,11 @@ std::optional<CameraPath> parse_camera_path(std::string_view text, const std::st
   } catch (const std::exception& e) {
     // The library reports through PathReader::parse_error; this is for
     // anything else it might throw (std::bad_alloc among them).
-    if (diag.ok()) diag.error(path, {1, 1}, std::string("cannot read the camera path: ") + e.what());
+    if (diag.ok()) diag.error(path, skel::kWholeFile, std::string("cannot read the camera path: ") + e.what());
     return std::nullopt;
   }
   if (!ok || !reader.finish()) {
-    if (diag.ok()) diag.error(path, {1, 1}, "expected a camera path");
+    if (diag.ok()) diag.error(path, skel::kWholeFile, "expected a camera path");
     return std::nullopt;
   }
   return std::move(reader.out);
@@ -366,7 +366,7 @@ std::optional<CameraPath> load_camera_path(const std::string& path, double fps, 
   const uint64_t size = std::filesystem::file_size(path, ec);
   if (!ec && size <= kMaxFileBytes && size > max_memory / kCameraPathBytesPerByte) {
     const uint64_t room = max_memory / kCameraPathBytesPerByte;
-    diag.error(path, {1, 1}, "expected a camera path of at most " + std::to_string(room >> 10) +
+    diag.error(path, skel::kWholeFile, "expected a camera path of at most " + std::to_string(room >> 10) +
                                  " KiB for --max-memory " + std::to_string(max_memory >> 20) + " MiB, found " +
                                  std::to_string(size >> 10) + " KiB");
     return std::nullopt;

@@ -86,7 +86,7 @@ std::string too_large_to_parse(const std::string& path, uint64_t max_memory) {
   const auto size = std::filesystem::file_size(path, ec);
   if (ec || size <= max_memory / kParseBytesPerByte) return {};
   char buf[160];
-  std::snprintf(buf, sizeof buf, ":1:1: error: expected a file of at most %llu MiB for --max-memory %llu MiB, found %llu MiB",
+  std::snprintf(buf, sizeof buf, ": error: expected a file of at most %llu MiB for --max-memory %llu MiB, found %llu MiB",
                 static_cast<unsigned long long>((max_memory / kParseBytesPerByte) >> 20),
                 static_cast<unsigned long long>(max_memory >> 20), static_cast<unsigned long long>(size >> 20));
   return path + buf;
@@ -118,7 +118,7 @@ std::optional<skel::Animation> load_animation_or_report(const std::string& path,
   report_diagnostics(diag, path);
   if (!anim) return std::nullopt;
   if (std::string err = skel::check_animation(*anim, skeleton); !err.empty()) {
-    std::fprintf(stderr, "%s:1:1: error: %s\n", path.c_str(), err.c_str());
+    std::fprintf(stderr, "%s: error: %s\n", path.c_str(), err.c_str());
     return std::nullopt;
   }
   return anim;

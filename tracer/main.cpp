@@ -1,4 +1,6 @@
 // The skelray program: info, render, view, bench and generate subcommands.
+#include <algorithm>
+#include <cctype>
 #include <csignal>
 #include <cstdio>
 #include <new>
@@ -6,7 +8,9 @@
 
 #include <CLI/CLI.hpp>
 
+#include "tracer/cli_suggest.h"
 #include "tracer/commands.h"
+#include "tracer/exr_layers.h"
 #include "tracer/view_app.h"
 
 #ifndef SKELRAY_DATA_DIR
@@ -43,6 +47,67 @@ void add_look_options(CLI::App* cmd, tracer::LookOptions& look) {
       ->capture_default_str();
 }
 
+// The command named in `argv` (or the program itself) and its words.
+struct Invoked {
+  const CLI::App* command;
+  std::string label;  // "skelray render"
+};
+
+Invoked invoked_command(const CLI::App& app, int argc, char** argv) {
+  if (argc > 1) {
+    for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; }))
+      if (sub->get_name() == argv[1]) return {sub, "skelray " + sub->get_name()};
+  }
+  return {&app, "skelray"};
+}
+
+// The message for words CLI11 could not place, in the order they were
+// typed: the first unknown option with the known one nearest to it, an
+// unknown command with the nearest command, or the first stray argument.
+// Empty if there is nothing better to say than CLI11's own message.
+std::string unexpected_argument_message(const CLI::App& app, const std::vector<std::string>& stray, int argc,
+                                        char** argv) {
+  const Invoked at = invoked_command(app, argc, argv);
+  if (at.command == &app && argc > 1 && argv[1][0] != '-') {
+    std::vector<std::string> commands;
+    for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; }))
+      commands.push_back(sub->get_name());
+    const std::string near = tracer::nearest_name(argv[1], commands);
+    return "skelray: error: unknown command '" + std::string(argv[1]) + "'" +
+           (near.empty() ? "" : "; did you mean '" + near + "'?") + " (see skelray --help)";
+  }
+  std::vector<std::string> long_names, short_names;
+  for (const CLI::App* cmd : {&app, at.command}) {
+    for (const CLI::Option* opt : cmd->get_options()) {
+      for (const std::string& n : opt->get_lnames()) long_names.push_back(n);
+      for (const std::string& n : opt->get_snames()) short_names.push_back(n);
+    }
+  }
+  auto known = [](const std::vector<std::string>& names, const std::string& n) {
+    return std::find(names.begin(), names.end(), n) != names.end();
+  };
+  // CLI11 lists what it could not place; the first option-looking word
+  // among them is the mistake (a number after it is that option's value).
+  for (const std::string& word : stray) {
+    if (word.size() > 2 && word.compare(0, 2, "--") == 0) {
+      const std::string name = word.substr(2, word.find('=') - 2);
+      if (known(long_names, name)) continue;
+      const std::string near = tracer::nearest_name(name, long_names);
+      return at.label + ": error: unknown option '--" + name + "'" +
+             (near.empty() ? "" : "; did you mean '--" + near + "'?") + " (see " + at.label + " --help)";
+    }
+    if (word.size() >= 2 && word[0] == '-' && !std::isdigit(static_cast<unsigned char>(word[1])) && word[1] != '.') {
+      const std::string name = word.substr(1, 1);
+      if (known(short_names, name)) continue;
+      const std::string near = tracer::nearest_name(word.substr(1), long_names);
+      return at.label + ": error: unknown option '" + word + "'" +
+             (near.empty() ? "" : "; did you mean '--" + near + "'?") + " (see " + at.label + " --help)";
+    }
+  }
+  if (!stray.empty()) return at.label + ": error: unexpected argument '" + stray.front() + "' (see " + at.label + " --help)";
+  return {};
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -74,7 +139,9 @@ int main(int argc, char** argv) {
   render_cmd->add_flag("--no-ground", r.no_ground, "No ground plane (same as --ground none)");
   render_cmd->add_option("--ground", r.ground, "visible|catcher|none: a catcher is invisible but keeps its shadow in alpha")
       ->capture_default_str();
-  render_cmd->add_option("--aov", r.aov, "EXR layers: all, none or a list of Z,N,P,albedo,AO,shadow,jointId,CryptoJoint,CryptoLimb")
+  std::string aov_names;
+  for (const std::string& n : tracer::kAovNames) aov_names += (aov_names.empty() ? "" : ",") + n;
+  render_cmd->add_option("--aov", r.aov, "EXR layers: all (every one but samples), none or a list of " + aov_names)
       ->capture_default_str();
   render_cmd->add_flag("--exr-float", r.exr_float, "EXR RGBA as float32 (default half)");
   render_cmd->add_option("--exr-compression", r.exr_compression, "none|rle|zips|zip|piz (lossless); pxr24|b44|b44a|dwaa|dwab")
@@ -119,10 +186,10 @@ int main(int argc, char** argv) {
   b.file = std::string(SKELRAY_DATA_DIR) + "/dragon.skel";
   CLI::App* bench_cmd = app.add_subcommand("bench", "Benchmark the renderer against plain Embree on the same rays");
   bench_cmd->add_option("file", b.file, ".skel file")->capture_default_str();
-  bench_cmd->add_option("--width", b.width)->capture_default_str();
-  bench_cmd->add_option("--height", b.height)->capture_default_str();
-  bench_cmd->add_option("--spp", b.spp)->capture_default_str();
-  bench_cmd->add_option("--threads", b.threads, "0: all cores")->capture_default_str();
+  bench_cmd->add_option("--width", b.width, "Image width in pixels of the benchmark's camera rays")->capture_default_str();
+  bench_cmd->add_option("--height", b.height, "Image height in pixels of the benchmark's camera rays")->capture_default_str();
+  bench_cmd->add_option("--spp", b.spp, "Samples (camera rays) per pixel")->capture_default_str();
+  bench_cmd->add_option("--threads", b.threads, "Worker threads (0: all cores)")->capture_default_str();
   bench_cmd->add_option("--repeats", b.repeats, "Runs of each; the best is reported")->capture_default_str();
   bench_cmd->add_flag("--convergence", b.convergence, "Instead: RMSE vs a 4096-spp reference at 4..1024 spp, Sobol vs random");
   bench_cmd->add_option("--skin", b.skin, "Also a .skin mesh: skinned vs boxes, per-frame skinning and refit");
@@ -161,8 +228,21 @@ int main(int argc, char** argv) {
   std::signal(SIGXFSZ, SIG_IGN);
   try {
     app.parse(argc, argv);
+  } catch (const CLI::ExtrasError& e) {
+    const Invoked at = invoked_command(app, argc, argv);
+    const std::string message = unexpected_argument_message(app, at.command->remaining(false), argc, argv);
+    if (message.empty()) return app.exit(e) == 0 ? 0 : tracer::kExitBadInput;
+    std::fprintf(stderr, "%s\n", message.c_str());
+    return tracer::kExitBadInput;
   } catch (const CLI::ParseError& e) {
     // Usage errors are bad input too (exit 2); --help and --version exit 0.
+    if (e.get_exit_code() != 0 && invoked_command(app, argc, argv).command == &app) {
+      const std::string message = unexpected_argument_message(app, {}, argc, argv);
+      if (!message.empty()) {
+        std::fprintf(stderr, "%s\n", message.c_str());
+        return tracer::kExitBadInput;
+      }
+    }
     const int code = app.exit(e);
     return code == 0 ? 0 : tracer::kExitBadInput;
   }

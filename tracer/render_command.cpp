@@ -266,7 +266,7 @@ int run_render(const RenderOptions& o) {
     // Decoding is checked against --max-memory from the header, before any texel is read.
     environment = Texture::load(o.env, o.max_memory_bytes, why);
     if (!environment) {
-      std::fprintf(stderr, "%s:1:1: error: --env: %s\n", o.env.c_str(), why.c_str());
+      std::fprintf(stderr, "%s: error: --env: %s\n", o.env.c_str(), why.c_str());
       return kExitBadInput;
     }
   }
@@ -474,7 +474,7 @@ int run_render(const RenderOptions& o) {
     if (!std::isfinite(reach) || reach > scene::kMaxCoordinate) {
       char buf[64];
       std::snprintf(buf, sizeof buf, "%g", reach);
-      std::fprintf(stderr, "%s:1:1: error: expected box corners within +-%g of the origin to render, found %s\n",
+      std::fprintf(stderr, "%s: error: expected box corners within +-%g of the origin to render, found %s\n",
                    o.file.c_str(), scene::kMaxCoordinate, buf);
       return kExitBadInput;
     }
@@ -712,8 +712,16 @@ int run_render(const RenderOptions& o) {
                  elsewhere, elsewhere == 1 ? " is" : "s are");
   } else if (!o.contact_sheet.empty()) {
     std::vector<std::string> files;
-    for (const FrameSpec& f : frames) files.push_back(sequence ? frame_path(o.output, f.number) : o.output);
-    if (std::string err = write_contact_sheet(files, o.contact_sheet, max_memory, &interrupted); !err.empty()) {
+    ContactSheetOptions sheet;
+    sheet.exposure = image_options.exposure;
+    sheet.tone = image_options.tone;
+    sheet.max_memory = max_memory;
+    sheet.cancel = &interrupted;
+    for (const FrameSpec& f : frames) {
+      files.push_back(sequence ? frame_path(o.output, f.number) : o.output);
+      sheet.labels.push_back(std::to_string(f.number));
+    }
+    if (std::string err = write_contact_sheet(files, o.contact_sheet, sheet); !err.empty()) {
       if (interrupted) {
         std::fprintf(stderr, "skelray: %s; no contact sheet written, %d frame%s complete\n",
                      stop_text(stop_signal), rendered,

@@ -192,12 +192,12 @@ bool ViewSession::load(const std::string& path) {
     return false;
   };
   if (!too_large.empty()) return fail(too_large);
-  if (!loaded) return fail(diag.errors.empty() ? path + ":1:1: error: cannot load" : skel::format_diagnostic(diag.errors.front()));
+  if (!loaded) return fail(diag.errors.empty() ? path + ": error: cannot load" : skel::format_diagnostic(diag.errors.front()));
   std::optional<skel::SkinMesh> skin;
   if (!settings_.skin.empty()) {
     skel::Diagnostics sd;
     skin = skel::load_skin(settings_.skin, {settings_.strict}, sd);
-    if (!skin) return fail(sd.errors.empty() ? settings_.skin + ":1:1: error: cannot load" : skel::format_diagnostic(sd.errors.front()));
+    if (!skin) return fail(sd.errors.empty() ? settings_.skin + ": error: cannot load" : skel::format_diagnostic(sd.errors.front()));
     if (std::string err = skel::check_skin(*skin, *loaded); !err.empty())
       return fail(settings_.skin + ":" + std::to_string(skin->bindings_loc.line) + ":" +
                   std::to_string(skin->bindings_loc.column) + ": error: " + err);
@@ -207,14 +207,14 @@ bool ViewSession::load(const std::string& path) {
     skel::Diagnostics ad;
     animation = skel::load_animation(settings_.anim, {settings_.strict}, ad);
     if (!animation)
-      return fail(ad.errors.empty() ? settings_.anim + ":1:1: error: cannot load" : skel::format_diagnostic(ad.errors.front()));
+      return fail(ad.errors.empty() ? settings_.anim + ": error: cannot load" : skel::format_diagnostic(ad.errors.front()));
     if (std::string err = skel::check_animation(*animation, *loaded); !err.empty())
-      return fail(settings_.anim + ":1:1: error: " + err);
+      return fail(settings_.anim + ": error: " + err);
   }
   if (!settings_.env.empty() && !environment_) {
     std::string why;
     environment_ = Texture::load(settings_.env, max_memory, why);
-    if (!environment_) return fail(settings_.env + ":1:1: error: --env: " + why);
+    if (!environment_) return fail(settings_.env + ": error: --env: " + why);
   }
   const bool same_file = path == path_ && skeleton_;
   original_ = *loaded;
@@ -231,7 +231,7 @@ bool ViewSession::load(const std::string& path) {
   warnings_ = std::move(warnings);
   if (selected_ >= int(skeleton_->joints.size())) selected_ = -1;
   if (std::string err = rebuild(); !err.empty()) {
-    error_ = path + ":1:1: error: " + err;
+    error_ = path + ": error: " + err;
     return false;
   }
   // A reload of the same file keeps the camera (the person is editing it
@@ -389,7 +389,7 @@ bool ViewSession::step() {
   const auto start = std::chrono::steady_clock::now();
   if (scene_dirty_) {
     if (std::string err = rebuild(); !err.empty()) {
-      error_ = path_ + ":1:1: error: " + err;
+      error_ = path_ + ": error: " + err;
       return false;
     }
   }

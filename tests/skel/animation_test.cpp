@@ -431,7 +431,7 @@ TEST(ParseAnim, AcceptsEveryLineBreak) {
 }
 
 TEST(ParseAnimErrors, NoAnimationBlock) {
-  EXPECT_TRUE(FailsAt("", 1, 1, {"expected an 'animation", "found end of file"}));
+  EXPECT_TRUE(FailsAt("", 0, 0, {"file is empty"}));
   EXPECT_TRUE(FailsAt("range 0 1", 1, 1, {"expected 'animation {'", "'range'"}));
   EXPECT_TRUE(FailsAt("\n\n  12", 3, 3, {"expected 'animation {'", "number '12'"}));
   EXPECT_TRUE(FailsAt("channel { }", 1, 1, {"'channel'"}));

@@ -460,9 +460,10 @@ TEST(ParseSkelErrors, OverflowingNumber) {
 }
 
 TEST(ParseSkelErrors, FileWithNoJoint) {
-  EXPECT_TRUE(FailsAt("", 1, 1, {"expected", "joint", "found none"}));
-  EXPECT_TRUE(FailsAt("  \n\t\r\n ", 3, 2, {"expected", "joint"}));
-  EXPECT_TRUE(FailsAt("\xEF\xBB\xBF", 1, 1, {"expected", "joint"}));
+  // Empty: about the whole file (line 0), not a place in it.
+  EXPECT_TRUE(FailsAt("", 0, 0, {"file is empty"}));
+  EXPECT_TRUE(FailsAt("  \n\t\r\n ", 0, 0, {"file is empty (nothing but white space)", "expected a .skel skeleton"}));
+  EXPECT_TRUE(FailsAt("\xEF\xBB\xBF", 0, 0, {"file is empty"}));
   {  // Only an unknown keyword: a warning for it, then the error at end of file.
     Diagnostics diag;
     EXPECT_FALSE(parse_skel("orient 1 0 0 0 1 0 0 0 1\n", "bad.skel", diag).has_value());

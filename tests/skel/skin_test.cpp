@@ -236,7 +236,7 @@ TEST(ParseSkin, RepeatedBlocksWarnAndKeepTheLast) {
 // ---------------------------------------------------------------- parser errors
 
 TEST(ParseSkinErrors, MissingBlocks) {
-  EXPECT_TRUE(FailsAt("", 1, 1, {"expected a 'positions N { ... }' block, found end of file"}));
+  EXPECT_TRUE(FailsAt("", 0, 0, {"file is empty"}));
   EXPECT_TRUE(FailsAt(edited("bindings 2 {\n matrix { 1 0 0 0 1 0 0 0 1 0 0 0 }\n matrix { 1 0 0 0 1 0 0 0 1 0 1 0 }\n}\n", ""),
                       19, 1, {"expected a 'bindings N { ... }' block"}));
   EXPECT_TRUE(FailsAt(edited("normals 3 {\n 0 0 1\n 0 0 1\n 0 0 2\n}\n", ""), 18, 1, {"'normals N { ... }'"}));

@@ -132,14 +132,14 @@ TEST(HostileInput, AFifoAsAnyInputIsRefused) {
     std::vector<std::string> args;
     std::string prefix;  // the first line of stderr
   };
-  const std::string refusal = fifo + ":1:1: error: expected a regular file, found a FIFO";
+  const std::string refusal = fifo + ": error: expected a regular file, found a FIFO";
   const std::vector<Case> cases = {
       {".skel", {"render", fifo, "-o", out}, refusal},
       {".anim", {"render", skel, "--anim", fifo, "-o", out}, refusal},
       {".skin", {"render", plate.skel, "--skin", fifo, "-o", out}, refusal},
       {"camera path", {"render", skel, "--camera-path", fifo, "-o", out}, refusal},
       {"--env", {"render", skel, "--env", fifo, "-o", out},
-       fifo + ":1:1: error: --env: expected a regular file, found a FIFO"},
+       fifo + ": error: --env: expected a regular file, found a FIFO"},
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(c.what);
@@ -160,7 +160,7 @@ TEST(HostileInput, AFifoAsTheViewScriptIsRefused) {
   make_fifo(fifo);
   const RunResult r = run_bounded({"view", test_support::data_file("test.skel"), "--script", fifo}, dir);
   EXPECT_EQ(r.exit_code, 2) << r.err;
-  EXPECT_EQ(first_line(r.err), fifo + ":1:1: error: expected a regular file, found a FIFO") << r.err;
+  EXPECT_EQ(first_line(r.err), fifo + ": error: expected a regular file, found a FIFO") << r.err;
 }
 
 // A texture that cannot be used is a located warning (the mesh renders
@@ -191,7 +191,7 @@ TEST(HostileInput, DevZeroAsAnImageIsRefused) {
   const RunResult r =
       run_bounded(with_small({"render", test_support::data_file("test.skel"), "--env", "/dev/zero", "-o", out}), dir);
   EXPECT_EQ(r.exit_code, 2) << r.err;
-  EXPECT_EQ(first_line(r.err), "/dev/zero:1:1: error: --env: expected a regular file, found a character device")
+  EXPECT_EQ(first_line(r.err), "/dev/zero: error: --env: expected a regular file, found a character device")
       << r.err;
   EXPECT_FALSE(fs::exists(out));
   const Plate plate = write_plate(dir, "/dev/zero");
@@ -258,7 +258,7 @@ TEST(HostileInput, AnEnvironmentTooLargeForMaxMemoryIsRefusedBeforeDecoding) {
       with_small({"render", test_support::data_file("test.skel"), "--env", env, "--max-memory", "256M", "-o", out}),
       dir, 1024);
   EXPECT_EQ(r.exit_code, 2) << r.err;
-  EXPECT_EQ(first_line(r.err).rfind(env + ":1:1: error: --env: '" + env + "' is 16384x16384 texels and ", 0), 0u)
+  EXPECT_EQ(first_line(r.err).rfind(env + ": error: --env: '" + env + "' is 16384x16384 texels and ", 0), 0u)
       << r.err;
   EXPECT_NE(r.err.find(kHugeNeed), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(out));

@@ -243,9 +243,10 @@ TEST(ContactSheetSize, CellsFitASquareAndTheSheetABound) {
   // 960x540 scaled by 81/960 is 81 x 45.5625, so 81x46.
   expect_layout(tracer::contact_sheet_layout(10000, 960, 540), 100, 100, 81, 46);
   // Hand count for 4 frames of 32x24 (cells 240x180): the sheet 480·360·3,
-  // a frame's RGB as float 32·24·12, the float thumbnail 240·180·12.
+  // twice a frame's RGBA as float 32·24·16, twice the float RGBA thumbnail
+  // 240·180·16.
   const tracer::ContactSheetLayout l = tracer::contact_sheet_layout(4, 32, 24);
-  EXPECT_EQ(tracer::contact_sheet_bytes(l, 32, 24), 518400u + 9216u + 518400u);
+  EXPECT_EQ(tracer::contact_sheet_bytes(l, 32, 24), 518400u + 2 * 12288u + 2 * 691200u);
 }
 
 TEST(ContactSheetSize, TallThinFramesMakeASmallSheetQuickly) {

@@ -257,10 +257,11 @@ std::vector<Case> cases() {
   c.push_back({.name = "ValidFileInfo", .skel = kValid, .args = info_args(), .stdout_has = "2 joints, 1 root"});
 
   // -- truncated at every structural point of kValid
-  c.push_back({.name = "EmptyFile", .skel = "", .exit = 2, .first_prefix = skel_error("1:1"),
-               .message = "expected at least one joint"});
-  c.push_back({.name = "OnlyWhiteSpace", .skel = " \n\t\r\n", .exit = 2, .first_prefix = skel_error("3:1"),
-               .message = "expected at least one joint"});
+  // An empty file is about the file as a whole: no line or column.
+  c.push_back({.name = "EmptyFile", .skel = "", .exit = 2, .first_prefix = "{skel}: error: ",
+               .message = "file is empty"});
+  c.push_back({.name = "OnlyWhiteSpace", .skel = " \n\t\r\n", .exit = 2, .first_prefix = "{skel}: error: ",
+               .message = "file is empty (nothing but white space); expected a .skel skeleton"});
   c.push_back({.name = "TruncatedAfterKeyword", .skel = "balljoint", .exit = 2, .first_prefix = skel_error("1:10"),
                .message = "expected '{' after 'balljoint', found end of file"});
   c.push_back({.name = "TruncatedAfterName", .skel = "balljoint root", .exit = 2, .first_prefix = skel_error("1:15"),
@@ -483,12 +484,12 @@ std::vector<Case> cases() {
   c.push_back({.name = "AnimNulByte", .skel = kOneJoint, .anim = "animation {\0}\n"s, .args = kInfoAnim, .exit = 2,
                .first_prefix = anim_error("1:12"), .message = "control byte 0x00"});
   c.push_back({.name = "AnimMissingFile", .skel = kOneJoint, .args = kRenderAnim, .exit = 2,
-               .first_prefix = "{anim}:1:1: error: ", .message = "cannot open file"});
+               .first_prefix = "{anim}: error: ", .message = "cannot open file"});
 
   // -- command lines
   c.push_back({.name = "InputIsDirectory", .skel = kValid,
                .args = {"render", "{dir}/sub.skel", "-o", "{out}", "--width", "32", "--height", "24", "--spp", "1", "-q"},
-               .exit = 2, .first_prefix = "{dir}/sub.skel:1:1: error: ", .message = "expected a file, found a folder",
+               .exit = 2, .first_prefix = "{dir}/sub.skel: error: ", .message = "expected a file, found a folder",
                .prepare = [](const fs::path& d) {
                  fs::create_directory(d / "sub.skel");
                  return std::string();
@@ -496,9 +497,9 @@ std::vector<Case> cases() {
   c.push_back({.name = "InputMissing", .skel = kValid,
                .args = {"render", "{dir}/missing.skel", "-o", "{out}", "--width", "32", "--height", "24", "--spp", "1",
                         "-q"},
-               .exit = 2, .first_prefix = "{dir}/missing.skel:1:1: error: ", .message = "cannot open file"});
+               .exit = 2, .first_prefix = "{dir}/missing.skel: error: ", .message = "cannot open file"});
   c.push_back({.name = "InfoInputMissing", .skel = kValid, .args = {"info", "{dir}/missing.skel"}, .exit = 2,
-               .first_prefix = "{dir}/missing.skel:1:1: error: ", .message = "No such file"});
+               .first_prefix = "{dir}/missing.skel: error: ", .message = "No such file"});
   c.push_back({.name = "InputUnreadable", .skel = kValid, .exit = 2, .first_prefix = skel_error("1:1"),
                .message = "cannot open file", .prepare = [](const fs::path& d) {
                  ::chmod((d / "in.skel").c_str(), 0);

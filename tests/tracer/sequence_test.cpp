@@ -637,7 +637,7 @@ TEST(CameraPathFile, MaxMemoryRefusesATooLargeFile) {
                                    "1M", "--width", "16", "--height", "9", "--spp", "1", "-o", dir.file("f.####.png")},
                                   logs);
   EXPECT_EQ(r.exit_code, 2) << r.err;
-  EXPECT_NE(r.err.find(path + ":1:1: error:"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find(path + ": error:"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("--max-memory"), std::string::npos) << r.err;
   EXPECT_EQ(names(dir), std::set<std::string>{"big.json"});
 }

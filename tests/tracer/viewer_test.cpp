@@ -326,7 +326,7 @@ TEST(ViewSession, TooLargeToParseIsALocatedError) {
   write_bytes(path, std::string(4096, ' '));
   EXPECT_EQ(tracer::too_large_to_parse(path, 4096 * 48), "");
   const std::string err = tracer::too_large_to_parse(path, 4096 * 47);
-  EXPECT_EQ(err.rfind(path + ":1:1: error: expected a file of at most", 0), 0u) << err;
+  EXPECT_EQ(err.rfind(path + ": error: expected a file of at most", 0), 0u) << err;
 }
 
 // ---- progressive rendering ----------------------------------------------------------
