@@ -303,7 +303,7 @@ TEST(SkinProgram, AnUnreadableTextureIsNamedOnce) {
 
   const RunResult e = run_skelray({"render", p.skel, "--env", jpeg, "-o", p.dir.file("e.png"), "-q"}, p.dir);
   EXPECT_EQ(e.exit_code, 2) << e.err;
-  EXPECT_EQ(e.err.rfind(jpeg + ":1:1: error: --env: the file is not a JPEG file", 0), 0u) << e.err;
+  EXPECT_EQ(e.err.rfind(jpeg + ": error: --env: the file is not a JPEG file", 0), 0u) << e.err;
   EXPECT_EQ(count(e.err, "plate.jpg"), 1) << e.err;
 }
 
