@@ -557,7 +557,7 @@ TEST(LoadAnimation, MissingFileAndStrictMode) {
   Diagnostics diag;
   EXPECT_FALSE(load_animation("/nonexistent/walk.anim", {}, diag).has_value());
   ASSERT_EQ(diag.errors.size(), 1u);
-  EXPECT_EQ(diag.errors[0].loc.line, 1);
+  EXPECT_EQ(diag.errors[0].loc.line, 0);  // about the whole file
 
   test_support::TempDir dir("skelray_anim_");
   const std::string path = dir.file("odd.anim");

@@ -399,8 +399,9 @@ TEST(ParseSkelFile, MissingFileIsAnErrorNotACrash) {
   EXPECT_FALSE(f.has_value());
   ASSERT_EQ(diag.errors.size(), 1u);
   EXPECT_EQ(diag.errors[0].file, path);
-  EXPECT_EQ(diag.errors[0].loc.line, 1);
-  EXPECT_EQ(diag.errors[0].loc.column, 1);
+  // About the file as a whole: no line or column.
+  EXPECT_EQ(diag.errors[0].loc.line, 0);
+  EXPECT_EQ(diag.errors[0].loc.column, 0);
 }
 
 // ------------------------------------------------------- malformed inputs

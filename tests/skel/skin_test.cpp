@@ -366,7 +366,7 @@ TEST(LoadSkin, MissingFileAndStrictMode) {
   Diagnostics diag;
   EXPECT_FALSE(load_skin("/nonexistent/wasp.skin", {}, diag).has_value());
   ASSERT_EQ(diag.errors.size(), 1u);
-  EXPECT_EQ(diag.errors[0].loc.line, 1);
+  EXPECT_EQ(diag.errors[0].loc.line, 0);  // about the whole file
 
   test_support::TempDir dir("skelray_skin_");
   const std::string path = dir.file("odd.skin");

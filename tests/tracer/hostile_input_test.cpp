@@ -107,14 +107,14 @@ TEST(HostileInput, ReadTextFileRefusesAFifoWithoutWaiting) {
   rescue.join();
   EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 4.0)
       << "read_text_file waited on the FIFO";
-  EXPECT_TRUE(test_support::single_error_at(read, diag, fifo, 1, 1, {"expected a regular file, found a FIFO"}));
+  EXPECT_TRUE(test_support::single_error_at(read, diag, fifo, 0, 0, {"expected a regular file, found a FIFO"}));
 }
 
 TEST(HostileInput, ReadTextFileRefusesADevice) {
   std::string text;
   skel::Diagnostics diag;
   const bool read = skel::read_text_file("/dev/null", text, diag);
-  EXPECT_TRUE(test_support::single_error_at(read, diag, "/dev/null", 1, 1,
+  EXPECT_TRUE(test_support::single_error_at(read, diag, "/dev/null", 0, 0,
                                             {"expected a regular file, found a character device"}));
 }
 

@@ -268,16 +268,16 @@ TEST(ContactSheetSize, TallThinFramesMakeASmallSheetQuickly) {
 }
 
 TEST(ContactSheetSize, ASheetOverMaxMemoryIsRefusedBeforeRendering) {
-  // 4 frames of 32x24: the sheet's 1046016 bytes (above) and the film's
-  // 32·24·64 = 49152 make 1095168, about 1.04 MiB, past 512 KiB, though
-  // each frame fits.
+  // 4 frames of 32x24: the sheet's 518400 + 24576 + 1382400 = 1925376
+  // bytes (above) and the film's 32·24·64 = 49152 make 1974528, about
+  // 1.9 MiB, past 512 KiB, though each frame fits.
   TempDir dir("hostile_sheet"), logs("hostile_logs");
   const RunResult r = run_bounded({"render", data_file("test.skel"), "--width", "32", "--height", "24", "--spp", "1",
                                    "-q", "--turntable", "4", "-o", dir.file("t.#.png"), "--contact-sheet",
                                    dir.file("sheet.png"), "--max-memory", "512K"},
                                   logs);
   expect_refused(r, dir);
-  EXPECT_NE(r.err.find("a contact sheet of 4 frames at this size needs about 1 MiB, more than --max-memory 512 KiB"),
+  EXPECT_NE(r.err.find("a contact sheet of 4 frames at this size needs about 1.9 MiB, more than --max-memory 512 KiB"),
             std::string::npos)
       << r.err;
 }

@@ -439,10 +439,10 @@ std::vector<Case> cases() {
   // -- .anim files (one joint: 3 + 3 = 6 channels)
   c.push_back({.name = "AnimValid", .skel = kOneJoint, .anim = anim_file(kPlainChannel), .args = kInfoAnim});
   c.push_back({.name = "AnimTooFewChannels", .skel = kOneJoint, .anim = anim_file(kPlainChannel, 3, 4),
-               .args = kRenderAnim, .exit = 2, .first_prefix = anim_error("1:1"),
+               .args = kRenderAnim, .exit = 2, .first_prefix = "{anim}: error: ",
                .message = "animation has 4 channels", .stderr_has = "= 6"});
   c.push_back({.name = "AnimTooManyChannels", .skel = kOneJoint, .anim = anim_file(kPlainChannel, 6, 7),
-               .args = kInfoAnim, .exit = 2, .first_prefix = anim_error("1:1"), .message = "animation has 7 channels",
+               .args = kInfoAnim, .exit = 2, .first_prefix = "{anim}: error: ", .message = "animation has 7 channels",
                .stderr_has = "= 6"});
   c.push_back({.name = "AnimNumchannelsDisagreesWithBlocks", .skel = kOneJoint, .anim = anim_file(kPlainChannel, 4, 6),
                .args = kRenderAnim, .exit = 2, .first_prefix = anim_warning("3:3"),

@@ -502,8 +502,9 @@ std::vector<BadFile> bad_files() {
       {"minus_inf", "balljoint root {\n  rotxlimit -inf 0\n}\n", 2, 13},
       {"overflow", "balljoint root {\n  boxmax 1 1e400 1\n}\n", 2, 12},
       {"hex_number", "balljoint root {\n  offset 0x10 0 0\n}\n", 2, 10},
-      {"no_joint_empty_file", "", 1, 1},
-      {"no_joint_blank_lines", "\n\n   \n", 4, 1},
+      // Empty: about the file as a whole, no line or column (0, 0).
+      {"no_joint_empty_file", "", 0, 0},
+      {"no_joint_blank_lines", "\n\n   \n", 0, 0},
       {"no_joint_only_unknown_words", "orient 1 0 0\n", 2, 1},
       {"control_byte", "balljoint root {\n  offset 0 \x01\x02 0\n}\n", 2, 12},
       {"nul_byte", std::string(kNul, sizeof kNul - 1), 2, 6},
@@ -513,8 +514,10 @@ std::vector<BadFile> bad_files() {
   };
 }
 
-// The located message "FILE:LINE:COL: error:".
+// The located message "FILE:LINE:COL: error:" ("FILE: error:" at line 0,
+// a message about the whole file).
 std::string location(const std::string& path, int line, int column) {
+  if (line == 0) return path + ": error:";
   return path + ":" + std::to_string(line) + ":" + std::to_string(column) + ": error:";
 }
 
