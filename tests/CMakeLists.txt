@@ -57,3 +57,8 @@ add_dependencies(hostile_output_test skelray)
 # FIFOs, devices and oversized images as input; provenance when inputs change.
 skelray_test(hostile_input_test tracer/hostile_input_test.cpp)
 add_dependencies(hostile_input_test skelray)
+# skelray's EXRs in Blender's compositor (skipped where no `blender` runs).
+skelray_test(blender_exr_test tracer/blender_exr_test.cpp)
+add_dependencies(blender_exr_test skelray)
+target_compile_definitions(blender_exr_test PRIVATE
+  SKELRAY_BLENDER_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/tracer/blender_exr_layers.py")

@@ -67,10 +67,14 @@ std::vector<ExrChannel> make_exr(const Film& film, const ExrOptions& o, OIIO::Im
   if (wants("N")) vec3_layer("N", "XYZ", film.normal);
   if (wants("P")) vec3_layer("P", "XYZ", film.position);
   if (wants("albedo")) vec3_layer("albedo", "RGB", film.albedo);
-  if (wants("AO")) add("AO", false, film.occlusion, 0);
+  // A one-channel layer is "layer.C" too: Blender's multilayer reader drops
+  // a bare "AO" ("unknown channel token"), Nuke files it under "other".
+  // Y for a grey fraction (OpenEXR's luminance); X for a number, as
+  // Blender's own IndexOB.X.
+  if (wants("AO")) add("AO.Y", false, film.occlusion, 0);
   if (wants("shadow")) add("shadow.Y", false, film.shadow, 0);
-  if (wants("jointId")) add("jointId", false, film.joint_id, 0);
-  if (wants("samples") && !film.samples.empty()) add("samples", false, film.samples, 0);
+  if (wants("jointId")) add("jointId.X", false, film.joint_id, 0);
+  if (wants("samples") && !film.samples.empty()) add("samples.X", false, film.samples, 0);
   for (int key = 0; key < 2; ++key) {
     const std::string layer = kCryptoLayerNames[key];
     if (!wants(layer.c_str())) continue;

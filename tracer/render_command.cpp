@@ -65,7 +65,7 @@ void add_exr_header(const RenderOptions& o, const skel::Skeleton& skeleton, cons
   exr.strings.push_back({"skelray/seed", std::to_string(o.seed)});
   exr.strings.push_back({"skelray/commandLine", o.command_line});
   exr.strings.push_back({"skelray/depth", "planar: distance along the camera's view axis; 1e10 where nothing is hit"});
-  exr.strings.push_back({"skelray/jointId", "joint index in file order; -1 background, -2 ground"});
+  exr.strings.push_back({"skelray/jointId", "jointId.X: joint index in file order; -1 background, -2 ground"});
 }
 
 // Memory, measured on a 2-core Debian 12 machine and rounded up: per pixel,

@@ -130,8 +130,8 @@ TEST(AdaptiveProgram, SamplesLayerOnlyWhenAskedAndTimeLimitPicksSpp) {
     for (int c = 0; c < in->spec().nchannels; ++c) out.insert(in->spec().channel_name(c));
     return out;
   };
-  EXPECT_EQ(channels(all).count("samples"), 0u) << "--aov all leaves the statistic out";
-  EXPECT_EQ(channels(with).count("samples"), 1u);
+  EXPECT_EQ(channels(all).count("samples.X"), 0u) << "--aov all leaves the statistic out";
+  EXPECT_EQ(channels(with).count("samples.X"), 1u);
   const test_support::RunResult r = test_support::run_skelray(
       {"render", skel, "-o", tl, "--width", "32", "--height", "24", "--spp", "4096", "--time-limit", "0.000001"}, dir);
   ASSERT_EQ(r.exit_code, 0) << r.err;

@@ -12,7 +12,9 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <map>
+#include <optional>
 #include <set>
 #include <string>
 #include <vector>
@@ -208,7 +210,7 @@ const std::vector<std::string> kSmall = {"--width", "96", "--height", "64", "--s
 
 std::set<std::string> expected_channels() {
   std::set<std::string> s = {"R", "G", "B", "A", "Z", "N.X", "N.Y", "N.Z", "P.X", "P.Y", "P.Z",
-                             "albedo.R", "albedo.G", "albedo.B", "AO", "shadow.Y", "jointId"};
+                             "albedo.R", "albedo.G", "albedo.B", "AO.Y", "shadow.Y", "jointId.X"};
   for (const char* layer : {"CryptoJoint", "CryptoLimb"})
     for (int k = 0; k < 3; ++k)
       for (const char* c : {"R", "G", "B", "A"}) s.insert(std::string(layer) + "0" + std::to_string(k) + "." + c);
@@ -243,10 +245,61 @@ TEST_F(exr_channels, AovListPicksLayers) {
   ASSERT_TRUE(e.ok);
   std::set<std::string> names;
   for (int c = 0; c < e.spec.nchannels; ++c) names.insert(e.spec.channel_name(c));
-  EXPECT_EQ(names, (std::set<std::string>{"R", "G", "B", "A", "Z", "jointId"}));
+  EXPECT_EQ(names, (std::set<std::string>{"R", "G", "B", "A", "Z", "jointId.X"}));
   const RunResult bad = run(concat({"render", kTestSkel, "-q", "-o", dir_.file("bad.exr"), "--aov", "Q"}, kSmall));
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_FALSE(std::filesystem::exists(dir_.file("bad.exr")));
+}
+
+// Blender's multilayer reader takes a channel as "[layer.]pass.C" with C one
+// letter (or a bare R, G, B, A, Z): "AO" or "jointId" alone is an "unknown
+// channel token" and the layer is dropped; Nuke files a bare name under
+// "other". Every channel but the top-level RGBA and Z has a pass and a
+// one-letter channel.
+TEST_F(exr_channels, EveryLayerIsPassDotOneLetter) {
+  const Exr e = render("names.exr", concat(kSmall, {"--aov", "all,samples"}));
+  ASSERT_TRUE(e.ok);
+  ASSERT_GT(e.spec.nchannels, 5);
+  for (int c = 0; c < e.spec.nchannels; ++c) {
+    const std::string n = e.spec.channel_name(c);
+    if (n == "R" || n == "G" || n == "B" || n == "A" || n == "Z") continue;
+    const size_t dot = n.rfind('.');
+    ASSERT_NE(dot, std::string::npos) << n << ": no channel after a dot";
+    EXPECT_GT(dot, 0u) << n;
+    EXPECT_EQ(n.size(), dot + 2) << n << ": the channel is not one letter";
+    EXPECT_TRUE(std::isupper(static_cast<unsigned char>(n.back()))) << n;
+  }
+  for (const char* n : {"AO.Y", "jointId.X", "samples.X", "shadow.Y"}) EXPECT_TRUE(e.has(n)) << n;
+}
+
+// oiiotool and exrheader (OpenEXR's own reader) list every channel by the
+// same names.
+TEST_F(exr_channels, OiiotoolAndExrheaderListEveryChannel) {
+  const std::string out = dir_.file("listed.exr");
+  ASSERT_EQ(run(concat({"render", kTestSkel, "-q", "-o", out, "--aov", "all,samples"}, kSmall)).exit_code, 0);
+  std::set<std::string> want = expected_channels();
+  want.insert("samples.X");
+  const RunResult oiio = run_program("oiiotool", {"--info", "-v", out}, logs_);
+  if (oiio.exit_code == 127) GTEST_SKIP() << "oiiotool is not installed (Debian package openimageio-tools)";
+  ASSERT_EQ(oiio.exit_code, 0) << oiio.err;
+  // "    channel list: R (half), G (half), B (half), A (half), Z (float), AO.Y (float), ..."
+  const size_t at = oiio.out.find("channel list: ");
+  ASSERT_NE(at, std::string::npos) << oiio.out;
+  const size_t from = at + std::strlen("channel list: ");
+  std::string list = oiio.out.substr(from, oiio.out.find('\n', from) - from);
+  std::set<std::string> listed;
+  for (size_t i = 0; i <= list.size();) {
+    const size_t comma = std::min(list.find(", ", i), list.size());
+    const std::string item = list.substr(i, comma - i);
+    listed.insert(item.substr(0, item.find(" (")));
+    i = comma + 2;
+  }
+  EXPECT_EQ(listed, want) << list;
+  const RunResult hdr = run_program("exrheader", {out}, logs_);
+  if (hdr.exit_code == 127) GTEST_SKIP() << "exrheader is not installed (Debian package openexr)";
+  ASSERT_EQ(hdr.exit_code, 0) << hdr.err;
+  // "    AO.Y, 32-bit floating-point, sampling 1 1"
+  for (const std::string& n : want) EXPECT_NE(hdr.out.find("    " + n + ", "), std::string::npos) << n;
 }
 
 // ---- b. data layers at a pixel aimed at the root's +z face -----------------------------
@@ -279,17 +332,17 @@ TEST_F(exr_data_layers, CentreRayOnTheRootFrontFaceMatchesTheGeometry) {
     EXPECT_NEAR(e.at(px, py, "P.X"), hit.x, 1e-3);
     EXPECT_NEAR(e.at(px, py, "P.Y"), hit.y, 1e-3);
     EXPECT_NEAR(e.at(px, py, "P.Z"), hit.z, 1e-3);
-    EXPECT_EQ(e.at(px, py, "jointId"), 0.0f);
+    EXPECT_EQ(e.at(px, py, "jointId.X"), 0.0f);
     EXPECT_EQ(e.at(px, py, "A"), 1.0f);
   }
   // The head, above the root: joint 1.
   {
     const glm::dvec2 q = cam.project(root_point({0, 0.4, 0.1}));
-    EXPECT_EQ(e.at(int(q.x), int(q.y), "jointId"), 1.0f);
+    EXPECT_EQ(e.at(int(q.x), int(q.y), "jointId.X"), 1.0f);
   }
   // Background: the corners see nothing.
   for (const auto& [x, y] : {std::pair{0, 0}, std::pair{cam.width - 1, 0}, std::pair{0, cam.height - 1}}) {
-    EXPECT_EQ(e.at(x, y, "jointId"), -1.0f);
+    EXPECT_EQ(e.at(x, y, "jointId.X"), -1.0f);
     EXPECT_EQ(e.at(x, y, "Z"), 1e10f);
     EXPECT_EQ(e.at(x, y, "A"), 0.0f);
     for (const char* c : {"N.X", "N.Y", "N.Z", "P.X", "P.Y", "P.Z"}) EXPECT_EQ(e.at(x, y, c), 0.0f) << c;
@@ -302,7 +355,7 @@ TEST_F(exr_data_layers, VisibleGroundHasJointIdMinusTwoAndAnUpNormal) {
   // The bottom row, under the auto-framed skeleton, sees the ground.
   int ground = 0;
   for (int x = 0; x < e.width; ++x) {
-    if (e.at(x, e.height - 1, "jointId") != -2.0f) continue;
+    if (e.at(x, e.height - 1, "jointId.X") != -2.0f) continue;
     ++ground;
     EXPECT_NEAR(e.at(x, e.height - 1, "N.Y"), 1.0f, 1e-5);
     EXPECT_LT(e.at(x, e.height - 1, "Z"), 1e9f);
@@ -473,7 +526,7 @@ TEST_F(exr_camera, MatricesProjectWorldPointsToTheirPixels) {
   const glm::dvec3 p = root_point({0.08, 0.1, 0.15});
   const glm::dvec3 ndc = transform_row(w2ndc, p);
   const int px = int(ndc.x * cam.width), py = int(ndc.y * cam.height);
-  EXPECT_EQ(e.at(px, py, "jointId"), 0.0f);
+  EXPECT_EQ(e.at(px, py, "jointId.X"), 0.0f);
   EXPECT_NEAR(e.at(px, py, "P.X"), p.x, 0.01);
   EXPECT_NEAR(e.at(px, py, "P.Y"), p.y, 0.01);
 }
@@ -492,8 +545,8 @@ TEST_F(exr_catcher, ShadowGoesToAlphaOverPremultipliedBlack) {
     // The same view with the ground visible: the bottom corners are ground.
     const Exr v = render("visible.exr", concat(cam, {"--spp", "1", "--aov", "jointId"}));
     ASSERT_TRUE(v.ok);
-    EXPECT_EQ(v.at(0, v.height - 1, "jointId"), -2.0f);
-    EXPECT_EQ(v.at(v.width - 1, v.height - 1, "jointId"), -2.0f);
+    EXPECT_EQ(v.at(0, v.height - 1, "jointId.X"), -2.0f);
+    EXPECT_EQ(v.at(v.width - 1, v.height - 1, "jointId.X"), -2.0f);
   }
   // Catcher-only pixels: no skeleton sample in them (coverage 0 in every rank).
   auto skeleton_coverage = [&](int x, int y) {
@@ -513,7 +566,7 @@ TEST_F(exr_catcher, ShadowGoesToAlphaOverPremultipliedBlack) {
       EXPECT_EQ(e.at(x, y, "R"), 0.0f) << x << "," << y;
       EXPECT_EQ(e.at(x, y, "G"), 0.0f) << x << "," << y;
       EXPECT_EQ(e.at(x, y, "B"), 0.0f) << x << "," << y;
-      EXPECT_EQ(e.at(x, y, "jointId"), -1.0f) << "the catcher is not an object";
+      EXPECT_EQ(e.at(x, y, "jointId.X"), -1.0f) << "the catcher is not an object";
       const float a = e.at(x, y, "A");
       if (a > max_alpha) {
         max_alpha = a;

@@ -247,8 +247,8 @@ TEST(image_output_write_image, ExrOfEveryLayerOverSeveralBandsReadsBackEachChann
   ASSERT_EQ(exr.spec.nchannels, 4 + 1 + 9 + 3 + 1 + 2 * 12);
   std::vector<std::pair<std::string, int>> want = {{"Z", 1},        {"N.X", 2},       {"N.Y", 3}, {"N.Z", 4},
                                                    {"P.X", 5},      {"P.Y", 6},       {"P.Z", 7}, {"albedo.R", 8},
-                                                   {"albedo.G", 9}, {"albedo.B", 10}, {"AO", 11}, {"shadow.Y", 12},
-                                                   {"jointId", 13}, {"samples", 14}};
+                                                   {"albedo.G", 9}, {"albedo.B", 10}, {"AO.Y", 11}, {"shadow.Y", 12},
+                                                   {"jointId.X", 13}, {"samples.X", 14}};
   for (int key = 0; key < 2; ++key)
     for (int layer = 0; layer < 3; ++layer)
       for (int c = 0; c < 4; ++c) {

@@ -345,7 +345,7 @@ TEST(SkinProgram, BoxesShowThroughTheSkinAndLeaveTheDataLayers) {
   const auto za = channel(plain, "Z"), zb = channel(boxes, "Z");
   ASSERT_FALSE(za.empty());
   EXPECT_EQ(za, zb) << "Z describes the mesh either way";
-  EXPECT_EQ(channel(plain, "jointId"), channel(boxes, "jointId"));
+  EXPECT_EQ(channel(plain, "jointId.X"), channel(boxes, "jointId.X"));
   const auto ra = channel(plain, "R"), rb = channel(boxes, "R");
   int changed_on_mesh = 0;
   for (size_t i = 0; i < ra.size(); ++i) changed_on_mesh += za[i] < 1e9f && std::abs(ra[i] - rb[i]) > 0.02f;

@@ -150,7 +150,7 @@ Coverage coverage(const Exr& e, int id) {
   Coverage c;
   for (int y = 0; y < e.height; ++y)
     for (int x = 0; x < e.width; ++x)
-      if (e.at(x, y, "jointId") == float(id)) {
+      if (e.at(x, y, "jointId.X") == float(id)) {
         ++c.count;
         c.centroid += glm::dvec2(x + 0.5, y + 0.5);
         c.pixels.insert(y * e.width + x);
@@ -257,7 +257,7 @@ TEST(View, ALoadThatFailsShowsItsDiagnosticAndKeepsTheSkeleton) {
   EXPECT_EQ(kept.string_attr("skelray/input"), data_file("test.skel"));
   std::set<float> ids;
   for (int y = 0; y < kept.height; ++y)
-    for (int x = 0; x < kept.width; ++x) ids.insert(kept.at(x, y, "jointId"));
+    for (int x = 0; x < kept.width; ++x) ids.insert(kept.at(x, y, "jointId.X"));
   EXPECT_TRUE(ids.count(5.0f)) << "test.skel's sixth joint is still drawn";
   // The panel (top left) shows the diagnostic in red; the scene itself, in
   // one grey colour, has no red.
@@ -326,10 +326,10 @@ TEST(View, AnimationTimeInTheViewPosesAsARenderedFrame) {
   int same = 0, differ = 0, joints = 0;
   for (int y = 0; y < 120; ++y)
     for (int x = 0; x < 160; ++x) {
-      const float id = frame.at(x, y, "jointId");
+      const float id = frame.at(x, y, "jointId.X");
       joints += id >= 0;
-      same += id >= 0 && half.at(x, y, "jointId") == id;
-      differ += half.at(x, y, "jointId") != one.at(x, y, "jointId");
+      same += id >= 0 && half.at(x, y, "jointId.X") == id;
+      differ += half.at(x, y, "jointId.X") != one.at(x, y, "jointId.X");
     }
   ASSERT_GT(joints, 100);
   EXPECT_EQ(same, joints) << "every joint pixel of the rendered frame names the same joint in the view's save";
