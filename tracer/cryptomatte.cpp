@@ -51,10 +51,30 @@ std::string crypto_manifest(const std::vector<std::string>& names) {
   return out + "}";
 }
 
+std::vector<std::string> crypto_joint_names(const skel::Skeleton& skeleton) {
+  std::map<std::string, int> uses;
+  for (const skel::Joint& j : skeleton.joints) ++uses[j.name];
+  // A name that ends in "#" and digits reads as one this function made.
+  auto reads_as_indexed = [](const std::string& name) {
+    const size_t hash = name.rfind('#');
+    return hash != std::string::npos && hash + 1 < name.size() &&
+           name.find_first_not_of("0123456789", hash + 1) == std::string::npos;
+  };
+  std::vector<std::string> out;
+  out.reserve(skeleton.joints.size());
+  for (size_t i = 0; i < skeleton.joints.size(); ++i) {
+    const std::string& name = skeleton.joints[i].name;
+    const bool keep = uses[name] == 1 && name != kCryptoGroundName && !reads_as_indexed(name);
+    out.push_back(keep ? name : name + "#" + std::to_string(i));
+  }
+  return out;
+}
+
 std::vector<std::string> limb_names(const skel::Skeleton& skeleton) {
   const std::vector<int> start = skel::limb_starts(skeleton);
+  const std::vector<std::string> names = crypto_joint_names(skeleton);
   std::vector<std::string> limb(start.size());
-  for (size_t i = 0; i < start.size(); ++i) limb[i] = skeleton.joints[size_t(start[i])].name;
+  for (size_t i = 0; i < start.size(); ++i) limb[i] = names[size_t(start[i])];
   return limb;
 }
 

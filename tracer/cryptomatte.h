@@ -27,8 +27,19 @@ std::string crypto_key(const std::string& layer_name);
 // A JSON object mapping each distinct name to its ID's 8 hex digits.
 std::string crypto_manifest(const std::vector<std::string>& names);
 
-// The limb of every joint, for the coarse matte: the name of the joint that
-// starts its chain (a root, or a child of a joint with several children).
+// The Cryptomatte name of the ground where it is visible.
+constexpr const char* kCryptoGroundName = "ground";
+
+// The Cryptomatte name of every joint, distinct from each other and from
+// kCryptoGroundName: the joint's name where no other joint has it, else the
+// name then "#" and the joint's index (file order, as jointId and --pose's
+// "#N"). A name that is the ground's, or that already ends in "#" and
+// digits, gets its index too, so no name can pose as another's.
+std::vector<std::string> crypto_joint_names(const skel::Skeleton& skeleton);
+
+// The limb of every joint, for the coarse matte: the Cryptomatte name of the
+// joint that starts its chain (a root, or a child of a joint with several
+// children).
 std::vector<std::string> limb_names(const skel::Skeleton& skeleton);
 
 }  // namespace tracer

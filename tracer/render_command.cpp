@@ -29,9 +29,6 @@
 namespace tracer {
 namespace {
 
-// The Cryptomatte name of the ground where it is visible.
-constexpr const char* kGroundName = "ground";
-
 // A loaded file's hash as the header records it: "fnv1a64:" and 16 hex digits.
 std::string hash_text(uint64_t fnv1a64) {
   char hex[32];
@@ -550,18 +547,19 @@ int run_render(const RenderOptions& o) {
   st.cancel = &interrupted;
   st.aovs = exr && !exr_options.aovs.empty();
   if (st.aovs) {
-    // Cryptomatte: joint names, and the limb each joint belongs to.
+    // Cryptomatte: joint names (made distinct), and the limb each joint belongs to.
+    const std::vector<std::string> names = crypto_joint_names(*skeleton);
     const std::vector<std::string> limbs = limb_names(*skeleton);
     for (size_t i = 0; i < skeleton->joints.size(); ++i) {
-      sv.crypto_joint_ids[0].push_back(crypto_id(skeleton->joints[i].name));
+      sv.crypto_joint_ids[0].push_back(crypto_id(names[i]));
       sv.crypto_joint_ids[1].push_back(crypto_id(limbs[i]));
-      exr_options.crypto_names[0].push_back(skeleton->joints[i].name);
     }
+    exr_options.crypto_names[0] = names;
     exr_options.crypto_names[1] = limbs;
     if (ground && !catcher) {
       for (int key = 0; key < 2; ++key) {
-        sv.crypto_ground_id[key] = crypto_id(kGroundName);
-        exr_options.crypto_names[key].push_back(kGroundName);
+        sv.crypto_ground_id[key] = crypto_id(kCryptoGroundName);
+        exr_options.crypto_names[key].push_back(kCryptoGroundName);
       }
     }
   }

@@ -421,6 +421,84 @@ TEST_F(exr_cryptomatte, VisibleGroundIsInTheManifest) {
   EXPECT_TRUE(manifest.count("ground"));
 }
 
+// A skeleton written to `path` with joints named `names`, each the child of
+// the one before.
+void write_chain(const std::string& path, const std::vector<std::string>& names) {
+  std::string text, close;
+  for (const std::string& n : names) {
+    text += "balljoint " + n + " { offset 0 0.3 0\n";
+    close += "}\n";
+  }
+  test_support::write_bytes(path, text + close);
+}
+
+TEST(exr_crypto_names, RepeatedNamesTakeTheirIndex) {
+  TempDir dir;
+  // 0 a, 1 b, 2 a, 3 ground, 4 c#2, 5 a#1, 6 d#, 7 e#x
+  write_chain(dir.file("names.skel"), {"a", "b", "a", "ground", "c#2", "a#1", "d#", "e#x"});
+  skel::Diagnostics diag;
+  const std::optional<skel::Skeleton> s = skel::load_skeleton(dir.file("names.skel"), {}, diag);
+  ASSERT_TRUE(s) << test_support::all_messages(diag);
+  ASSERT_EQ(s->joints.size(), 8u);
+  // Repeated names, the ground's, and names that end like an index get "#"
+  // and their own index; the rest are kept.
+  const std::vector<std::string> want = {"a#0", "b", "a#2", "ground#3", "c#2#4", "a#1#5", "d#", "e#x"};
+  EXPECT_EQ(tracer::crypto_joint_names(*s), want);
+  // A chain is one limb, named after its root.
+  EXPECT_EQ(tracer::limb_names(*s), std::vector<std::string>(8, "a#0"));
+}
+
+// dragon.skel repeats eight names three times each (knuckle_1_2_right_1 is
+// joints 5, 8 and 11): all 81 joints get mattes of their own.
+TEST_F(exr_cryptomatte, JointsThatShareANameHaveSeparateMattes) {
+  const std::optional<skel::Skeleton> dragon = test_support::load_sample("dragon.skel");
+  ASSERT_TRUE(dragon);
+  ASSERT_EQ(dragon->joints.size(), 81u);
+  std::map<std::string, int> uses;
+  for (const skel::Joint& j : dragon->joints) ++uses[j.name];
+  std::vector<std::string> names;
+  for (size_t i = 0; i < dragon->joints.size(); ++i) {
+    const std::string& n = dragon->joints[i].name;
+    names.push_back(uses[n] == 1 ? n : n + "#" + std::to_string(i));
+  }
+  ASSERT_EQ(dragon->joints[5].name, "knuckle_1_2_right_1");
+  ASSERT_EQ(dragon->joints[8].name, "knuckle_1_2_right_1");
+  EXPECT_EQ(names[8], "knuckle_1_2_right_1#8");
+
+  const std::string out = dir_.file("dragon.exr");
+  const std::vector<std::string> cam = {"--width", "320", "--height", "240", "--spp", "8", "--no-ground", "--exr-float",
+                                        "--camera-pos", "-6.5,-1.2,3", "--look-at", "-6.5,-1.6,0.2", "--fov", "40"};
+  ASSERT_EQ(run(concat({"render", test_support::data_file("dragon.skel"), "-q", "-o", out}, cam)).exit_code, 0);
+  const Exr e = read_exr(out);
+  ASSERT_TRUE(e.ok);
+  std::map<std::string, std::string> manifest;
+  ASSERT_TRUE(parse_string_object(e.string_attr("cryptomatte/" + tracer::crypto_key("CryptoJoint") + "/manifest"),
+                                  manifest));
+  EXPECT_EQ(manifest.size(), 81u);
+  for (const std::string& n : names) {
+    ASSERT_TRUE(manifest.count(n)) << n;
+    EXPECT_EQ(manifest[n], hex8(tracer::crypto_id_bits(tracer::crypto_id(n)))) << n;
+  }
+  // Where a pixel's centre ray hits joint j (jointId) and one ID covers most
+  // of the pixel, that ID is the one of j's own name.
+  std::map<int, int> checked;
+  for (int y = 0; y < e.height; ++y)
+    for (int x = 0; x < e.width; ++x) {
+      const float id = e.at(x, y, "jointId.X");
+      if (id < 0 || e.at(x, y, "CryptoJoint00.G") < 0.9f) continue;
+      const int j = int(id);
+      ASSERT_LT(size_t(j), names.size());
+      EXPECT_EQ(e.at(x, y, "CryptoJoint00.R"), tracer::crypto_id(names[size_t(j)])) << "joint " << j << " at " << x << "," << y;
+      ++checked[j];
+    }
+  // Two joints of one name are both in view: on main their IDs were one.
+  int knuckles = 0;
+  for (int j : {5, 8, 11}) knuckles += checked[j] > 0;
+  std::printf("knuckle_1_2_right_1 pixels checked: #5 %d, #8 %d, #11 %d; %zu joints in view\n", checked[5], checked[8],
+              checked[11], checked.size());
+  EXPECT_GE(knuckles, 2) << "the camera no longer sees the knuckle_1_2_right_1 joints";
+}
+
 // The matte of `id` at a pixel: the coverage of every rank holding that ID.
 float matte(const Exr& e, const std::string& layer, float id, int x, int y) {
   float m = 0;
