@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstddef>
+#include <cstdlib>
 #include <cstring>
 #include <memory>
 #include <type_traits>
@@ -47,6 +48,25 @@ bool is_exr_compression(const std::string& name) {
 
 bool is_lossless_exr_compression(const std::string& name) {
   return name == "none" || name == "rle" || name == "zips" || name == "zip" || name == "piz";
+}
+
+ExrDate exr_date(std::time_t now) {
+  std::tm tm{};
+  ExrDate d;
+  const char* env = std::getenv("SOURCE_DATE_EPOCH");
+  char* end = nullptr;
+  const long long fixed = env ? std::strtoll(env, &end, 10) : 0;
+  if (env && *env && end && *end == '\0') {
+    const std::time_t t = static_cast<std::time_t>(fixed);
+    gmtime_r(&t, &tm);
+  } else {
+    localtime_r(&now, &tm);
+    d.utc_offset = float(-tm.tm_gmtoff);
+  }
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y:%m:%d %H:%M:%S", &tm);
+  d.cap_date = buf;
+  return d;
 }
 
 std::vector<ExrChannel> make_exr(const Film& film, const ExrOptions& o, OIIO::ImageSpec& spec) {

@@ -3,6 +3,7 @@
 
 #include <array>
 #include <cstddef>
+#include <ctime>
 #include <string>
 #include <utility>
 #include <vector>
@@ -35,6 +36,16 @@ struct ExrOptions {
   std::vector<std::pair<std::string, std::array<float, 16>>> matrices = {};  // M44f, as stored
   std::vector<std::string> crypto_names[2] = {};  // every name per Cryptomatte key, for manifests
 };
+
+// OpenEXR's capDate ("YYYY:MM:DD HH:MM:SS", local time) and utcOffset
+// (seconds; UTC = local + utcOffset) of `now`. Where SOURCE_DATE_EPOCH (the
+// reproducible-builds convention) holds a whole number of seconds, that
+// time in UTC instead, so a rerun can stamp the same date.
+struct ExrDate {
+  std::string cap_date;
+  float utc_offset = 0;
+};
+ExrDate exr_date(std::time_t now);
 
 // The names of Cryptomatte layers per key.
 constexpr const char* kCryptoLayerNames[2] = {"CryptoJoint", "CryptoLimb"};

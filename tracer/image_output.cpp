@@ -263,7 +263,8 @@ std::string write_image(const Film& film, const std::string& path, const ImageOp
   spec.attribute("Software", "skelray");
   // No wall-clock stamp (OpenImageIO would add one): the same render is the
   // same file. SOURCE_DATE_EPOCH, the reproducible-builds convention, sets one.
-  spec.attribute("DateTime", date_time_stamp());
+  // A compositing EXR's header brings its own (its capDate; render_command).
+  if (!spec.find_attribute("DateTime")) spec.attribute("DateTime", date_time_stamp());
 
   if (ext == ".exr")
     return write_atomically(path, ext, spec,

@@ -63,6 +63,10 @@ void add_exr_header(const RenderOptions& o, const skel::Skeleton& skeleton, cons
   exr.strings.push_back({"skelray/commandLine", o.command_line});
   exr.strings.push_back({"skelray/depth", "planar: distance along the camera's view axis; 1e10 where nothing is hit"});
   exr.strings.push_back({"skelray/jointId", "jointId.X: joint index in file order; -1 background, -2 ground"});
+  // When this frame was made (OpenImageIO writes DateTime as capDate).
+  const ExrDate date = exr_date(std::time(nullptr));
+  exr.strings.push_back({"DateTime", date.cap_date});
+  exr.floats.push_back({"utcOffset", date.utc_offset});
 }
 
 // Memory, measured on a 2-core Debian 12 machine and rounded up: per pixel,

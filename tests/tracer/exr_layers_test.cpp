@@ -609,6 +609,67 @@ TEST_F(exr_camera, MatricesProjectWorldPointsToTheirPixels) {
   EXPECT_NEAR(e.at(px, py, "P.Y"), p.y, 0.01);
 }
 
+// Sets an environment variable for the programs a test runs, and puts the
+// old value back afterwards.
+class ScopedEnv {
+ public:
+  ScopedEnv(const char* name, const char* value) : name_(name) {
+    if (const char* old = std::getenv(name)) old_ = old;
+    setenv(name, value, 1);
+    tzset();
+  }
+  ~ScopedEnv() {
+    if (old_) setenv(name_.c_str(), old_->c_str(), 1);
+    else unsetenv(name_.c_str());
+    tzset();
+  }
+  ScopedEnv(const ScopedEnv&) = delete;
+  ScopedEnv& operator=(const ScopedEnv&) = delete;
+
+ private:
+  std::string name_;
+  std::optional<std::string> old_;
+};
+
+// capDate is local time ("YYYY:MM:DD HH:MM:SS") and UTC = local + utcOffset
+// (OpenEXR's standard attributes). In a zone 5 h 30 min east of UTC:
+TEST_F(exr_camera, CapDateIsTheLocalTimeOfTheRender) {
+  const ScopedEnv zone("TZ", "XST-5:30");  // POSIX: local = UTC + 5:30, no tz database needed
+  const std::time_t before = std::time(nullptr);
+  const Exr e = render("dated.exr", kSmall);
+  const std::time_t after = std::time(nullptr);
+  ASSERT_TRUE(e.ok);
+  // OpenImageIO reads capDate back as DateTime.
+  const std::string cap = e.string_attr("DateTime");
+  std::set<std::string> allowed;
+  for (std::time_t t = before; t <= after; ++t) {
+    const std::time_t local = t + 5 * 3600 + 30 * 60;
+    std::tm tm{};
+    gmtime_r(&local, &tm);
+    char buf[32];
+    std::strftime(buf, sizeof buf, "%Y:%m:%d %H:%M:%S", &tm);
+    allowed.insert(buf);
+  }
+  EXPECT_TRUE(allowed.count(cap)) << "capDate " << cap << ", expected one of " << *allowed.begin() << " .. "
+                                  << *allowed.rbegin();
+  EXPECT_EQ(e.spec.get_float_attribute("utcOffset", 1.0f), -19800.0f);
+}
+
+// SOURCE_DATE_EPOCH (reproducible builds) fixes the stamp: a whole number of
+// seconds since 1970, in UTC. 31536000 s is 365 days: 1 January 1971.
+TEST_F(exr_camera, SourceDateEpochFixesCapDate) {
+  const ScopedEnv zone("TZ", "XST-5:30");
+  const ScopedEnv epoch("SOURCE_DATE_EPOCH", "31536000");
+  const Exr e = render("fixed.exr", kSmall);
+  ASSERT_TRUE(e.ok);
+  EXPECT_EQ(e.string_attr("DateTime"), "1971:01:01 00:00:00");
+  EXPECT_EQ(e.spec.get_float_attribute("utcOffset", 1.0f), 0.0f);
+  const RunResult r = run_program("exrheader", {dir_.file("fixed.exr")}, logs_);
+  if (r.exit_code == 127) GTEST_SKIP() << "exrheader is not installed (Debian package openexr)";
+  EXPECT_NE(r.out.find("capDate (type string): \"1971:01:01 00:00:00\""), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("utcOffset (type float): 0"), std::string::npos) << r.out;
+}
+
 // ---- e. the shadow catcher -----------------------------------------------------------
 
 TEST_F(exr_catcher, ShadowGoesToAlphaOverPremultipliedBlack) {
