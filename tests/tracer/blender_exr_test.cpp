@@ -134,4 +134,45 @@ TEST_F(blender_exr, ImageNodeOffersEveryLayerAndReadsItsNumbers) {
   }
 }
 
+// dragon.skel's joints 5, 8 and 11 are all knuckle_1_2_right_1: Blender's
+// Cryptomatte node, asked for "knuckle_1_2_right_1#8", picks joint 8 alone.
+TEST_F(blender_exr, CryptomatteNodePicksOneOfJointsThatShareAName) {
+  constexpr int w = 320, h = 240;
+  const std::string exr = dir_.file("dragon.exr");
+  const RunResult r = test_support::run_skelray(
+      {"render", test_support::data_file("dragon.skel"), "-q", "-o", exr, "--width", std::to_string(w), "--height",
+       std::to_string(h), "--spp", "8", "--no-ground", "--camera-pos", "-6.5,-1.2,3", "--look-at", "-6.5,-1.6,0.2",
+       "--fov", "40"},
+      logs_);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const RunResult b = run_program("blender",
+                                  {"-b", "--factory-startup", "--python-exit-code", "1", "--python",
+                                   SKELRAY_BLENDER_SCRIPT, "--", dir_.path().string(), std::to_string(w),
+                                   std::to_string(h), exr, "--matte", "CryptoJoint", "knuckle_1_2_right_1#8"},
+                                  logs_);
+  ASSERT_EQ(b.exit_code, 0) << b.out << b.err;
+  const Exr source = read_exr(exr), matte = read_exr(dir_.file("matte.exr"));
+  ASSERT_TRUE(source.ok);
+  ASSERT_TRUE(matte.ok) << b.out;
+  ASSERT_EQ(matte.width, w);
+  // Pixels well inside one joint (its ID covers nearly all of them).
+  std::map<int, std::pair<int, int>> inside;  // joint → (pixels, pixels the matte takes)
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const float id = source.at(x, y, "jointId.X");
+      if (id < 0 || source.at(x, y, "CryptoJoint00.G") < 0.95f) continue;
+      auto& [pixels, taken] = inside[int(id)];
+      ++pixels;
+      taken += matte.at(x, y, "R") > 0.5f;
+    }
+  ASSERT_GT(inside[8].first, 50) << "the camera no longer sees joint 8";
+  EXPECT_EQ(inside[8].second, inside[8].first) << "the matte misses some of joint 8";
+  for (const auto& [joint, counts] : inside) {
+    if (joint != 8) {
+      EXPECT_EQ(counts.second, 0) << "the matte takes joint " << joint;
+    }
+  }
+  EXPECT_GT(inside[11].first, 50) << "joint 11, of the same name, is in view";
+}
+
 }  // namespace
