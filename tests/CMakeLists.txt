@@ -62,3 +62,8 @@ add_dependencies(hostile_input_test skelray)
 # Mistyped options, files of the wrong format, empty files, help, contact sheets.
 skelray_test(rough_edges_test tracer/rough_edges_test.cpp)
 add_dependencies(rough_edges_test skelray)
+# skelray's EXRs in Blender's compositor (skipped where no `blender` runs).
+skelray_test(blender_exr_test tracer/blender_exr_test.cpp)
+add_dependencies(blender_exr_test skelray)
+target_compile_definitions(blender_exr_test PRIVATE
+  SKELRAY_BLENDER_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/tracer/blender_exr_layers.py")

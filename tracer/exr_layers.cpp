@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstddef>
+#include <cstdlib>
 #include <cstring>
 #include <memory>
 #include <type_traits>
@@ -49,6 +50,25 @@ bool is_lossless_exr_compression(const std::string& name) {
   return name == "none" || name == "rle" || name == "zips" || name == "zip" || name == "piz";
 }
 
+ExrDate exr_date(std::time_t now) {
+  std::tm tm{};
+  ExrDate d;
+  const char* env = std::getenv("SOURCE_DATE_EPOCH");
+  char* end = nullptr;
+  const long long fixed = env ? std::strtoll(env, &end, 10) : 0;
+  if (env && *env && end && *end == '\0') {
+    const std::time_t t = static_cast<std::time_t>(fixed);
+    gmtime_r(&t, &tm);
+  } else {
+    localtime_r(&now, &tm);
+    d.utc_offset = float(-tm.tm_gmtoff);
+  }
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y:%m:%d %H:%M:%S", &tm);
+  d.cap_date = buf;
+  return d;
+}
+
 std::vector<ExrChannel> make_exr(const Film& film, const ExrOptions& o, OIIO::ImageSpec& spec) {
   auto wants = [&](const char* layer) {
     return film.has_aovs() && std::find(o.aovs.begin(), o.aovs.end(), layer) != o.aovs.end();
@@ -67,10 +87,14 @@ std::vector<ExrChannel> make_exr(const Film& film, const ExrOptions& o, OIIO::Im
   if (wants("N")) vec3_layer("N", "XYZ", film.normal);
   if (wants("P")) vec3_layer("P", "XYZ", film.position);
   if (wants("albedo")) vec3_layer("albedo", "RGB", film.albedo);
-  if (wants("AO")) add("AO", false, film.occlusion, 0);
+  // A one-channel layer is "layer.C" too: Blender's multilayer reader drops
+  // a bare "AO" ("unknown channel token"), Nuke files it under "other".
+  // Y for a grey fraction (OpenEXR's luminance); X for a number, as
+  // Blender's own IndexOB.X.
+  if (wants("AO")) add("AO.Y", false, film.occlusion, 0);
   if (wants("shadow")) add("shadow.Y", false, film.shadow, 0);
-  if (wants("jointId")) add("jointId", false, film.joint_id, 0);
-  if (wants("samples") && !film.samples.empty()) add("samples", false, film.samples, 0);
+  if (wants("jointId")) add("jointId.X", false, film.joint_id, 0);
+  if (wants("samples") && !film.samples.empty()) add("samples.X", false, film.samples, 0);
   for (int key = 0; key < 2; ++key) {
     const std::string layer = kCryptoLayerNames[key];
     if (!wants(layer.c_str())) continue;

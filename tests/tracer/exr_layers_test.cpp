@@ -12,7 +12,9 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <map>
+#include <optional>
 #include <set>
 #include <string>
 #include <vector>
@@ -208,7 +210,7 @@ const std::vector<std::string> kSmall = {"--width", "96", "--height", "64", "--s
 
 std::set<std::string> expected_channels() {
   std::set<std::string> s = {"R", "G", "B", "A", "Z", "N.X", "N.Y", "N.Z", "P.X", "P.Y", "P.Z",
-                             "albedo.R", "albedo.G", "albedo.B", "AO", "shadow.Y", "jointId"};
+                             "albedo.R", "albedo.G", "albedo.B", "AO.Y", "shadow.Y", "jointId.X"};
   for (const char* layer : {"CryptoJoint", "CryptoLimb"})
     for (int k = 0; k < 3; ++k)
       for (const char* c : {"R", "G", "B", "A"}) s.insert(std::string(layer) + "0" + std::to_string(k) + "." + c);
@@ -243,10 +245,61 @@ TEST_F(exr_channels, AovListPicksLayers) {
   ASSERT_TRUE(e.ok);
   std::set<std::string> names;
   for (int c = 0; c < e.spec.nchannels; ++c) names.insert(e.spec.channel_name(c));
-  EXPECT_EQ(names, (std::set<std::string>{"R", "G", "B", "A", "Z", "jointId"}));
+  EXPECT_EQ(names, (std::set<std::string>{"R", "G", "B", "A", "Z", "jointId.X"}));
   const RunResult bad = run(concat({"render", kTestSkel, "-q", "-o", dir_.file("bad.exr"), "--aov", "Q"}, kSmall));
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_FALSE(std::filesystem::exists(dir_.file("bad.exr")));
+}
+
+// Blender's multilayer reader takes a channel as "[layer.]pass.C" with C one
+// letter (or a bare R, G, B, A, Z): "AO" or "jointId" alone is an "unknown
+// channel token" and the layer is dropped; Nuke files a bare name under
+// "other". Every channel but the top-level RGBA and Z has a pass and a
+// one-letter channel.
+TEST_F(exr_channels, EveryLayerIsPassDotOneLetter) {
+  const Exr e = render("names.exr", concat(kSmall, {"--aov", "all,samples"}));
+  ASSERT_TRUE(e.ok);
+  ASSERT_GT(e.spec.nchannels, 5);
+  for (int c = 0; c < e.spec.nchannels; ++c) {
+    const std::string n = e.spec.channel_name(c);
+    if (n == "R" || n == "G" || n == "B" || n == "A" || n == "Z") continue;
+    const size_t dot = n.rfind('.');
+    ASSERT_NE(dot, std::string::npos) << n << ": no channel after a dot";
+    EXPECT_GT(dot, 0u) << n;
+    EXPECT_EQ(n.size(), dot + 2) << n << ": the channel is not one letter";
+    EXPECT_TRUE(std::isupper(static_cast<unsigned char>(n.back()))) << n;
+  }
+  for (const char* n : {"AO.Y", "jointId.X", "samples.X", "shadow.Y"}) EXPECT_TRUE(e.has(n)) << n;
+}
+
+// oiiotool and exrheader (OpenEXR's own reader) list every channel by the
+// same names.
+TEST_F(exr_channels, OiiotoolAndExrheaderListEveryChannel) {
+  const std::string out = dir_.file("listed.exr");
+  ASSERT_EQ(run(concat({"render", kTestSkel, "-q", "-o", out, "--aov", "all,samples"}, kSmall)).exit_code, 0);
+  std::set<std::string> want = expected_channels();
+  want.insert("samples.X");
+  const RunResult oiio = run_program("oiiotool", {"--info", "-v", out}, logs_);
+  if (oiio.exit_code == 127) GTEST_SKIP() << "oiiotool is not installed (Debian package openimageio-tools)";
+  ASSERT_EQ(oiio.exit_code, 0) << oiio.err;
+  // "    channel list: R (half), G (half), B (half), A (half), Z (float), AO.Y (float), ..."
+  const size_t at = oiio.out.find("channel list: ");
+  ASSERT_NE(at, std::string::npos) << oiio.out;
+  const size_t from = at + std::strlen("channel list: ");
+  std::string list = oiio.out.substr(from, oiio.out.find('\n', from) - from);
+  std::set<std::string> listed;
+  for (size_t i = 0; i <= list.size();) {
+    const size_t comma = std::min(list.find(", ", i), list.size());
+    const std::string item = list.substr(i, comma - i);
+    listed.insert(item.substr(0, item.find(" (")));
+    i = comma + 2;
+  }
+  EXPECT_EQ(listed, want) << list;
+  const RunResult hdr = run_program("exrheader", {out}, logs_);
+  if (hdr.exit_code == 127) GTEST_SKIP() << "exrheader is not installed (Debian package openexr)";
+  ASSERT_EQ(hdr.exit_code, 0) << hdr.err;
+  // "    AO.Y, 32-bit floating-point, sampling 1 1"
+  for (const std::string& n : want) EXPECT_NE(hdr.out.find("    " + n + ", "), std::string::npos) << n;
 }
 
 // ---- b. data layers at a pixel aimed at the root's +z face -----------------------------
@@ -279,17 +332,17 @@ TEST_F(exr_data_layers, CentreRayOnTheRootFrontFaceMatchesTheGeometry) {
     EXPECT_NEAR(e.at(px, py, "P.X"), hit.x, 1e-3);
     EXPECT_NEAR(e.at(px, py, "P.Y"), hit.y, 1e-3);
     EXPECT_NEAR(e.at(px, py, "P.Z"), hit.z, 1e-3);
-    EXPECT_EQ(e.at(px, py, "jointId"), 0.0f);
+    EXPECT_EQ(e.at(px, py, "jointId.X"), 0.0f);
     EXPECT_EQ(e.at(px, py, "A"), 1.0f);
   }
   // The head, above the root: joint 1.
   {
     const glm::dvec2 q = cam.project(root_point({0, 0.4, 0.1}));
-    EXPECT_EQ(e.at(int(q.x), int(q.y), "jointId"), 1.0f);
+    EXPECT_EQ(e.at(int(q.x), int(q.y), "jointId.X"), 1.0f);
   }
   // Background: the corners see nothing.
   for (const auto& [x, y] : {std::pair{0, 0}, std::pair{cam.width - 1, 0}, std::pair{0, cam.height - 1}}) {
-    EXPECT_EQ(e.at(x, y, "jointId"), -1.0f);
+    EXPECT_EQ(e.at(x, y, "jointId.X"), -1.0f);
     EXPECT_EQ(e.at(x, y, "Z"), 1e10f);
     EXPECT_EQ(e.at(x, y, "A"), 0.0f);
     for (const char* c : {"N.X", "N.Y", "N.Z", "P.X", "P.Y", "P.Z"}) EXPECT_EQ(e.at(x, y, c), 0.0f) << c;
@@ -302,7 +355,7 @@ TEST_F(exr_data_layers, VisibleGroundHasJointIdMinusTwoAndAnUpNormal) {
   // The bottom row, under the auto-framed skeleton, sees the ground.
   int ground = 0;
   for (int x = 0; x < e.width; ++x) {
-    if (e.at(x, e.height - 1, "jointId") != -2.0f) continue;
+    if (e.at(x, e.height - 1, "jointId.X") != -2.0f) continue;
     ++ground;
     EXPECT_NEAR(e.at(x, e.height - 1, "N.Y"), 1.0f, 1e-5);
     EXPECT_LT(e.at(x, e.height - 1, "Z"), 1e9f);
@@ -366,6 +419,84 @@ TEST_F(exr_cryptomatte, VisibleGroundIsInTheManifest) {
                                   manifest));
   EXPECT_EQ(manifest.size(), kTestSkelJoints.size() + 1);
   EXPECT_TRUE(manifest.count("ground"));
+}
+
+// A skeleton written to `path` with joints named `names`, each the child of
+// the one before.
+void write_chain(const std::string& path, const std::vector<std::string>& names) {
+  std::string text, close;
+  for (const std::string& n : names) {
+    text += "balljoint " + n + " { offset 0 0.3 0\n";
+    close += "}\n";
+  }
+  test_support::write_bytes(path, text + close);
+}
+
+TEST(exr_crypto_names, RepeatedNamesTakeTheirIndex) {
+  TempDir dir;
+  // 0 a, 1 b, 2 a, 3 ground, 4 c#2, 5 a#1, 6 d#, 7 e#x
+  write_chain(dir.file("names.skel"), {"a", "b", "a", "ground", "c#2", "a#1", "d#", "e#x"});
+  skel::Diagnostics diag;
+  const std::optional<skel::Skeleton> s = skel::load_skeleton(dir.file("names.skel"), {}, diag);
+  ASSERT_TRUE(s) << test_support::all_messages(diag);
+  ASSERT_EQ(s->joints.size(), 8u);
+  // Repeated names, the ground's, and names that end like an index get "#"
+  // and their own index; the rest are kept.
+  const std::vector<std::string> want = {"a#0", "b", "a#2", "ground#3", "c#2#4", "a#1#5", "d#", "e#x"};
+  EXPECT_EQ(tracer::crypto_joint_names(*s), want);
+  // A chain is one limb, named after its root.
+  EXPECT_EQ(tracer::limb_names(*s), std::vector<std::string>(8, "a#0"));
+}
+
+// dragon.skel repeats eight names three times each (knuckle_1_2_right_1 is
+// joints 5, 8 and 11): all 81 joints get mattes of their own.
+TEST_F(exr_cryptomatte, JointsThatShareANameHaveSeparateMattes) {
+  const std::optional<skel::Skeleton> dragon = test_support::load_sample("dragon.skel");
+  ASSERT_TRUE(dragon);
+  ASSERT_EQ(dragon->joints.size(), 81u);
+  std::map<std::string, int> uses;
+  for (const skel::Joint& j : dragon->joints) ++uses[j.name];
+  std::vector<std::string> names;
+  for (size_t i = 0; i < dragon->joints.size(); ++i) {
+    const std::string& n = dragon->joints[i].name;
+    names.push_back(uses[n] == 1 ? n : n + "#" + std::to_string(i));
+  }
+  ASSERT_EQ(dragon->joints[5].name, "knuckle_1_2_right_1");
+  ASSERT_EQ(dragon->joints[8].name, "knuckle_1_2_right_1");
+  EXPECT_EQ(names[8], "knuckle_1_2_right_1#8");
+
+  const std::string out = dir_.file("dragon.exr");
+  const std::vector<std::string> cam = {"--width", "320", "--height", "240", "--spp", "8", "--no-ground", "--exr-float",
+                                        "--camera-pos", "-6.5,-1.2,3", "--look-at", "-6.5,-1.6,0.2", "--fov", "40"};
+  ASSERT_EQ(run(concat({"render", test_support::data_file("dragon.skel"), "-q", "-o", out}, cam)).exit_code, 0);
+  const Exr e = read_exr(out);
+  ASSERT_TRUE(e.ok);
+  std::map<std::string, std::string> manifest;
+  ASSERT_TRUE(parse_string_object(e.string_attr("cryptomatte/" + tracer::crypto_key("CryptoJoint") + "/manifest"),
+                                  manifest));
+  EXPECT_EQ(manifest.size(), 81u);
+  for (const std::string& n : names) {
+    ASSERT_TRUE(manifest.count(n)) << n;
+    EXPECT_EQ(manifest[n], hex8(tracer::crypto_id_bits(tracer::crypto_id(n)))) << n;
+  }
+  // Where a pixel's centre ray hits joint j (jointId) and one ID covers most
+  // of the pixel, that ID is the one of j's own name.
+  std::map<int, int> checked;
+  for (int y = 0; y < e.height; ++y)
+    for (int x = 0; x < e.width; ++x) {
+      const float id = e.at(x, y, "jointId.X");
+      if (id < 0 || e.at(x, y, "CryptoJoint00.G") < 0.9f) continue;
+      const int j = int(id);
+      ASSERT_LT(size_t(j), names.size());
+      EXPECT_EQ(e.at(x, y, "CryptoJoint00.R"), tracer::crypto_id(names[size_t(j)])) << "joint " << j << " at " << x << "," << y;
+      ++checked[j];
+    }
+  // Two joints of one name are both in view: on main their IDs were one.
+  int knuckles = 0;
+  for (int j : {5, 8, 11}) knuckles += checked[j] > 0;
+  std::printf("knuckle_1_2_right_1 pixels checked: #5 %d, #8 %d, #11 %d; %zu joints in view\n", checked[5], checked[8],
+              checked[11], checked.size());
+  EXPECT_GE(knuckles, 2) << "the camera no longer sees the knuckle_1_2_right_1 joints";
 }
 
 // The matte of `id` at a pixel: the coverage of every rank holding that ID.
@@ -473,9 +604,70 @@ TEST_F(exr_camera, MatricesProjectWorldPointsToTheirPixels) {
   const glm::dvec3 p = root_point({0.08, 0.1, 0.15});
   const glm::dvec3 ndc = transform_row(w2ndc, p);
   const int px = int(ndc.x * cam.width), py = int(ndc.y * cam.height);
-  EXPECT_EQ(e.at(px, py, "jointId"), 0.0f);
+  EXPECT_EQ(e.at(px, py, "jointId.X"), 0.0f);
   EXPECT_NEAR(e.at(px, py, "P.X"), p.x, 0.01);
   EXPECT_NEAR(e.at(px, py, "P.Y"), p.y, 0.01);
+}
+
+// Sets an environment variable for the programs a test runs, and puts the
+// old value back afterwards.
+class ScopedEnv {
+ public:
+  ScopedEnv(const char* name, const char* value) : name_(name) {
+    if (const char* old = std::getenv(name)) old_ = old;
+    setenv(name, value, 1);
+    tzset();
+  }
+  ~ScopedEnv() {
+    if (old_) setenv(name_.c_str(), old_->c_str(), 1);
+    else unsetenv(name_.c_str());
+    tzset();
+  }
+  ScopedEnv(const ScopedEnv&) = delete;
+  ScopedEnv& operator=(const ScopedEnv&) = delete;
+
+ private:
+  std::string name_;
+  std::optional<std::string> old_;
+};
+
+// capDate is local time ("YYYY:MM:DD HH:MM:SS") and UTC = local + utcOffset
+// (OpenEXR's standard attributes). In a zone 5 h 30 min east of UTC:
+TEST_F(exr_camera, CapDateIsTheLocalTimeOfTheRender) {
+  const ScopedEnv zone("TZ", "XST-5:30");  // POSIX: local = UTC + 5:30, no tz database needed
+  const std::time_t before = std::time(nullptr);
+  const Exr e = render("dated.exr", kSmall);
+  const std::time_t after = std::time(nullptr);
+  ASSERT_TRUE(e.ok);
+  // OpenImageIO reads capDate back as DateTime.
+  const std::string cap = e.string_attr("DateTime");
+  std::set<std::string> allowed;
+  for (std::time_t t = before; t <= after; ++t) {
+    const std::time_t local = t + 5 * 3600 + 30 * 60;
+    std::tm tm{};
+    gmtime_r(&local, &tm);
+    char buf[32];
+    std::strftime(buf, sizeof buf, "%Y:%m:%d %H:%M:%S", &tm);
+    allowed.insert(buf);
+  }
+  EXPECT_TRUE(allowed.count(cap)) << "capDate " << cap << ", expected one of " << *allowed.begin() << " .. "
+                                  << *allowed.rbegin();
+  EXPECT_EQ(e.spec.get_float_attribute("utcOffset", 1.0f), -19800.0f);
+}
+
+// SOURCE_DATE_EPOCH (reproducible builds) fixes the stamp: a whole number of
+// seconds since 1970, in UTC. 31536000 s is 365 days: 1 January 1971.
+TEST_F(exr_camera, SourceDateEpochFixesCapDate) {
+  const ScopedEnv zone("TZ", "XST-5:30");
+  const ScopedEnv epoch("SOURCE_DATE_EPOCH", "31536000");
+  const Exr e = render("fixed.exr", kSmall);
+  ASSERT_TRUE(e.ok);
+  EXPECT_EQ(e.string_attr("DateTime"), "1971:01:01 00:00:00");
+  EXPECT_EQ(e.spec.get_float_attribute("utcOffset", 1.0f), 0.0f);
+  const RunResult r = run_program("exrheader", {dir_.file("fixed.exr")}, logs_);
+  if (r.exit_code == 127) GTEST_SKIP() << "exrheader is not installed (Debian package openexr)";
+  EXPECT_NE(r.out.find("capDate (type string): \"1971:01:01 00:00:00\""), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("utcOffset (type float): 0"), std::string::npos) << r.out;
 }
 
 // ---- e. the shadow catcher -----------------------------------------------------------
@@ -492,8 +684,8 @@ TEST_F(exr_catcher, ShadowGoesToAlphaOverPremultipliedBlack) {
     // The same view with the ground visible: the bottom corners are ground.
     const Exr v = render("visible.exr", concat(cam, {"--spp", "1", "--aov", "jointId"}));
     ASSERT_TRUE(v.ok);
-    EXPECT_EQ(v.at(0, v.height - 1, "jointId"), -2.0f);
-    EXPECT_EQ(v.at(v.width - 1, v.height - 1, "jointId"), -2.0f);
+    EXPECT_EQ(v.at(0, v.height - 1, "jointId.X"), -2.0f);
+    EXPECT_EQ(v.at(v.width - 1, v.height - 1, "jointId.X"), -2.0f);
   }
   // Catcher-only pixels: no skeleton sample in them (coverage 0 in every rank).
   auto skeleton_coverage = [&](int x, int y) {
@@ -513,7 +705,7 @@ TEST_F(exr_catcher, ShadowGoesToAlphaOverPremultipliedBlack) {
       EXPECT_EQ(e.at(x, y, "R"), 0.0f) << x << "," << y;
       EXPECT_EQ(e.at(x, y, "G"), 0.0f) << x << "," << y;
       EXPECT_EQ(e.at(x, y, "B"), 0.0f) << x << "," << y;
-      EXPECT_EQ(e.at(x, y, "jointId"), -1.0f) << "the catcher is not an object";
+      EXPECT_EQ(e.at(x, y, "jointId.X"), -1.0f) << "the catcher is not an object";
       const float a = e.at(x, y, "A");
       if (a > max_alpha) {
         max_alpha = a;
