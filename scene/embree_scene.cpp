@@ -98,20 +98,21 @@ void SceneHandle::reset() {
   scene_ = nullptr;
 }
 
-glm::dmat4 instance_transform(const skel::Joint& j, const glm::dmat4& w) {
-  glm::dmat4 m = w;
+glm::dmat4 instance_transform(const skel::BoxPiece& j, const glm::dmat4& w) {
+  const glm::dmat4 wo = w * glm::dmat4(j.orient);
+  glm::dmat4 m = wo;
   const glm::dvec3 size = j.box_max - j.box_min;
-  // W · T(box_min) · S(size): translate column gets W · box_min.
-  m[3] = w * glm::dvec4(j.box_min, 1.0);
-  for (int a = 0; a < 3; ++a) m[a] = w[a] * (size[a] > 0.0 ? size[a] : 1.0);
+  // W · O · T(box_min) · S(size): translate column gets W · O · box_min.
+  m[3] = wo * glm::dvec4(j.box_min, 1.0);
+  for (int a = 0; a < 3; ++a) m[a] = wo[a] * (size[a] > 0.0 ? size[a] : 1.0);
   return m;
 }
 
 namespace {
 
-// Sets an instance's transform at every step, and the joint's face normals
-// (from the middle step: shading within a shutter uses one normal).
-void place_instance(RTCGeometry inst, const skel::Joint& j, const PoseSteps& world, size_t i, int flat_axis,
+// Sets a piece's instance transform at every step (`i` its joint), and its
+// face normals (from the middle step: shading within a shutter uses one normal).
+void place_instance(RTCGeometry inst, const skel::BoxPiece& j, const PoseSteps& world, size_t i, int flat_axis,
                     std::array<glm::vec3, 6>& normals) {
   const int steps = int(world.size());
   for (int step = 0; step < steps; ++step) {
@@ -122,11 +123,11 @@ void place_instance(RTCGeometry inst, const skel::Joint& j, const PoseSteps& wor
         for (int r = 0; r < 3; ++r) xfm[3 * c + r] = float(m[c][r]);
       rtcSetGeometryTransform(inst, 0, RTC_FORMAT_FLOAT3X4_COLUMN_MAJOR, xfm);
     } else {
-      // M = T(t) · R · [S(size) + shift(box_min)]: Embree interpolates the
-      // rotation as a quaternion, the rest linearly.
+      // M = T(t) · R · O · [S(size) + shift(box_min)]: Embree interpolates
+      // the rotation R · O as a quaternion, the rest linearly.
       const glm::dmat4& w = world[size_t(step)][i];
       const glm::dvec3 size = j.box_max - j.box_min;
-      const glm::dquat q = glm::quat_cast(glm::dmat3(w));
+      const glm::dquat q = glm::quat_cast(glm::dmat3(w) * j.orient);
       RTCQuaternionDecomposition qd;
       rtcInitQuaternionDecomposition(&qd);
       qd.scale_x = float(size.x > 0 ? size.x : 1.0);
@@ -159,7 +160,7 @@ void place_instance(RTCGeometry inst, const skel::Joint& j, const PoseSteps& wor
 }
 
 // -1 for a box with volume, the axis of a flat one, -2 for one with no area.
-int flat_axis_of(const skel::Joint& j) {
+int flat_axis_of(const skel::BoxPiece& j) {
   const glm::dvec3 size = j.box_max - j.box_min;
   const int zero_axes = (size.x <= 0) + (size.y <= 0) + (size.z <= 0);
   if (zero_axes >= 2) return -2;
@@ -195,21 +196,27 @@ std::string build_scene(const EmbreeDevice& device, const skel::Skeleton& skelet
   } else {
     rtcSetSceneBuildQuality(root, RTC_BUILD_QUALITY_HIGH);
   }
+  const skel::DrawnShape shape(skeleton);
   out.joint_count = static_cast<int>(skeleton.joints.size());
+  out.piece_count = static_cast<int>(shape.piece_count());
+  if (shape.shape() == skel::JointShape::kBones) {
+    out.piece_joint.resize(shape.piece_count());
+    for (size_t i = 0; i < shape.piece_count(); ++i) out.piece_joint[i] = int(shape.joint_of(i));
+  }
   out.time_steps = int(world.size());
-  out.face_normals.assign(skeleton.joints.size(), {});
+  out.face_normals.assign(shape.piece_count(), {});
   out.bounds = skel::skeleton_bounds(skeleton, world[0]);
   out.has_boxes = options.boxes;
 
-  for (size_t i = 0; i < skeleton.joints.size() && options.boxes; ++i) {
-    const skel::Joint& j = skeleton.joints[i];
+  for (size_t i = 0; i < shape.piece_count() && options.boxes; ++i) {
+    const skel::BoxPiece j = shape.piece(i);
     const int flat_axis = flat_axis_of(j);
     if (flat_axis == -2) continue;  // a line or a point: nothing to see
     RTCGeometry inst = rtcNewGeometry(dev, RTC_GEOMETRY_TYPE_INSTANCE);
     rtcSetGeometryInstancedScene(inst, out.prototypes[flat_axis + 1].get());
     rtcSetGeometryTimeStepCount(inst, unsigned(out.time_steps));
     rtcSetGeometryMask(inst, kMaskBoxes);
-    place_instance(inst, j, world, i, flat_axis, out.face_normals[i]);
+    place_instance(inst, j, world, shape.joint_of(i), flat_axis, out.face_normals[i]);
     rtcCommitGeometry(inst);
     rtcAttachGeometryByID(root, inst, static_cast<unsigned>(i));
     rtcReleaseGeometry(inst);
@@ -258,11 +265,14 @@ std::string update_scene(const EmbreeDevice& device, const skel::Skeleton& skele
                          SkeletonScene& scene) {
   if (int(world.size()) != scene.time_steps) return "internal: wrong number of pose steps";
   RTCScene root = scene.root.get();
-  for (size_t i = 0; i < skeleton.joints.size() && scene.has_boxes; ++i) {
-    const int flat_axis = flat_axis_of(skeleton.joints[i]);
+  const skel::DrawnShape shape(skeleton);
+  if (int(shape.piece_count()) != scene.piece_count) return "internal: the skeleton's pieces changed";
+  for (size_t i = 0; i < shape.piece_count() && scene.has_boxes; ++i) {
+    const skel::BoxPiece piece = shape.piece(i);
+    const int flat_axis = flat_axis_of(piece);
     if (flat_axis == -2) continue;
     RTCGeometry inst = rtcGetGeometry(root, unsigned(i));
-    place_instance(inst, skeleton.joints[i], world, i, flat_axis, scene.face_normals[i]);
+    place_instance(inst, piece, world, shape.joint_of(i), flat_axis, scene.face_normals[i]);
     rtcCommitGeometry(inst);
   }
   using Clock = std::chrono::steady_clock;
@@ -315,7 +325,7 @@ RayHit cast_ray(RTCScene s, const glm::vec3& org, const glm::vec3& dir, float tn
 int pick_joint(const SkeletonScene& scene, const glm::vec3& org, const glm::vec3& dir) {
   const RayHit h = cast_ray(scene.root.get(), org, dir);
   if (!h.hit) return -1;
-  if (h.inst != RTC_INVALID_GEOMETRY_ID && h.inst < unsigned(scene.joint_count)) return int(h.inst);
+  if (h.inst != RTC_INVALID_GEOMETRY_ID && h.inst < unsigned(scene.piece_count)) return int(scene.joint_of(h.inst));
   if (scene.skin && h.geom == scene.skin_geom_id()) return scene.skin->dominant_joint(h.prim, h.u, h.v).joint;
   return -1;
 }

@@ -1,4 +1,4 @@
-// The Embree scene of a posed skeleton: one box prototype, one instance per joint.
+// The Embree scene of a posed skeleton: one box prototype, one instance per drawn piece.
 #pragma once
 
 #include <array>
@@ -12,6 +12,7 @@
 #include <glm/vec3.hpp>
 
 #include "scene/skin_surface.h"
+#include "skel/drawn_shape.h"
 #include "skel/forward_kinematics.h"
 
 namespace scene {
@@ -73,15 +74,18 @@ struct SceneOptions {
   bool boxes = true;
 };
 
-// The committed scene. Geometry ID i of the root scene is joint i's instance,
-// so a hit's instID[0] is the joint index; the ground, if any, is geometry
-// `joint_count` of the root scene and the skinned mesh, if any, geometry
-// `joint_count + 1` (instID[0] invalid on both). Boxes, ground and mesh
-// carry the masks kMaskBoxes, kMaskGround and kMaskSkin.
+// The committed scene. Geometry ID i of the root scene is the instance of
+// drawn piece i (skel::DrawnShape: joint i's box, or one of its bones), so a
+// hit's instID[0] is the piece and joint_of() its joint; the ground, if any,
+// is geometry `piece_count` of the root scene and the skinned mesh, if any,
+// geometry `piece_count + 1` (instID[0] invalid on both). Boxes, ground and
+// mesh carry the masks kMaskBoxes, kMaskGround and kMaskSkin.
 struct SkeletonScene {
   SceneHandle root;
   std::array<SceneHandle, 4> prototypes;  // unit box; flat squares normal to x, y, z
   int joint_count = 0;
+  int piece_count = 0;                // joint_count with boxes
+  std::vector<int> piece_joint = {};  // the joint of each piece; empty with boxes (piece i is joint i)
   int time_steps = 1;
   bool has_ground = false;
   float ground_y = 0;
@@ -90,7 +94,7 @@ struct SkeletonScene {
   float ground_x = 0, ground_z = 0, ground_half = 0;
   skel::Bounds bounds = {};  // of the skeleton's boxes, world space
   float scale = 1;           // size of the scene, for ray offsets
-  // World-space unit normal of each face of each joint's box (primID order
+  // World-space unit normal of each face of each piece's box (primID order
   // -x, +x, -y, +y, -z, +z), or of its one face if the box is flat.
   std::vector<std::array<glm::vec3, 6>> face_normals;
   bool has_boxes = true;
@@ -99,22 +103,25 @@ struct SkeletonScene {
   double skin_seconds = 0;
   double commit_seconds = 0;
 
-  unsigned ground_geom_id() const { return unsigned(joint_count); }
-  unsigned skin_geom_id() const { return unsigned(joint_count) + 1; }
+  unsigned ground_geom_id() const { return unsigned(piece_count); }
+  unsigned skin_geom_id() const { return unsigned(piece_count) + 1; }
 
-  // The world normal of a hit on the instance `inst_id` (a joint), primitive `prim_id`.
+  // The joint whose piece is the instance `inst_id`.
+  unsigned joint_of(unsigned inst_id) const { return piece_joint.empty() ? inst_id : unsigned(piece_joint[inst_id]); }
+  // The world normal of a hit on the instance `inst_id` (a piece), primitive `prim_id`.
   glm::vec3 joint_normal(unsigned inst_id, unsigned prim_id) const { return face_normals[inst_id][prim_id]; }
 };
 
-// The transform placing the unit-box prototype over a joint's box:
-// W · T(box_min) · S(box_max − box_min), with 1 in place of a zero extent
-// (such a box uses a flat prototype instead, see build_scene).
-glm::dmat4 instance_transform(const skel::Joint& joint, const glm::dmat4& world_from_joint);
+// The transform placing the unit-box prototype over a drawn piece:
+// W · orient · T(box_min) · S(box_max − box_min), with 1 in place of a zero
+// extent (such a box uses a flat prototype instead, see build_scene).
+glm::dmat4 instance_transform(const skel::BoxPiece& piece, const glm::dmat4& world_from_joint);
 
 // World matrices of every joint at each transform time step (one step: a still).
 using PoseSteps = std::vector<std::vector<glm::dmat4>>;
 
-// Builds and commits the scene of `skeleton` posed with `world` matrices
+// Builds and commits the scene of `skeleton` posed with `world` matrices,
+// one instance per piece skel::DrawnShape gives for its shape
 // (options.time_steps of them for motion blur: each instance then moves
 // through its steps by quaternion decomposition, so rotation never shrinks a
 // box). A box of zero thickness on one axis becomes a flat rectangle; one with

@@ -5,6 +5,7 @@ add_library(skel STATIC
   skel_parser.cpp
   skeleton.cpp
   forward_kinematics.cpp
+  drawn_shape.cpp
   animation.cpp
   skin.cpp
 )

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "skel/drawn_shape.h"
+
 namespace skel {
 
 glm::dmat4 local_from_joint(const Joint& j) {
@@ -36,13 +38,7 @@ std::vector<glm::dmat4> world_from_joints(const Skeleton& skeleton) {
 }
 
 std::array<glm::dvec3, 8> box_corners_world(const Joint& joint, const glm::dmat4& w) {
-  std::array<glm::dvec3, 8> out;
-  for (int k = 0; k < 8; ++k) {
-    const glm::dvec4 c((k & 1) ? joint.box_max.x : joint.box_min.x, (k & 2) ? joint.box_max.y : joint.box_min.y,
-                       (k & 4) ? joint.box_max.z : joint.box_min.z, 1.0);
-    out[k] = glm::dvec3(w * c);
-  }
-  return out;
+  return piece_corners_world(joint_box(joint), w);
 }
 
 void Bounds::extend(const glm::dvec3& p) {
@@ -51,18 +47,20 @@ void Bounds::extend(const glm::dvec3& p) {
 }
 
 std::vector<glm::dvec3> all_box_corners(const Skeleton& skeleton, const std::vector<glm::dmat4>& world) {
+  const DrawnShape shape(skeleton);
   std::vector<glm::dvec3> out;
-  out.reserve(skeleton.joints.size() * 8);
-  for (size_t i = 0; i < skeleton.joints.size(); ++i) {
-    for (const glm::dvec3& c : box_corners_world(skeleton.joints[i], world[i])) out.push_back(c);
+  out.reserve(shape.piece_count() * 8);
+  for (size_t i = 0; i < shape.piece_count(); ++i) {
+    for (const glm::dvec3& c : piece_corners_world(shape.piece(i), world[shape.joint_of(i)])) out.push_back(c);
   }
   return out;
 }
 
 Bounds skeleton_bounds(const Skeleton& skeleton, const std::vector<glm::dmat4>& world) {
+  const DrawnShape shape(skeleton);
   Bounds b;
-  for (size_t i = 0; i < skeleton.joints.size(); ++i) {
-    for (const glm::dvec3& c : box_corners_world(skeleton.joints[i], world[i])) b.extend(c);
+  for (size_t i = 0; i < shape.piece_count(); ++i) {
+    for (const glm::dvec3& c : piece_corners_world(shape.piece(i), world[shape.joint_of(i)])) b.extend(c);
   }
   return b;
 }

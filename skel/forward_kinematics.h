@@ -19,8 +19,9 @@ glm::dmat4 local_from_joint(const Joint& joint);
 // the parent-before-child order (no recursion).
 std::vector<glm::dmat4> world_from_joints(const Skeleton& skeleton);
 
-// The eight world-space corners of a joint's box, corner k having x from
-// box_max if bit 0 of k is set, y if bit 1, z if bit 2.
+// The eight world-space corners of a joint's box turned by its orient
+// (W · orient · corner), corner k having x from box_max if bit 0 of k is
+// set, y if bit 1, z if bit 2. What is drawn may differ: see DrawnShape.
 std::array<glm::dvec3, 8> box_corners_world(const Joint& joint, const glm::dmat4& world_from_joint);
 
 // An axis-aligned box; empty when min > max.
@@ -34,10 +35,11 @@ struct Bounds {
   glm::dvec3 extent() const { return max - min; }
 };
 
-// Every joint's eight world-space box corners, joint by joint.
+// The eight world-space corners of every drawn piece (skel/drawn_shape.h),
+// joint by joint: the boxes, or the bones.
 std::vector<glm::dvec3> all_box_corners(const Skeleton& skeleton, const std::vector<glm::dmat4>& world);
 
-// Bounds of all world-space box corners of a posed skeleton.
+// Bounds of what is drawn of a posed skeleton (every piece's corners).
 Bounds skeleton_bounds(const Skeleton& skeleton, const std::vector<glm::dmat4>& world);
 
 }  // namespace skel

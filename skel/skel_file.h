@@ -33,6 +33,13 @@ struct RangeField {
   double second = 0;
 };
 
+// Nine numbers given after `orient` (a 3x3 matrix written row by row), or none.
+struct Mat3Field {
+  bool given = false;
+  SourceLoc loc = {};
+  std::array<double, 9> rows = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+};
+
 // One `activateDOF` line.
 struct ActivatedDof {
   Dof dof = kRotX;
@@ -50,6 +57,7 @@ struct JointNode {
   Vec3Field boxmin = {};
   Vec3Field boxmax = {};
   Vec3Field pose = {};
+  Mat3Field orient = {};  // turns the box about the pivot (SKEL_FORMAT.md)
   std::array<RangeField, kDofCount> limits = {};  // rotxlimit .. transzlimit
   std::vector<ActivatedDof> activated = {};
 };

@@ -112,7 +112,8 @@ class Parser {
   static std::string label(const JointNode& j) { return j.name.empty() ? "(unnamed)" : "'" + j.name + "'"; }
 
   static bool is_known_property(std::string_view w) {
-    if (w == "offset" || w == "boxmin" || w == "boxmax" || w == "pose" || w == "activateDOF") return true;
+    if (w == "offset" || w == "boxmin" || w == "boxmax" || w == "pose" || w == "activateDOF" || w == "orient")
+      return true;
     for (const char* k : kLimitKeywords) {
       if (w == k) return true;
     }
@@ -191,6 +192,13 @@ class Parser {
     if (w == "boxmin") return read_vec3(j.boxmin);
     if (w == "boxmax") return read_vec3(j.boxmax);
     if (w == "pose") return read_vec3(j.pose);
+    if (w == "orient") {
+      double v[9];
+      if (!read_numbers(9, v, "a 3x3 matrix row by row")) return false;
+      warn_repeat(key, j.orient.given, j.orient.loc);
+      j.orient = {true, key.loc, {v[0], v[1], v[2], v[3], v[4], v[5], v[6], v[7], v[8]}};
+      return true;
+    }
     if (w == "activateDOF") {
       const Token& t = tokens_[pos_ + 1];
       if (t.kind == TokenKind::kWord) {

@@ -54,6 +54,26 @@ glm::dvec3 to_vec(const Vec3Field& f, glm::dvec3 fallback) {
   return f.given ? glm::dvec3(f.value[0], f.value[1], f.value[2]) : fallback;
 }
 
+// Why the matrix `m` is not a rotation (columns orthonormal to 1e-3 and a
+// positive determinant), or "" if it is one.
+std::string not_a_rotation(const glm::dmat3& m) {
+  constexpr double kTolerance = 1e-3;
+  for (int a = 0; a < 3; ++a) {
+    for (int b = a; b < 3; ++b) {
+      const double dot = m[a].x * m[b].x + m[a].y * m[b].y + m[a].z * m[b].z;
+      if (std::abs(dot - (a == b ? 1.0 : 0.0)) > kTolerance) {
+        return a == b ? "column " + std::to_string(a + 1) + " has length " + std::to_string(std::sqrt(dot)) + ", not 1"
+                      : "columns " + std::to_string(a + 1) + " and " + std::to_string(b + 1) +
+                            " are not perpendicular (dot product " + std::to_string(dot) + ")";
+      }
+    }
+  }
+  const double det = m[0].x * (m[1].y * m[2].z - m[2].y * m[1].z) - m[1].x * (m[0].y * m[2].z - m[2].y * m[0].z) +
+                     m[2].x * (m[0].y * m[1].z - m[1].y * m[0].z);
+  if (det < 0) return "it is a reflection (determinant " + std::to_string(det) + ")";
+  return {};
+}
+
 }  // namespace
 
 void set_dof(Joint& joint, Dof dof, double value) {
@@ -71,6 +91,7 @@ std::optional<Skeleton> build_skeleton(const SkelFile& file, Diagnostics& diag) 
   skel.source = file.path;
   skel.source_hash = file.source_hash;
   skel.joints.reserve(file.joints.size());
+  bool any_box = false;
   for (size_t i = 0; i < file.joints.size(); ++i) {
     const JointNode& node = file.joints[i];
     Joint j;
@@ -95,6 +116,18 @@ std::optional<Skeleton> build_skeleton(const SkelFile& file, Diagnostics& diag) 
         std::swap(j.box_min[a], j.box_max[a]);
       }
     }
+    if (node.orient.given) {
+      glm::dmat3 m;
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) m[c][r] = node.orient.rows[size_t(3 * r + c)];  // written row by row
+      if (std::string why = not_a_rotation(m); !why.empty()) {
+        diag.warn(file.path, node.orient.loc,
+                  "orient of joint '" + j.name + "' is not a rotation: " + why + "; drawing the box unturned");
+      } else {
+        j.orient = m;
+      }
+    }
+    any_box |= node.boxmin.given || node.boxmax.given;
     const std::array<bool, kDofCount> active = active_dofs(node, file.path, diag);
     for (int d = 0; d < kDofCount; ++d) {
       DofState& s = j.dofs[d];
@@ -120,6 +153,7 @@ std::optional<Skeleton> build_skeleton(const SkelFile& file, Diagnostics& diag) 
     for (int a = 0; a < 3; ++a) set_dof(j, static_cast<Dof>(pose_base + a), node.pose.value[a]);
     skel.joints.push_back(std::move(j));
   }
+  skel.shape = any_box ? JointShape::kBoxes : JointShape::kBones;
   // The builder's own guarantee, checked once for everything downstream.
   if (std::string why = validate(skel); !why.empty()) {
     diag.error(file.path, {1, 1}, "internal: built an invalid skeleton: " + why);
@@ -134,6 +168,7 @@ std::optional<Skeleton> load_skeleton(const std::string& path, const LoadOptions
   if (file) skel = build_skeleton(*file, diag);
   if (options.strict && !diag.warnings.empty()) diag.promote_warnings();
   if (!diag.ok()) return std::nullopt;
+  if (options.shape != JointShape::kAuto) skel->shape = options.shape;
   return skel;
 }
 

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include <glm/mat3x3.hpp>
 #include <glm/vec3.hpp>
 
 #include "skel/diagnostic.h"
@@ -29,6 +30,10 @@ struct DofState {
   bool clamped() const { return value != written; }
 };
 
+// What is drawn for each joint: its box (turned by `orient`), or a bone to
+// each child; kAuto: bones where the file writes no boxmin/boxmax at all.
+enum class JointShape { kAuto, kBoxes, kBones };
+
 // One joint of the flat skeleton. `parent` < own index, or -1 for a root.
 struct Joint {
   std::string name = {};
@@ -40,6 +45,7 @@ struct Joint {
   glm::dvec3 offset = {0, 0, 0};
   glm::dvec3 box_min = {-0.1, -0.1, -0.1};
   glm::dvec3 box_max = {0.1, 0.1, 0.1};
+  glm::dmat3 orient = glm::dmat3(1.0);  // a rotation of the box about the pivot (identity if not written)
   std::array<DofState, kDofCount> dofs = {};
 };
 
@@ -49,17 +55,21 @@ struct Skeleton {
   std::string source = {};
   uint64_t source_hash = 0;  // FNV-1a 64 of the file's bytes as loaded (0 if not from a file)
   std::vector<Joint> joints = {};
+  JointShape shape = JointShape::kBoxes;  // never kAuto: build_skeleton decides it from the file
 };
 
 // Turns a parse tree into a skeleton: defaults filled in, names generated
 // where missing, box corners and limits given the wrong way round swapped
-// (with a warning), DOFs activated per joint type, poses clamped.
+// (with a warning), DOFs activated per joint type, poses clamped, an
+// `orient` that is not a rotation warned and left out; `shape` is kBones
+// if no joint writes boxmin or boxmax, else kBoxes.
 // Only fails (error in `diag`) if the tree has no joint.
 std::optional<Skeleton> build_skeleton(const SkelFile& file, Diagnostics& diag);
 
 // Options of load_skeleton.
 struct LoadOptions {
   bool strict = false;  // warnings become errors
+  JointShape shape = JointShape::kAuto;  // what to draw; kAuto keeps build_skeleton's choice
 };
 
 // Parses and builds a .skel file; on failure `diag` holds the error(s).

@@ -156,7 +156,7 @@ int run_convergence_bench(const BenchOptions& o) {
               o.threads ? std::to_string(o.threads).c_str() : "all");
   const std::string folder = o.file.substr(0, o.file.find_last_of('/') + 1);
   for (const std::string& file : {folder + "test.skel", o.file}) {
-    std::optional<skel::Skeleton> s = load_or_report(file, false);
+    std::optional<skel::Skeleton> s = load_or_report(file, false, ~uint64_t{0}, o.shape);
     if (!s) return kExitBadInput;
     const std::vector<glm::dmat4> world = skel::world_from_joints(*s);
     scene::EmbreeDevice device;
@@ -245,7 +245,7 @@ int run_bench(const BenchOptions& o) {
   if (std::string err = check_threads(o.threads); !err.empty()) return bad_option(err);
   if (o.convergence) return run_convergence_bench(o);
   if (o.scale) return run_scale_bench(o);
-  std::optional<skel::Skeleton> skeleton = load_or_report(o.file, false);
+  std::optional<skel::Skeleton> skeleton = load_or_report(o.file, false, ~uint64_t{0}, o.shape);
   if (!skeleton) return kExitBadInput;
   std::optional<skel::SkinMesh> skin;
   if (!o.skin.empty()) {

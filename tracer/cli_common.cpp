@@ -103,12 +103,18 @@ bool fits_memory(const std::string& path, uint64_t max_memory) {
 
 }  // namespace
 
-std::optional<skel::Skeleton> load_or_report(const std::string& path, bool strict, uint64_t max_memory) {
+std::optional<skel::Skeleton> load_or_report(const std::string& path, bool strict, uint64_t max_memory,
+                                             skel::JointShape shape) {
   if (!fits_memory(path, max_memory)) return std::nullopt;
   skel::Diagnostics diag;
-  std::optional<skel::Skeleton> s = skel::load_skeleton(path, {strict}, diag);
+  std::optional<skel::Skeleton> s = skel::load_skeleton(path, {strict, shape}, diag);
   report_diagnostics(diag, path);
   return s;
+}
+
+std::string joints_summary(const skel::Skeleton& skeleton) {
+  return std::to_string(skeleton.joints.size()) + " joints" +
+         (skeleton.shape == skel::JointShape::kBones ? ", drawn as bones" : "");
 }
 
 std::optional<skel::Animation> load_animation_or_report(const std::string& path, bool strict,

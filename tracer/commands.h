@@ -29,7 +29,13 @@ constexpr int kExitInterrupted = 130;  // Ctrl-C (128 + SIGINT), only whole fram
 // Loads a skeleton, printing its warnings (and errors) to stderr. A file
 // whose parse would need more than `max_memory` (about 48 bytes per byte of
 // text: the text, its tokens, the tree) is refused before it is read.
-std::optional<skel::Skeleton> load_or_report(const std::string& path, bool strict, uint64_t max_memory = ~uint64_t{0});
+// `shape` chooses what is drawn of each joint (kAuto: what the file implies).
+std::optional<skel::Skeleton> load_or_report(const std::string& path, bool strict, uint64_t max_memory = ~uint64_t{0},
+                                             skel::JointShape shape = skel::JointShape::kAuto);
+
+// "N joints", with ", drawn as bones" where the skeleton draws bones: the
+// summary lines' count of joints.
+std::string joints_summary(const skel::Skeleton& skeleton);
 
 // "FILE:1:1: error: ..." if `path` is too large to parse within
 // `max_memory` (about 48 bytes per byte of text), else "".
@@ -103,6 +109,7 @@ struct InfoOptions {
   std::string anim = {};  // pose the skeleton with this animation...
   double time = 0;        // ...at this time (seconds)
   std::string skin = {};  // and skin this mesh on it (the JSON gets its vertices)
+  skel::JointShape shape = skel::JointShape::kAuto;  // --joint-shape: what `corners` describes
 };
 
 // `skelray info`: the joint tree, or its JSON form, on stdout.
@@ -126,6 +133,7 @@ struct LookOptions {
   std::string filter = "tent";      // box | tent | gaussian | blackman-harris
   double filter_width = 0;          // filter radius in pixels; 0: the filter's default
   std::string skin = {};            // a .skin mesh on the skeleton
+  skel::JointShape shape = skel::JointShape::kAuto;  // --joint-shape: boxes, bones, or bones where the file has no boxes
 };
 
 // Checks the look's names and ranges (not its files): "" or what is wrong,
@@ -210,6 +218,7 @@ struct BenchOptions {
   std::string skin = {};       // also the skinned mesh: render and per-frame skinning/refit
   long long skin_vertices = 0; // and a generated mesh of about this many vertices
   bool scale = false;          // instead: load and scene-build times of generated skeletons (run_scale_bench)
+  skel::JointShape shape = skel::JointShape::kAuto;  // --joint-shape
 };
 
 // `skelray bench`: renders and traces the same rays with plain Embree, prints both rates and their ratio.

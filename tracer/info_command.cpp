@@ -5,6 +5,7 @@
 #include <string>
 
 #include "skel/animation.h"
+#include "skel/drawn_shape.h"
 #include "skel/forward_kinematics.h"
 #include "tracer/commands.h"
 #include "tracer/json_text.h"
@@ -27,6 +28,14 @@ std::string json_matrix(const glm::dmat4& m) {
   std::string out = "[";
   for (int r = 0; r < 4; ++r)
     for (int c = 0; c < 4; ++c) out += num(m[c][r]) + (r == 3 && c == 3 ? "]" : ", ");
+  return out;
+}
+
+// Row-major 3×3, as `orient` is written.
+std::string json_matrix(const glm::dmat3& m) {
+  std::string out = "[";
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) out += num(m[c][r]) + (r == 2 && c == 2 ? "]" : ", ");
   return out;
 }
 
@@ -53,7 +62,9 @@ void append_skin_json(const skel::SkinMesh& mesh, const std::vector<glm::dmat4>&
 
 void print_json(const skel::Skeleton& s, const std::vector<glm::dmat4>& world, const skel::SkinMesh* skin) {
   const skel::Bounds b = skel::skeleton_bounds(s, world);
-  std::string out = "{\n  \"file\": " + json_string(s.source) + ",\n  \"joints\": [";
+  const skel::DrawnShape shape(s);
+  std::string out = "{\n  \"file\": " + json_string(s.source) +
+                    ",\n  \"joint_shape\": " + json_string(skel::joint_shape_name(s.shape)) + ",\n  \"joints\": [";
   for (size_t i = 0; i < s.joints.size(); ++i) {
     const skel::Joint& j = s.joints[i];
     out += i ? ",\n    {" : "\n    {";
@@ -62,9 +73,14 @@ void print_json(const skel::Skeleton& s, const std::vector<glm::dmat4>& world, c
     out += ", \"pose\": [" + num(j.dofs[skel::kRotX].value) + ", " + num(j.dofs[skel::kRotY].value) + ", " +
            num(j.dofs[skel::kRotZ].value) + "]";
     out += ", \"local\": " + json_matrix(skel::local_from_joint(j)) + ", \"world\": " + json_matrix(world[i]);
-    out += ", \"box_min\": " + json_vec(j.box_min) + ", \"box_max\": " + json_vec(j.box_max) + ", \"corners\": [";
-    const auto corners = skel::box_corners_world(j, world[i]);
-    for (int k = 0; k < 8; ++k) out += json_vec(corners[k]) + (k < 7 ? ", " : "]}");
+    out += ", \"box_min\": " + json_vec(j.box_min) + ", \"box_max\": " + json_vec(j.box_max) +
+           ", \"orient\": " + json_matrix(j.orient) + ", \"corners\": [";
+    // Eight corners of each drawn piece, piece after piece (none for a joint that draws nothing).
+    for (size_t p = shape.first_piece(i); p < shape.first_piece(i + 1); ++p) {
+      const auto corners = skel::piece_corners_world(shape.piece(p), world[i]);
+      for (int k = 0; k < 8; ++k) out += (p > shape.first_piece(i) || k ? ", " : "") + json_vec(corners[size_t(k)]);
+    }
+    out += "]}";
     if (out.size() > (1u << 20)) {
       std::fwrite(out.data(), 1, out.size(), stdout);
       out.clear();
@@ -87,7 +103,7 @@ void print_tree(const skel::Skeleton& s, const std::vector<glm::dmat4>& world) {
     roots += j.parent < 0;
     depth = std::max(depth, j.depth);
   }
-  std::printf("%s: %zu joints, %d root%s, depth %d\n", s.source.c_str(), s.joints.size(), roots,
+  std::printf("%s: %s, %d root%s, depth %d\n", s.source.c_str(), joints_summary(s).c_str(), roots,
               roots == 1 ? "" : "s", depth);
   for (size_t i = 0; i < s.joints.size(); ++i) {
     const skel::Joint& j = s.joints[i];
@@ -134,7 +150,7 @@ void print_skin_summary(const skel::SkinMesh& mesh, const std::vector<glm::dmat4
 }  // namespace
 
 int run_info(const InfoOptions& o) {
-  std::optional<skel::Skeleton> s = load_or_report(o.file, o.strict);
+  std::optional<skel::Skeleton> s = load_or_report(o.file, o.strict, ~uint64_t{0}, o.shape);
   if (!s) return kExitBadInput;
   if (!o.anim.empty()) {
     std::optional<skel::Animation> anim = load_animation_or_report(o.anim, o.strict, *s);

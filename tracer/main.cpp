@@ -3,6 +3,8 @@
 #include <cstdio>
 #include <new>
 #include <exception>
+#include <map>
+#include <string>
 
 #include <CLI/CLI.hpp>
 
@@ -14,6 +16,16 @@
 #endif
 
 namespace {
+
+// --joint-shape, the same for every command that draws or measures joints.
+void add_joint_shape_option(CLI::App* cmd, skel::JointShape& shape) {
+  static const std::map<std::string, skel::JointShape> kShapes = {
+      {"auto", skel::JointShape::kAuto}, {"boxes", skel::JointShape::kBoxes}, {"bones", skel::JointShape::kBones}};
+  cmd->add_option("--joint-shape", shape,
+                  "What each joint draws: boxes (boxmin/boxmax, turned by orient) | bones (a bar to each child) | "
+                  "auto (bones where the file writes no box; default)")
+      ->transform(CLI::CheckedTransformer(kShapes));
+}
 
 // The options of how a still looks, the same for `render` and `view`.
 void add_look_options(CLI::App* cmd, tracer::LookOptions& look) {
@@ -41,6 +53,7 @@ void add_look_options(CLI::App* cmd, tracer::LookOptions& look) {
       ->capture_default_str();
   cmd->add_option("--material", look.material, "colour (per-joint, by side)|clay|normals|limits (near a DOF limit: red)")
       ->capture_default_str();
+  add_joint_shape_option(cmd, look.shape);
 }
 
 }  // namespace
@@ -58,6 +71,7 @@ int main(int argc, char** argv) {
   info_cmd->add_option("--anim", info.anim, "Pose the skeleton with a .anim file");
   info_cmd->add_option("--time", info.time, "Time in seconds at which --anim poses it")->capture_default_str();
   info_cmd->add_option("--skin", info.skin, "Skin a .skin mesh on the posed skeleton (--json lists its vertices)");
+  add_joint_shape_option(info_cmd, info.shape);
 
   tracer::RenderOptions r;
   CLI::App* render_cmd = app.add_subcommand("render", "Ray-trace a .skel file to an image");
@@ -127,6 +141,7 @@ int main(int argc, char** argv) {
   bench_cmd->add_flag("--convergence", b.convergence, "Instead: RMSE vs a 4096-spp reference at 4..1024 spp, Sobol vs random");
   bench_cmd->add_option("--skin", b.skin, "Also a .skin mesh: skinned vs boxes, per-frame skinning and refit");
   bench_cmd->add_option("--skin-vertices", b.skin_vertices, "With --skin: also a generated mesh of N vertices");
+  add_joint_shape_option(bench_cmd, b.shape);
   bench_cmd->add_flag("--scale", b.scale, "Instead: parse, build, FK and Embree times of generated 10^2..10^6-joint skeletons");
 
   tracer::GenerateCommandOptions g;

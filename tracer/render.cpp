@@ -312,8 +312,8 @@ void resolve_hits(const Context& c, const TileBounds& b, const TileScrambles& ts
     const unsigned inst = h.instID[0][k];
     if (pk.kind[k] == kBox) {
       n = sc.joint_normal(inst, h.primID[k]);
-      a = view.joint_albedo[inst];
-      joint = int(inst);
+      joint = int(sc.joint_of(inst));  // a bone is one of its joint's pieces
+      a = view.joint_albedo[size_t(joint)];
     }
     any_skin |= pk.kind[k] == kSkin;
     pk.nx[k] = n.x;

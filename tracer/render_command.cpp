@@ -316,7 +316,7 @@ int run_render(const RenderOptions& o) {
       return bad_option(memory_refusal("a " + std::to_string(o.width) + "x" + std::to_string(o.height) + " image", need,
                                        max_memory));
   }
-  std::optional<skel::Skeleton> skeleton = load_or_report(o.file, o.strict, max_memory);
+  std::optional<skel::Skeleton> skeleton = load_or_report(o.file, o.strict, max_memory, o.shape);
   if (!skeleton) return kExitBadInput;
   if (const uint64_t need = uint64_t(skeleton->joints.size()) * kBytesPerJoint *
                             uint64_t(o.shutter > 0 ? kMotionSteps : 1) +
@@ -690,8 +690,8 @@ int run_render(const RenderOptions& o) {
         std::snprintf(spp_text, sizeof spp_text, "%.1f spp on average, at most %d", double(stats.samples) / (double(o.width) * o.height), frame_st.spp);
       else
         std::snprintf(spp_text, sizeof spp_text, "%d spp", frame_st.spp);
-      std::fprintf(stderr, "skelray: wrote %s (%dx%d, %s, %zu joints): %s\n", out_path.c_str(), o.width, o.height,
-                   spp_text, skeleton->joints.size(), rate_summary(stats.seconds, stats.rays()).c_str());
+      std::fprintf(stderr, "skelray: wrote %s (%dx%d, %s, %s): %s\n", out_path.c_str(), o.width, o.height,
+                   spp_text, joints_summary(*skeleton).c_str(), rate_summary(stats.seconds, stats.rays()).c_str());
     } else {
       const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
       const double left = elapsed / double(n + 1) * double(frames.size() - n - 1);
@@ -727,10 +727,10 @@ int run_render(const RenderOptions& o) {
   if (sequence && !o.quiet) {
     const double total = std::chrono::duration<double>(Clock::now() - start).count();
     std::fprintf(stderr,
-                 "skelray: %d frames rendered, %d skipped%s in %.2f s; per frame: scene update %.2f ms, render %.3f s, "
+                 "skelray: %d frames rendered, %d skipped%s in %.2f s (%s); per frame: scene update %.2f ms, render %.3f s, "
                  "write %.3f s; %s\n",
                  rendered, skipped,
-                 elsewhere ? (", " + std::to_string(elsewhere) + " left to other processes").c_str() : "", total, rendered ? update_seconds / rendered * 1e3 : 0.0,
+                 elsewhere ? (", " + std::to_string(elsewhere) + " left to other processes").c_str() : "", total, joints_summary(*skeleton).c_str(), rendered ? update_seconds / rendered * 1e3 : 0.0,
                  rendered ? render_seconds / rendered : 0.0, rendered ? write_seconds / rendered : 0.0,
                  rate_summary(render_seconds, rays).c_str());
   }

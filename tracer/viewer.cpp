@@ -180,7 +180,7 @@ bool ViewSession::load(const std::string& path) {
   if (too_large.empty() && !settings_.skin.empty()) too_large = too_large_to_parse(settings_.skin, max_memory);
   skel::Diagnostics diag;
   std::optional<skel::Skeleton> loaded;
-  if (too_large.empty()) loaded = skel::load_skeleton(path, {settings_.strict}, diag);
+  if (too_large.empty()) loaded = skel::load_skeleton(path, {settings_.strict, settings_.shape}, diag);
   std::vector<std::string> warnings;
   for (const skel::Diagnostic& d : diag.warnings) warnings.push_back(skel::format_diagnostic(d));
   auto fail = [&](const std::string& message) {

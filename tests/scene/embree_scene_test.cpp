@@ -644,7 +644,7 @@ TEST(EmbreeScene, InstanceTransformMapsUnitCubeCornersToWorldBoxCorners) {
     const std::vector<glm::dmat4> world = skel::world_from_joints(*s);
     for (size_t i = 0; i < s->joints.size(); ++i) {
       const skel::Joint& j = s->joints[i];
-      const glm::dmat4 m = scene::instance_transform(j, world[i]);
+      const glm::dmat4 m = scene::instance_transform(skel::joint_box(j), world[i]);
       const std::array<glm::dvec3, 8> corners = skel::box_corners_world(j, world[i]);
       for (int k = 0; k < 8; ++k) {
         const glm::dvec4 unit(k & 1, (k >> 1) & 1, (k >> 2) & 1, 1.0);
