@@ -23,7 +23,7 @@ struct BoxPiece {
 };
 
 // A bone's half-thickness, as a fraction of its length.
-constexpr double kBoneHalfWidth = 0.08;
+constexpr double kBoneHalfWidth = 0.05;
 // Half the side of the cube a joint without children draws in bones mode,
 // as a fraction of its own offset's length.
 constexpr double kTipHalfSize = 0.1;

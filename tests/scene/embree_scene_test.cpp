@@ -700,3 +700,71 @@ TEST(EmbreeScene, HitNormalsOfRotatedThinBoxAreUnitAndPerpendicularToTheFace) {
 }
 
 }  // namespace
+
+// ---------------------------------------------------------------------------
+// 6. What a joint draws: its box turned by orient, or bones
+
+namespace {
+
+// A box 1 long on the joint's y, orient turning y onto +x (x' = y, y' = -x).
+skel::Skeleton turned_bar() {
+  skel::Skeleton s = one_box({0, 0, 0}, {0, 0, 0}, {-0.03, 0, -0.03}, {0.03, 1, 0.03});
+  s.joints[0].orient = glm::dmat3(glm::dvec3(0, -1, 0), glm::dvec3(1, 0, 0), glm::dvec3(0, 0, 1));
+  return s;
+}
+
+}  // namespace
+
+// The turned bar lies along x from 0 to 1 at y = 0: a ray down -z through
+// (0.5, 0) meets its front face at z = 0.03, one through (0, 0.5) (the
+// unturned bar) meets nothing; the same at mid-shutter with two time steps,
+// which go through the quaternion path.
+TEST(EmbreeScene, AnOrientedBoxIsHitWhereOrientTurnsIt) {
+  const skel::Skeleton s = turned_bar();
+  for (int steps : {1, 2}) {
+    SCOPED_TRACE("time steps " + std::to_string(steps));
+    scene::EmbreeDevice device;
+    scene::SkeletonScene sc;
+    scene::SceneOptions options{false};
+    options.time_steps = steps;
+    const scene::PoseSteps world(size_t(steps), skel::world_from_joints(s));
+    ASSERT_EQ(scene::build_scene(device, s, world, options, sc), "");
+    const scene::RayHit on = scene::cast_ray(sc.root.get(), {0.5f, 0.0f, 5.0f}, {0, 0, -1}, 0.0f, 0.5f);
+    ASSERT_TRUE(on.hit);
+    EXPECT_NEAR(on.t, 5 - 0.03, 1e-5);
+    EXPECT_EQ(on.inst, 0u);
+    // Its front face's normal is +z, turned or not.
+    EXPECT_LT(max_abs_diff(glm::dvec3(sc.joint_normal(on.inst, on.prim)), {0, 0, 1}), 1e-6);
+    EXPECT_FALSE(scene::cast_ray(sc.root.get(), {0.0f, 0.5f, 5.0f}, {0, 0, -1}, 0.0f, 0.5f).hit);
+    EXPECT_NEAR(sc.bounds.max.x, 1, 1e-12);
+    EXPECT_NEAR(sc.bounds.max.y, 0.03, 1e-12);
+  }
+}
+
+// A box-less file draws bones: a ray through the root's bone to its child
+// `b` picks the root; the ground comes after the pieces, not the joints.
+TEST(EmbreeScene, BonesArePiecesOfTheirJointAndTheGroundFollowsThem) {
+  const std::optional<skel::Skeleton> s = load_text(
+      "balljoint root {\n balljoint a { offset 0 1 0 }\n balljoint b { offset 2 0 0 }\n}\n", "bones.skel");
+  ASSERT_TRUE(s);
+  ASSERT_EQ(s->shape, skel::JointShape::kBones);
+  TestScene ts(*s, scene::SceneOptions{true});
+  ASSERT_EQ(ts.build_error, "");
+  // Pieces: root to a, root to b, a's tip, b's tip.
+  ASSERT_EQ(ts.sc.piece_count, 4);
+  EXPECT_EQ(ts.sc.joint_count, 3);
+  EXPECT_EQ(ts.sc.ground_geom_id(), 4u);
+  // The bone to b runs along x from 0 to 2, 0.1 thick each side.
+  const EmbreeHit bone = intersect(ts.sc.root.get(), {1, 0, 5}, {0, 0, -1});
+  ASSERT_TRUE(bone.hit);
+  EXPECT_NEAR(bone.t, 5 - 0.1, 1e-5);
+  EXPECT_EQ(ts.sc.joint_of(bone.inst), 0u);
+  EXPECT_EQ(scene::pick_joint(ts.sc, {1, 0, 5}, {0, 0, -1}), 0);
+  // b's tip cube (half side 0.2) is joint b's.
+  EXPECT_EQ(scene::pick_joint(ts.sc, {2.15f, 0, 5}, {0, 0, -1}), 2);
+  // Straight down beside the bones: the ground.
+  const EmbreeHit ground = intersect(ts.sc.root.get(), {1, 0.5, 1}, {0, -1, 0});
+  ASSERT_TRUE(ground.hit);
+  EXPECT_EQ(ground.geom, ts.sc.ground_geom_id());
+  EXPECT_EQ(ts.device.error(), "");
+}

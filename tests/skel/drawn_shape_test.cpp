@@ -173,12 +173,12 @@ TEST(Bones, AFileWithoutBoxesDrawsBonesAlongEachChildOffset) {
   EXPECT_EQ(shape.first_piece(z + 1), 6u);
   for (size_t p = 0; p < 6; ++p) EXPECT_EQ(shape.joint_of(p), p < 2 ? root : p - 1) << p;
   auto piece = [&](size_t i) { return bounds_of(piece_corners_world(shape.piece(i), w[shape.joint_of(i)])); };
-  // The bone to a: 0.08 of its length 1 on each side, from the pivot up to a.
-  expect_bounds(piece(0), {-0.08, 0, -0.08}, {0.08, 1, 0.08}, "root to a");
-  // The bone to b lies along x: 2 long, 0.16 on each side.
-  expect_bounds(piece(1), {0, -0.16, -0.16}, {2, 0.16, 0.16}, "root to b");
-  // a's bone runs from a's pivot (0, 1, 0) 0.5 along z, 0.04 thick.
-  expect_bounds(piece(2), {-0.04, 0.96, 0}, {0.04, 1.04, 0.5}, "a to c");
+  // The bone to a: 0.05 of its length 1 on each side, from the pivot up to a.
+  expect_bounds(piece(0), {-0.05, 0, -0.05}, {0.05, 1, 0.05}, "root to a");
+  // The bone to b lies along x: 2 long, 0.1 on each side.
+  expect_bounds(piece(1), {0, -0.1, -0.1}, {2, 0.1, 0.1}, "root to b");
+  // a's bone runs from a's pivot (0, 1, 0) 0.5 along z, 0.025 thick.
+  expect_bounds(piece(2), {-0.025, 0.975, 0}, {0.025, 1.025, 0.5}, "a to c");
   // Leaves: cubes of half side 0.1 of their offset's length about their pivots...
   expect_bounds(piece(3), {-0.05, 0.95, 0.45}, {0.05, 1.05, 0.55}, "c tip");
   expect_bounds(piece(4), {1.8, -0.2, -0.2}, {2.2, 0.2, 0.2}, "b tip");
@@ -232,8 +232,8 @@ TEST(Bones, ABonesRigOfBoxesIgnoresOrient) {
   ASSERT_EQ(shape.piece_count(), 3u);  // root to arm, arm to hand, the hand's tip
   // arm to hand: 0.4 along the arm's y, which the root's quarter turn puts
   // along -x: from the arm's pivot (0.5, 2, 3) to (0.1, 2, 3).
-  expect_bounds(bounds_of(piece_corners_world(shape.piece(1), w[1])), {0.1, 2 - 0.032, 3 - 0.032},
-                {0.5, 2 + 0.032, 3 + 0.032}, "arm to hand");
+  expect_bounds(bounds_of(piece_corners_world(shape.piece(1), w[1])), {0.1, 2 - 0.02, 3 - 0.02},
+                {0.5, 2 + 0.02, 3 + 0.02}, "arm to hand");
 }
 
 TEST(Bones, RotationFromYTurnsYOntoTheDirection) {

@@ -307,7 +307,7 @@ TEST(ParseSkel, UnknownKeywordIsSkippedWithItsNumbersAndALocatedWarning) {
   const auto f = parse_skel(
       "balljoint a {\n"
       "  offset 1 2 3\n"
-      "  orient 1 0 0 0 1 0 0 0 1\n"
+      "  preRotation 1 0 0 0 1 0 0 0 1\n"
       "  pose 0.5 0 0\n"
       "  balljoint b { }\n"
       "}",
@@ -321,7 +321,7 @@ TEST(ParseSkel, UnknownKeywordIsSkippedWithItsNumbersAndALocatedWarning) {
   ASSERT_EQ(diag.warnings.size(), 1u) << all_messages(diag);
   EXPECT_EQ(diag.warnings[0].loc.line, 3);
   EXPECT_EQ(diag.warnings[0].loc.column, 3);
-  EXPECT_NE(diag.warnings[0].message.find("orient"), std::string::npos) << diag.warnings[0].message;
+  EXPECT_NE(diag.warnings[0].message.find("preRotation"), std::string::npos) << diag.warnings[0].message;
 }
 
 TEST(ParseSkel, UnknownKeywordWithoutNumbersOrBetweenJointsIsSkipped) {
@@ -465,7 +465,7 @@ TEST(ParseSkelErrors, FileWithNoJoint) {
   EXPECT_TRUE(FailsAt("\xEF\xBB\xBF", 1, 1, {"expected", "joint"}));
   {  // Only an unknown keyword: a warning for it, then the error at end of file.
     Diagnostics diag;
-    EXPECT_FALSE(parse_skel("orient 1 0 0 0 1 0 0 0 1\n", "bad.skel", diag).has_value());
+    EXPECT_FALSE(parse_skel("preRotation 1 0 0 0 1 0 0 0 1\n", "bad.skel", diag).has_value());
     ASSERT_EQ(diag.errors.size(), 1u);
     EXPECT_EQ(diag.errors[0].loc.line, 2);
     EXPECT_EQ(diag.errors[0].loc.column, 1);

@@ -436,7 +436,7 @@ TEST(BuildSkeleton, EmptyParseTreeIsAnError) {
 // ------------------------------------------------------------ load_skeleton
 
 TEST(LoadSkeleton, StrictModeTurnsAParserWarningIntoAnError) {
-  const std::string path = write_temp("unknown_keyword.skel", "balljoint a {\n  orient 1 0 0 0 1 0 0 0 1\n}\n");
+  const std::string path = write_temp("unknown_keyword.skel", "balljoint a {\n  preRotation 1 0 0 0 1 0 0 0 1\n}\n");
   {
     Diagnostics diag;
     const auto s = load_skeleton(path, LoadOptions{}, diag);

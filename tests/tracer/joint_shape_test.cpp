@@ -110,15 +110,15 @@ TEST_F(JointShape, InfoCornersOfABoxlessFileAreItsBones) {
   ASSERT_EQ(joints[1]["corners"].size(), 8u);
   ASSERT_EQ(joints[2]["corners"].size(), 8u);
   ASSERT_EQ(joints[3]["corners"].size(), 8u);
-  // The root's second bone runs 2 along x, 0.08 · 2 thick each side.
+  // The root's second bone runs 2 along x, 0.05 · 2 thick each side.
   glm::dvec3 lo(1e300), hi(-1e300);
   for (size_t k = 8; k < 16; ++k) {
     lo = glm::min(lo, point(joints[0]["corners"][k]));
     hi = glm::max(hi, point(joints[0]["corners"][k]));
   }
   for (int a = 0; a < 3; ++a) {
-    EXPECT_NEAR(lo[a], a == 0 ? 0 : -0.16, 1e-12) << a;
-    EXPECT_NEAR(hi[a], a == 0 ? 2 : 0.16, 1e-12) << a;
+    EXPECT_NEAR(lo[a], a == 0 ? 0 : -0.1, 1e-12) << a;
+    EXPECT_NEAR(hi[a], a == 0 ? 2 : 0.1, 1e-12) << a;
   }
   // b's tip: a cube of half side 0.1 · 2 about (2, 0, 0).
   EXPECT_NEAR(doc["bounds"]["max"][0].get<double>(), 2.2, 1e-12);
@@ -181,7 +181,7 @@ TEST_F(JointShape, ABoxlessFileRendersBonesAndSaysSo) {
   EXPECT_NE(r.err.find("3 joints, drawn as bones)"), std::string::npos) << r.err;
   const test_support::Image im = read_image(png);
   ASSERT_TRUE(im.ok);
-  // Bounds: x from -0.1 (the up tip) to 2.2, y from -0.16 to 1.1: wider
+  // Bounds: x from -0.1 (the up tip) to 2.2, y from -0.2 to 1.1: wider
   // than high, and the top-right quarter of the frame (away from both
   // bones) empty, which a swarm of cubes or the boxes mode would not give.
   const Coverage c = coverage(im);

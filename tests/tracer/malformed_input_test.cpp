@@ -426,8 +426,8 @@ std::vector<Case> cases() {
                .first_prefix = skel_warning("3:3"), .message = "box of joint 'root' has boxmin.x"});
   c.push_back({.name = "ZeroSizeBoxRenders", .skel = joint("  boxmin 0 0 0\n  boxmax 0 0 0\n")});
   c.push_back({.name = "FlatBoxRenders", .skel = joint("  boxmin -0.1 0 -0.1\n  boxmax 0.1 0 0.1\n")});
-  c.push_back({.name = "UnknownKeywordSkipped", .skel = joint("  orient 1 0 0 0 1 0 0 0 1\n"),
-               .first_prefix = skel_warning("2:3"), .message = "unknown keyword 'orient' skipped with the 9 numbers"});
+  c.push_back({.name = "UnknownKeywordSkipped", .skel = joint("  preRotation 1 0 0 0 1 0 0 0 1\n"),
+               .first_prefix = skel_warning("2:3"), .message = "unknown keyword 'preRotation' skipped with the 9 numbers"});
   c.push_back({.name = "UnknownBlockSkipped", .skel = joint("  material red {\n    color 1 0 0\n  }\n"),
                .first_prefix = skel_warning("2:3"), .message = "unknown keyword 'material' opens a block"});
   c.push_back({.name = "UnknownBlockNeverCloses", .skel = "balljoint root {\n  material red {\n    color 1 0 0\n",

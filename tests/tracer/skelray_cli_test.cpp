@@ -504,7 +504,7 @@ std::vector<BadFile> bad_files() {
       {"hex_number", "balljoint root {\n  offset 0x10 0 0\n}\n", 2, 10},
       {"no_joint_empty_file", "", 1, 1},
       {"no_joint_blank_lines", "\n\n   \n", 4, 1},
-      {"no_joint_only_unknown_words", "orient 1 0 0\n", 2, 1},
+      {"no_joint_only_unknown_words", "preRotation 1 0 0\n", 2, 1},
       {"control_byte", "balljoint root {\n  offset 0 \x01\x02 0\n}\n", 2, 12},
       {"nul_byte", std::string(kNul, sizeof kNul - 1), 2, 6},
       {"invalid_utf8", "balljoint r\xFF" "oot {\n}\n", 1, 12},
@@ -744,8 +744,8 @@ TEST_F(cli_info, JsonEscapesOddNames) {
 
 TEST_F(cli_strict, WarningIsLocatedAndOnlyStrictFails) {
   const std::string input = dir_.file("warn.skel");
-  // "    orient ..." on line 3: the unknown keyword starts at column 5.
-  write_bytes(input, "balljoint root {\n  offset 0 0 0\n    orient 1 0 0 0 1 0 0 0 1\n}\n");
+  // "    preRotation ..." on line 3: the unknown keyword starts at column 5.
+  write_bytes(input, "balljoint root {\n  offset 0 0 0\n    preRotation 1 0 0 0 1 0 0 0 1\n}\n");
   const std::string loose = dir_.file("loose.png"), strict = dir_.file("strict.png");
   const RunResult ok = run(concat({"render", input, "-o", loose}, kSmallQuiet));
   EXPECT_EQ(ok.exit_code, 0) << ok.err;
