@@ -91,7 +91,7 @@ std::optional<Skeleton> build_skeleton(const SkelFile& file, Diagnostics& diag) 
   skel.source = file.path;
   skel.source_hash = file.source_hash;
   skel.joints.reserve(file.joints.size());
-  bool any_box = false;
+  bool any_box = false, any_bone = false;
   for (size_t i = 0; i < file.joints.size(); ++i) {
     const JointNode& node = file.joints[i];
     Joint j;
@@ -128,6 +128,7 @@ std::optional<Skeleton> build_skeleton(const SkelFile& file, Diagnostics& diag) 
       }
     }
     any_box |= node.boxmin.given || node.boxmax.given;
+    any_bone |= node.parent >= 0 && j.offset != glm::dvec3(0.0);
     const std::array<bool, kDofCount> active = active_dofs(node, file.path, diag);
     for (int d = 0; d < kDofCount; ++d) {
       DofState& s = j.dofs[d];
@@ -153,7 +154,9 @@ std::optional<Skeleton> build_skeleton(const SkelFile& file, Diagnostics& diag) 
     for (int a = 0; a < 3; ++a) set_dof(j, static_cast<Dof>(pose_base + a), node.pose.value[a]);
     skel.joints.push_back(std::move(j));
   }
-  skel.shape = any_box ? JointShape::kBoxes : JointShape::kBones;
+  // Bones need a file without boxes and a child off its parent's pivot:
+  // with every offset zero there would be no bone to draw.
+  skel.shape = !any_box && any_bone ? JointShape::kBones : JointShape::kBoxes;
   // The builder's own guarantee, checked once for everything downstream.
   if (std::string why = validate(skel); !why.empty()) {
     diag.error(file.path, {1, 1}, "internal: built an invalid skeleton: " + why);

@@ -31,7 +31,8 @@ struct DofState {
 };
 
 // What is drawn for each joint: its box (turned by `orient`), or a bone to
-// each child; kAuto: bones where the file writes no boxmin/boxmax at all.
+// each child; kAuto: bones where the file writes no boxmin/boxmax at all
+// (and has a bone to draw).
 enum class JointShape { kAuto, kBoxes, kBones };
 
 // One joint of the flat skeleton. `parent` < own index, or -1 for a root.
@@ -62,7 +63,8 @@ struct Skeleton {
 // where missing, box corners and limits given the wrong way round swapped
 // (with a warning), DOFs activated per joint type, poses clamped, an
 // `orient` that is not a rotation warned and left out; `shape` is kBones
-// if no joint writes boxmin or boxmax, else kBoxes.
+// if no joint writes boxmin or boxmax and some child has a non-zero
+// offset, else kBoxes.
 // Only fails (error in `diag`) if the tree has no joint.
 std::optional<Skeleton> build_skeleton(const SkelFile& file, Diagnostics& diag);
 

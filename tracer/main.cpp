@@ -23,7 +23,7 @@ void add_joint_shape_option(CLI::App* cmd, skel::JointShape& shape) {
       {"auto", skel::JointShape::kAuto}, {"boxes", skel::JointShape::kBoxes}, {"bones", skel::JointShape::kBones}};
   cmd->add_option("--joint-shape", shape,
                   "What each joint draws: boxes (boxmin/boxmax, turned by orient) | bones (a bar to each child) | "
-                  "auto (bones where the file writes no box; default)")
+                  "auto (bones where the file writes no box and has a bone to draw; default)")
       ->transform(CLI::CheckedTransformer(kShapes));
 }
 

@@ -204,6 +204,14 @@ TEST(Bones, OneBoxAnywhereKeepsTheBoxes) {
                 "r");
 }
 
+TEST(Bones, AFileWithNoBoneToDrawKeepsTheBoxes) {
+  // No boxes, but every child on its parent's pivot: bones would draw nothing.
+  Diagnostics diag;
+  const std::optional<Skeleton> s = build_text("balljoint r { balljoint a { } balljoint b { offset 0 0 0 } }", diag);
+  ASSERT_TRUE(s) << all_messages(diag);
+  EXPECT_EQ(s->shape, JointShape::kBoxes);
+}
+
 TEST(Bones, LoadOptionsChooseTheShape) {
   test_support::TempDir dir("drawn_shape_");
   const std::string boxless = dir.file("boxless.skel"), boxed = dir.file("boxed.skel");
