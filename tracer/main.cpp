@@ -3,11 +3,11 @@
 #include <cstdio>
 #include <new>
 #include <exception>
-#include <map>
 #include <string>
 
 #include <CLI/CLI.hpp>
 
+#include "skel/drawn_shape.h"
 #include "tracer/commands.h"
 #include "tracer/view_app.h"
 
@@ -19,12 +19,12 @@ namespace {
 
 // --joint-shape, the same for every command that draws or measures joints.
 void add_joint_shape_option(CLI::App* cmd, skel::JointShape& shape) {
-  static const std::map<std::string, skel::JointShape> kShapes = {
-      {"auto", skel::JointShape::kAuto}, {"boxes", skel::JointShape::kBoxes}, {"bones", skel::JointShape::kBones}};
-  cmd->add_option("--joint-shape", shape,
-                  "What each joint draws: boxes (boxmin/boxmax, turned by orient) | bones (a bar to each child) | "
-                  "auto (bones where the file writes no box and has a bone to draw; default)")
-      ->transform(CLI::CheckedTransformer(kShapes));
+  cmd->add_option_function<std::string>(
+         "--joint-shape", [&shape](const std::string& name) { skel::parse_joint_shape(name, shape); },
+         "What each joint draws: boxes (boxmin/boxmax, turned by orient) | bones (a bar to each child) | "
+         "auto (bones where the file writes no box and has a bone to draw; default)")
+      ->type_name("boxes|bones|auto")
+      ->check(CLI::IsMember({"auto", "boxes", "bones"}));
 }
 
 // The options of how a still looks, the same for `render` and `view`.
