@@ -6,6 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <set>
 #include <string>
 #include <vector>
 
@@ -195,6 +196,30 @@ TEST_F(JointShape, ABoxlessFileRendersBonesAndSaysSo) {
                                "--joint-shape", "boxes"});
   ASSERT_EQ(boxes.exit_code, 0) << boxes.err;
   EXPECT_EQ(boxes.err.find("bones"), std::string::npos) << boxes.err;
+}
+
+TEST_F(JointShape, EveryBoneCarriesItsJointsId) {
+  // Pieces: the root's bones up and to the side (0, 1), the tips of up (2)
+  // and side (3); joints: r 0, up 1, side 2. The jointId layer must name
+  // joints, never pieces: exactly {0, 1, 2}, the two bones both 0.
+  const std::string rig = write("l.skel", "balljoint r {\n balljoint up { offset 0 1 0 }\n"
+                                          " balljoint side { offset 2 0 0 }\n}\n");
+  const std::string exr = dir_.file("l.exr");
+  const RunResult r = run({"render", rig, "-o", exr, "--width", "96", "--height", "96", "--spp", "1", "--no-ground",
+                           "--transparent", "-q"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const test_support::Exr e = test_support::read_exr(exr);
+  ASSERT_TRUE(e.ok);
+  std::string channel;  // "jointId", or with a channel suffix
+  for (const auto& [name, index] : e.index)
+    if (name.rfind("jointId", 0) == 0) channel = name;
+  ASSERT_FALSE(channel.empty());
+  std::set<int> ids;
+  for (int y = 0; y < e.height; ++y)
+    for (int x = 0; x < e.width; ++x)
+      if (e.at(x, y, "A") > 0.5f) ids.insert(int(e.at(x, y, channel)));
+  ids.erase(-1);  // an edge pixel whose centre ray (the data layers' one) misses
+  EXPECT_EQ(ids, (std::set<int>{0, 1, 2}));
 }
 
 TEST_F(JointShape, AFileWithBoxesRendersTheSameUnderAutoAndBoxes) {
