@@ -5,9 +5,11 @@
 #include <cstdio>
 #include <new>
 #include <exception>
+#include <string>
 
 #include <CLI/CLI.hpp>
 
+#include "skel/drawn_shape.h"
 #include "tracer/cli_suggest.h"
 #include "tracer/commands.h"
 #include "tracer/exr_layers.h"
@@ -18,6 +20,16 @@
 #endif
 
 namespace {
+
+// --joint-shape, the same for every command that draws or measures joints.
+void add_joint_shape_option(CLI::App* cmd, skel::JointShape& shape) {
+  cmd->add_option_function<std::string>(
+         "--joint-shape", [&shape](const std::string& name) { skel::parse_joint_shape(name, shape); },
+         "What each joint draws: boxes (boxmin/boxmax, turned by orient) | bones (a bar to each child) | "
+         "auto (bones where the file writes no box and has a bone to draw; default)")
+      ->type_name("boxes|bones|auto")
+      ->check(CLI::IsMember({"auto", "boxes", "bones"}));
+}
 
 // The options of how a still looks, the same for `render` and `view`.
 void add_look_options(CLI::App* cmd, tracer::LookOptions& look) {
@@ -45,6 +57,7 @@ void add_look_options(CLI::App* cmd, tracer::LookOptions& look) {
       ->capture_default_str();
   cmd->add_option("--material", look.material, "colour (per-joint, by side)|clay|normals|limits (near a DOF limit: red)")
       ->capture_default_str();
+  add_joint_shape_option(cmd, look.shape);
 }
 
 // The command named in `argv` (or the program itself) and its words.
@@ -128,6 +141,7 @@ int main(int argc, char** argv) {
   info_cmd->add_option("--anim", info.anim, "Pose the skeleton with a .anim file");
   info_cmd->add_option("--time", info.time, "Time in seconds at which --anim poses it")->capture_default_str();
   info_cmd->add_option("--skin", info.skin, "Skin a .skin mesh on the posed skeleton (--json lists its vertices)");
+  add_joint_shape_option(info_cmd, info.shape);
 
   tracer::RenderOptions r;
   CLI::App* render_cmd = app.add_subcommand("render", "Ray-trace a .skel file to an image");
@@ -201,6 +215,7 @@ int main(int argc, char** argv) {
   bench_cmd->add_flag("--convergence", b.convergence, "Instead: RMSE vs a 4096-spp reference at 4..1024 spp, Sobol vs random");
   bench_cmd->add_option("--skin", b.skin, "Also a .skin mesh: skinned vs boxes, per-frame skinning and refit");
   bench_cmd->add_option("--skin-vertices", b.skin_vertices, "With --skin: also a generated mesh of N vertices");
+  add_joint_shape_option(bench_cmd, b.shape);
   bench_cmd->add_flag("--scale", b.scale, "Instead: parse, build, FK and Embree times of generated 10^2..10^6-joint skeletons");
 
   tracer::GenerateCommandOptions g;
