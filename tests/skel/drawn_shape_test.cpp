@@ -100,36 +100,29 @@ TEST(Orient, TurnsTheBoxAboutThePivotByHandWorkedCorners) {
   EXPECT_NEAR(w[2][3].z, 3, 1e-12);
 }
 
-TEST(Orient, NotARotationIsALocatedWarningAndIsNotUsed) {
-  const std::string text = "balljoint a {\n  orient 2 0 0 0 1 0 0 0 1\n}\n";
+// One warning at `place` that says `why`, and the box drawn unturned.
+::testing::AssertionResult refused_orient(const std::string& text, const std::string& place, const std::string& why) {
   Diagnostics diag;
   const std::optional<Skeleton> s = build_text(text, diag);
-  ASSERT_TRUE(s) << all_messages(diag);
-  ASSERT_EQ(diag.warnings.size(), 1u) << all_messages(diag);
+  if (!s) return ::testing::AssertionFailure() << "not loaded: " << all_messages(diag);
+  if (diag.warnings.size() != 1u) return ::testing::AssertionFailure() << "not one warning: " << all_messages(diag);
   const std::string m = skel::format_diagnostic(diag.warnings[0]);
-  EXPECT_NE(m.find("in.skel:2:3:"), std::string::npos) << m;
-  EXPECT_NE(m.find("not a rotation"), std::string::npos) << m;
-  EXPECT_EQ(s->joints[0].orient, glm::dmat3(1.0));
+  if (m.find(place) == std::string::npos || m.find(why) == std::string::npos)
+    return ::testing::AssertionFailure() << "want '" << why << "' at " << place << ": " << m;
+  if (s->joints[0].orient != glm::dmat3(1.0)) return ::testing::AssertionFailure() << "the matrix was used";
+  return ::testing::AssertionSuccess();
+}
+
+TEST(Orient, NotARotationIsALocatedWarningAndIsNotUsed) {
+  EXPECT_TRUE(refused_orient("balljoint a {\n  orient 2 0 0 0 1 0 0 0 1\n}\n", "in.skel:2:3:", "not a rotation"));
 }
 
 TEST(Orient, SkewedColumnsAreNotARotation) {
-  Diagnostics diag;
-  const std::optional<Skeleton> s = build_text("balljoint a { orient 1 0.1 0 0 1 0 0 0 1 }", diag);
-  ASSERT_TRUE(s) << all_messages(diag);
-  ASSERT_EQ(diag.warnings.size(), 1u) << all_messages(diag);
-  EXPECT_NE(all_messages(diag).find("perpendicular"), std::string::npos) << all_messages(diag);
-  EXPECT_EQ(s->joints[0].orient, glm::dmat3(1.0));
+  EXPECT_TRUE(refused_orient("balljoint a { orient 1 0.1 0 0 1 0 0 0 1 }", "in.skel:1:15:", "perpendicular"));
 }
 
 TEST(Orient, AReflectionIsNotARotation) {
-  Diagnostics diag;
-  const std::optional<Skeleton> s = build_text("balljoint a {\n\n    orient -1 0 0 0 1 0 0 0 1 }", diag);
-  ASSERT_TRUE(s) << all_messages(diag);
-  ASSERT_EQ(diag.warnings.size(), 1u) << all_messages(diag);
-  const std::string m = all_messages(diag);
-  EXPECT_NE(m.find("in.skel:3:5:"), std::string::npos) << m;
-  EXPECT_NE(m.find("reflection"), std::string::npos) << m;
-  EXPECT_EQ(s->joints[0].orient, glm::dmat3(1.0));
+  EXPECT_TRUE(refused_orient("balljoint a {\n\n    orient -1 0 0 0 1 0 0 0 1 }", "in.skel:3:5:", "reflection"));
 }
 
 TEST(Orient, WithinTheToleranceIsARotation) {

@@ -280,18 +280,39 @@ TEST(View, ALoadThatFailsShowsItsDiagnosticAndKeepsTheSkeleton) {
   EXPECT_GT(red, 30) << "red text pixels";
 }
 
+// Two 320x240 screenshots of test.skel in the view, with the panel hidden:
+// after `wait` passes, then after `change` (a script line), and the camera
+// they were taken from.
+struct BeforeAndAfter {
+  bool ok = false;
+  Camera cam;
+  test_support::Image before, after;
+};
+
+BeforeAndAfter view_before_and_after(const TempDir& dir, int spp, const std::string& change) {
+  BeforeAndAfter shots;
+  write_bytes(dir.file("s.txt"), "ui off\nwait " + std::to_string(spp) + "\ncamera\nscreenshot " +
+                                     dir.file("before.png") + "\n" + change + "\nscreenshot " + dir.file("after.png") +
+                                     "\nquit\n");
+  const RunResult r = run_view({data_file("test.skel"), "--width", "320", "--height", "240", "--spp",
+                                std::to_string(spp), "--script", dir.file("s.txt")},
+                               dir);
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  if (r.exit_code != 0) return shots;
+  shots.cam = printed_camera(r.out);
+  shots.before = read_image(dir.file("before.png"));
+  shots.after = read_image(dir.file("after.png"));
+  shots.ok = shots.before.ok && shots.after.ok;
+  return shots;
+}
+
 TEST(View, LabelsDrawJointNamesAtTheirPivots) {
   REQUIRE_XVFB();
   TempDir dir("view_labels");
-  write_bytes(dir.file("s.txt"), "ui off\nwait 1\ncamera\nscreenshot " + dir.file("plain.png") +
-                                     "\nlabels on\nscreenshot " + dir.file("labels.png") + "\nquit\n");
-  const RunResult r = run_view({data_file("test.skel"), "--width", "320", "--height", "240", "--spp", "1", "--script",
-                                dir.file("s.txt")},
-                               dir);
-  ASSERT_EQ(r.exit_code, 0) << r.err;
-  const Camera cam = printed_camera(r.out);
-  const test_support::Image plain = read_image(dir.file("plain.png")), labels = read_image(dir.file("labels.png"));
-  ASSERT_TRUE(plain.ok && labels.ok);
+  const BeforeAndAfter shots = view_before_and_after(dir, 1, "labels on");
+  ASSERT_TRUE(shots.ok);
+  const Camera& cam = shots.cam;
+  const test_support::Image &plain = shots.before, &labels = shots.after;
   auto skeleton = test_support::load_sample("test.skel");
   const auto world = skel::world_from_joints(*skeleton);
   std::vector<glm::dvec2> pivots;
@@ -315,15 +336,10 @@ TEST(View, TheSelectedJointIsMarkedInTheImageAndNothingElse) {
   TempDir dir("view_highlight");
   // spp 2: both screenshots show the converged image, so only the
   // selection can tell them apart.
-  write_bytes(dir.file("s.txt"), "ui off\nwait 2\ncamera\nscreenshot " + dir.file("plain.png") +
-                                     "\nselect knee_l\nscreenshot " + dir.file("sel.png") + "\nquit\n");
-  const RunResult r = run_view({data_file("test.skel"), "--width", "320", "--height", "240", "--spp", "2", "--script",
-                                dir.file("s.txt")},
-                               dir);
-  ASSERT_EQ(r.exit_code, 0) << r.err;
-  const Camera cam = printed_camera(r.out);
-  const test_support::Image plain = read_image(dir.file("plain.png")), sel = read_image(dir.file("sel.png"));
-  ASSERT_TRUE(plain.ok && sel.ok);
+  const BeforeAndAfter shots = view_before_and_after(dir, 2, "select knee_l");
+  ASSERT_TRUE(shots.ok);
+  const Camera& cam = shots.cam;
+  const test_support::Image &plain = shots.before, &sel = shots.after;
   auto skeleton = test_support::load_sample("test.skel");
   const int knee = 3;
   ASSERT_EQ(skeleton->joints[knee].name, "knee_l");
