@@ -13,6 +13,7 @@
 
 #include "scene/materials.h"
 #include "skel/animation.h"
+#include "skel/drawn_shape.h"
 #include "tracer/atomic_file.h"
 #include "tracer/camera_path.h"
 #include "tracer/contact_sheet.h"
@@ -323,11 +324,17 @@ int run_render(const RenderOptions& o) {
   }
   std::optional<skel::Skeleton> skeleton = load_or_report(o.file, o.strict, max_memory, o.shape);
   if (!skeleton) return kExitBadInput;
-  if (const uint64_t need = uint64_t(skeleton->joints.size()) * kBytesPerJoint *
-                            uint64_t(o.shutter > 0 ? kMotionSteps : 1) +
+  // Bones draw up to two pieces a joint (one per child, a cube at a leaf),
+  // each an instance with its matrices: counted as a joint each.
+  const size_t drawn = std::max(skeleton->joints.size(), skel::DrawnShape(*skeleton).piece_count());
+  if (const uint64_t need = uint64_t(drawn) * kBytesPerJoint * uint64_t(o.shutter > 0 ? kMotionSteps : 1) +
                             uint64_t(o.width) * uint64_t(o.height) * (exr ? kBytesPerPixelExr : kBytesPerPixel);
       need > max_memory) {
-    return bad_option(memory_refusal(std::to_string(skeleton->joints.size()) + " joints at this size", need, max_memory));
+    const std::string what = drawn > skeleton->joints.size()
+                                 ? std::to_string(skeleton->joints.size()) + " joints (" + std::to_string(drawn) +
+                                       " bones and tips) at this size"
+                                 : std::to_string(skeleton->joints.size()) + " joints at this size";
+    return bad_option(memory_refusal(what, need, max_memory));
   }
   std::vector<PoseSetting> pose_settings(o.pose.size());
   for (size_t i = 0; i < o.pose.size(); ++i)

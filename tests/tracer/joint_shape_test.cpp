@@ -236,4 +236,28 @@ TEST_F(JointShape, AFileWithBoxesRendersTheSameUnderAutoAndBoxes) {
   }
 }
 
+TEST_F(JointShape, TheMemoryCheckCountsBonesAndTipsNotJoints) {
+  // A box-less star: a root and 3999 children 1 off it. Bones: one per
+  // child from the root, and a tip cube on each child, 7998 pieces. At
+  // about 1.5 KB each (kBytesPerJoint) that is 12.3 MB against 6.1 MB
+  // for the joints alone: --max-memory 9M lies between the two. (Parsing
+  // the 96 KB file needs about 48 bytes a byte, 4.6 MB: it fits.)
+  std::string text = "balljoint r {\n";
+  for (int i = 0; i < 3999; ++i) text += "balljoint c { offset 1 0 0 }\n";
+  const std::string star = write("star.skel", text + "}\n");
+  const std::string png = dir_.file("star.png");
+  const std::vector<std::string> small = {"--width", "16", "--height", "9", "--spp", "1", "-q", "--max-memory", "9M"};
+  std::vector<std::string> bones = {"render", star, "-o", png}, boxes = bones;
+  bones.insert(bones.end(), small.begin(), small.end());
+  boxes.insert(boxes.end(), small.begin(), small.end());
+  boxes.insert(boxes.end(), {"--joint-shape", "boxes"});
+  const RunResult refused = run(bones);
+  EXPECT_EQ(refused.exit_code, 2) << refused.err;
+  EXPECT_NE(refused.err.find("4000 joints (7998 bones and tips) at this size"), std::string::npos) << refused.err;
+  EXPECT_FALSE(std::filesystem::exists(png));
+  // The same file as 4000 boxes fits.
+  const RunResult fits = run(boxes);
+  EXPECT_EQ(fits.exit_code, 0) << fits.err;
+}
+
 }  // namespace
