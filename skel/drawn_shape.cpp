@@ -1,5 +1,6 @@
 #include "skel/drawn_shape.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include <glm/geometric.hpp>
@@ -82,7 +83,7 @@ DrawnShape::DrawnShape(const Skeleton& skeleton) : skeleton_(&skeleton) {
   for (size_t j = 0; j < n; ++j) {
     if (children[j]) continue;
     const double length = glm::length(joints[j].offset);
-    const double h = kTipHalfSize * (length > 0 ? length : mean_length);
+    const double h = kTipHalfSize * (length > 0 ? std::min(length, kMaxSizingLength * mean_length) : mean_length);
     BoxPiece tip = h > 0 ? BoxPiece{glm::dvec3(-h), glm::dvec3(h), glm::dmat3(1.0)}
                          : BoxPiece{joints[j].box_min, joints[j].box_max, glm::dmat3(1.0)};
     pieces_[next[j]] = tip;
@@ -92,7 +93,7 @@ DrawnShape::DrawnShape(const Skeleton& skeleton) : skeleton_(&skeleton) {
     const int p = joints[c].parent;
     const double length = glm::length(joints[c].offset);
     if (p < 0 || !(length > 0)) continue;
-    const double h = kBoneHalfWidth * length;
+    const double h = kBoneHalfWidth * std::min(length, kMaxSizingLength * mean_length);
     pieces_[next[size_t(p)]] = {{-h, 0.0, -h}, {h, length, h}, rotation_from_y(joints[c].offset / length)};
     joint_[next[size_t(p)]++] = p;
   }

@@ -27,6 +27,10 @@ constexpr double kBoneHalfWidth = 0.05;
 // Half the side of the cube a joint without children draws in bones mode,
 // as a fraction of its own offset's length.
 constexpr double kTipHalfSize = 0.1;
+// Both sizes follow a length of at most this many mean bone lengths, so
+// that a few very long bones (wings, a root far from the origin) do not
+// turn into beams and boulders beside the rest.
+constexpr double kMaxSizingLength = 2.0;
 
 // The "boxes" / "bones" / "auto" of the command line; false if none of them.
 bool parse_joint_shape(const std::string& text, JointShape& out);
@@ -50,7 +54,8 @@ std::array<glm::dvec3, 8> piece_corners_world(const BoxPiece& piece, const glm::
 // each child with a non-zero offset, a box from the pivot to the child's
 // pivot, its local y along the offset, kBoneHalfWidth · length thick on
 // each side; a joint without children a cube of half side kTipHalfSize ·
-// its offset's length (or of the mean bone length, if its offset is zero).
+// its offset's length (or of the mean bone length, if its offset is zero);
+// both lengths at most kMaxSizingLength mean bone lengths.
 // Keeps a reference to the skeleton, which must outlive it and keep its joints.
 class DrawnShape {
  public:

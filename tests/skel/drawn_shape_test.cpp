@@ -184,6 +184,31 @@ TEST(Bones, AFileWithoutBoxesDrawsBonesAlongEachChildOffset) {
   EXPECT_EQ(all_box_corners(*s, w).size(), 6u * 8u);
 }
 
+TEST(Bones, AVeryLongBoneIsSizedAsTwoMeanBones) {
+  // Four bones 1 long and one 20 long: the mean is 24 / 5 = 4.8, so the
+  // long bone is 0.05 · 9.6 = 0.48 thick on each side (not 1), and the
+  // tip at its end a cube of half side 0.1 · 9.6 = 0.96 (not 2). The short
+  // ones keep 0.05 · 1 and tips of 0.1 · 1.
+  Diagnostics diag;
+  const std::optional<Skeleton> s = build_text(
+      "balljoint r {\n"
+      "  balljoint a { offset 0 1 0 } balljoint b { offset 1 0 0 } balljoint c { offset -1 0 0 }\n"
+      "  balljoint d { offset 0 0 1 } balljoint wing { offset 0 20 0 }\n"
+      "}\n",
+      diag);
+  ASSERT_TRUE(s) << all_messages(diag);
+  ASSERT_EQ(s->shape, JointShape::kBones);
+  const std::vector<glm::dmat4> w = world_from_joints(*s);
+  const DrawnShape shape(*s);
+  // r's five bones (pieces 0..4), then the tips of a, b, c, d, wing.
+  ASSERT_EQ(shape.piece_count(), 10u);
+  auto piece = [&](size_t i) { return bounds_of(piece_corners_world(shape.piece(i), w[shape.joint_of(i)])); };
+  expect_bounds(piece(4), {-0.48, 0, -0.48}, {0.48, 20, 0.48}, "the long bone");
+  expect_bounds(piece(0), {-0.05, 0, -0.05}, {0.05, 1, 0.05}, "a short bone");
+  expect_bounds(piece(9), {-0.96, 20 - 0.96, -0.96}, {0.96, 20 + 0.96, 0.96}, "the long bone's tip");
+  expect_bounds(piece(5), {-0.1, 0.9, -0.1}, {0.1, 1.1, 0.1}, "a short bone's tip");
+}
+
 TEST(Bones, OneBoxAnywhereKeepsTheBoxes) {
   Diagnostics diag;
   const std::optional<Skeleton> s =
