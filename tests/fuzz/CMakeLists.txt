@@ -17,17 +17,12 @@ endif()
 set(SKELRAY_FUZZ_SANITIZERS address,undefined)
 set(skelray_fuzz_common_flags -fno-omit-frame-pointer -fno-sanitize-recover=all)
 
-# The library code under test, instrumented (coverage without libFuzzer's main).
-add_library(skel_fuzz_objs OBJECT
-  ../../skel/diagnostic.cpp
-  ../../skel/input_file.cpp
-  ../../skel/text_lexer.cpp
-  ../../skel/skel_parser.cpp
-  ../../skel/skeleton.cpp
-  ../../skel/forward_kinematics.cpp
-  ../../skel/animation.cpp
-  ../../skel/skin.cpp
-)
+# The library code under test, instrumented (coverage without libFuzzer's main):
+# every source of the `skel` target, taken from it so the two lists cannot
+# drift apart.
+get_target_property(skel_fuzz_sources skel SOURCES)
+list(TRANSFORM skel_fuzz_sources PREPEND "${PROJECT_SOURCE_DIR}/skel/")
+add_library(skel_fuzz_objs OBJECT ${skel_fuzz_sources})
 target_link_libraries(skel_fuzz_objs PUBLIC glm::glm skelray_warnings)
 target_compile_options(skel_fuzz_objs PRIVATE
   -fsanitize=${SKELRAY_FUZZ_SANITIZERS} -fsanitize=fuzzer-no-link ${skelray_fuzz_common_flags})

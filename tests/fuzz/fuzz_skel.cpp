@@ -5,6 +5,7 @@
 #include <string>
 #include <string_view>
 
+#include "skel/drawn_shape.h"
 #include "skel/forward_kinematics.h"
 #include "skel/skel_parser.h"
 #include "skel/skeleton.h"
@@ -49,8 +50,18 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   skel::Bounds bounds = skel::skeleton_bounds(skeleton, world);
   (void)bounds.center();
   (void)bounds.extent();
+  // What is drawn: eight corners a piece, every piece on its own joint,
+  // the pieces of a joint contiguous and in joint order.
+  const skel::DrawnShape shape(skeleton);
   const std::vector<glm::dvec3> corners = skel::all_box_corners(skeleton, world);
-  FUZZ_CHECK(corners.size() == 8 * skeleton.joints.size(), "all_box_corners size");
+  FUZZ_CHECK(corners.size() == 8 * shape.piece_count(), "all_box_corners size");
+  for (size_t p = 0; p < shape.piece_count(); ++p) {
+    const size_t j = shape.joint_of(p);
+    FUZZ_CHECK(j < skeleton.joints.size(), "piece " + std::to_string(p) + " on no joint");
+    if (j >= skeleton.joints.size()) break;
+    FUZZ_CHECK(shape.first_piece(j) <= p && p < shape.first_piece(j + 1),
+               "piece " + std::to_string(p) + " outside its joint's range");
+  }
 
   // Drive every DOF to both extremes: set_dof must clamp into the limits.
   for (double v : {1e300, -1e300, 0.0}) {
