@@ -28,6 +28,8 @@ skelray_test(texture_test tracer/texture_test.cpp)
 skelray_test(sampler_test tracer/sampler_test.cpp)
 skelray_test(image_output_test tracer/image_output_test.cpp)
 skelray_test(skelray_cli_test tracer/skelray_cli_test.cpp)
+skelray_test(look_test tracer/look_test.cpp)
+add_dependencies(look_test skelray)
 # The end-to-end tests run the program.
 add_dependencies(skelray_cli_test skelray)
 skelray_test(exr_layers_test tracer/exr_layers_test.cpp)

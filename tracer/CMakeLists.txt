@@ -11,6 +11,7 @@ add_library(tracer STATIC
   render.cpp
   atomic_file.cpp
   image_output.cpp
+  look.cpp
   texture.cpp
   exr_layers.cpp
   exr_camera.cpp

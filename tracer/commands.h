@@ -12,6 +12,7 @@
 #include "scene/camera.h"
 #include "scene/lights.h"
 #include "tracer/image_output.h"
+#include "tracer/look.h"
 #include "skel/animation.h"
 #include "skel/skeleton.h"
 #include "skel/skin.h"
@@ -120,41 +121,6 @@ struct InfoOptions {
 // `skelray info`: the joint tree, or its JSON form, on stdout.
 int run_info(const InfoOptions& options);
 
-// How a still looks, the same for `render` and `view` (which registers
-// these options once for both, see main.cpp, and saves through run_render).
-struct LookOptions {
-  std::string material = "colour";  // colour | clay | normals | limits
-  std::string colors = "side";
-  std::string color = {};           // one colour R,G,B for every joint (and the skin)
-  std::string lights = "sun";       // sun | three-point
-  int bounces = 0;                  // diffuse bounces (0..4)
-  std::string sun_dir = {};
-  double sun_angle = 3.0;
-  double sun_strength = 1;          // the sun's (and preset lights') multiplier
-  std::string env = {};             // a latitude-longitude environment map (EXR/HDR) as the sky
-  double env_strength = 1;          // its multiplier
-  std::string tonemap = "aces";     // display images: aces | filmic | shoulder | none
-  double exposure = 0;              // display images: EV (stops)
-  std::string filter = "tent";      // box | tent | gaussian | blackman-harris
-  double filter_width = 0;          // filter radius in pixels; 0: the filter's default
-  std::string skin = {};            // a .skin mesh on the skeleton
-  skel::JointShape shape = skel::JointShape::kAuto;  // --joint-shape: boxes, bones, or bones where the file has no boxes
-};
-
-// Checks the look's names and ranges (not its files): "" or what is wrong,
-// naming the option.
-std::string check_look(const LookOptions& look);
-// Sets what a (checked) look decides of the surfaces in `view`: the joints'
-// albedos (material, colours, --color), the ground's and the skin's, the
-// normals material and the environment's strength.
-void apply_look(const LookOptions& look, const skel::Skeleton& skeleton, SceneView& view);
-// Sets what a (checked) look decides of the render: the pixel filter and
-// the bounces.
-void apply_look(const LookOptions& look, RenderSettings& settings);
-// The tone curve of display images: --tonemap, but none for the normals
-// material, which is data shown as colour.
-ToneMap look_tone_map(const LookOptions& look);
-
 struct RenderOptions : LookOptions {
   std::string file = {};
   std::string output = {};
@@ -206,13 +172,6 @@ struct RenderOptions : LookOptions {
 
 // `skelray render`: ray-traces the skeleton to an image file.
 int run_render(const RenderOptions& options);
-
-// The lighting the options ask for (--sun-dir, --sun-angle, --sun-strength;
-// --lights is checked): "" or what is wrong.
-std::string parse_lighting(const LookOptions& options, scene::Lighting& out);
-// The lighting for a camera looking along `forward`: `base`, or with
-// --lights three-point the studio preset set from that camera.
-scene::Lighting camera_lighting(const LookOptions& options, const scene::Lighting& base, const glm::vec3& forward);
 
 struct BenchOptions {
   std::string file = {};

@@ -6,6 +6,8 @@
 #include <new>
 #include <exception>
 #include <string>
+#include <type_traits>
+#include <variant>
 
 #include <CLI/CLI.hpp>
 
@@ -25,39 +27,26 @@ namespace {
 void add_joint_shape_option(CLI::App* cmd, skel::JointShape& shape) {
   cmd->add_option_function<std::string>(
          "--joint-shape", [&shape](const std::string& name) { skel::parse_joint_shape(name, shape); },
-         "What each joint draws: boxes (boxmin/boxmax, turned by orient) | bones (a bar to each child) | "
-         "auto (bones where the file writes no box and has a bone to draw; default)")
+         tracer::kJointShapeHelp)
       ->type_name("boxes|bones|auto")
       ->check(CLI::IsMember({"auto", "boxes", "bones"}));
 }
 
-// The options of how a still looks, the same for `render` and `view`.
+// The options of how a still looks, the same for `render` and `view`: the
+// rows of tracer::look_options().
 void add_look_options(CLI::App* cmd, tracer::LookOptions& look) {
-  cmd->add_option("--sun-dir", look.sun_dir, "Direction toward the sun X,Y,Z");
-  cmd->add_option("--sun-angle", look.sun_angle, "Apparent diameter of the sun in degrees (0: hard shadows)")
-      ->capture_default_str();
-  cmd->add_option("--colors", look.colors, "Joint colours: side (left warm, right cool, centre grey)|joint|depth|single")->capture_default_str();
-  cmd->add_option("--color", look.color, "One colour R,G,B (linear, 0..1) for every joint (and the skin)");
-  cmd->add_option("--skin", look.skin, "Render this .skin mesh riding on the skeleton (instead of the boxes)");
-  cmd->add_option("--tonemap", look.tonemap, "Tone curve of display images and the view's window: aces|filmic|shoulder|none")
-      ->capture_default_str();
-  cmd->add_option("--exposure", look.exposure, "Exposure of display images and the view's window, in stops (EXR stays untouched)")
-      ->capture_default_str();
-  cmd->add_option("--filter", look.filter, "Pixel filter: box|tent|gaussian|blackman-harris (importance-sampled)")
-      ->capture_default_str();
-  cmd->add_option("--filter-width", look.filter_width, "Filter radius in pixels (0: box 0.5, tent 1, gaussian 1.5, blackman-harris 2)")
-      ->capture_default_str();
-  cmd->add_option("--lights", look.lights, "sun (with the sky) | three-point (key, fill and rim set from the camera)")
-      ->capture_default_str();
-  cmd->add_option("--env", look.env, "Environment map (latitude-longitude EXR/HDR, linear) as the sky and background");
-  cmd->add_option("--env-strength", look.env_strength, "Multiplier of --env")->capture_default_str();
-  cmd->add_option("--sun-strength", look.sun_strength, "Multiplier of the sun (and the preset's lights); 0 with --env")
-      ->capture_default_str();
-  cmd->add_option("--bounces", look.bounces, "Diffuse bounces of global illumination, 0 to 4 (0: sun and sky only)")
-      ->capture_default_str();
-  cmd->add_option("--material", look.material, "colour (per-joint, by side)|clay|normals|limits (near a DOF limit: red)")
-      ->capture_default_str();
-  add_joint_shape_option(cmd, look.shape);
+  for (const tracer::LookOption& option : tracer::look_options()) {
+    std::visit(
+        [&](auto member) {
+          if constexpr (std::is_same_v<decltype(member), skel::JointShape tracer::LookOptions::*>) {
+            add_joint_shape_option(cmd, look.*member);
+          } else {
+            CLI::Option* added = cmd->add_option(option.flag, look.*member, option.help);
+            if (option.show_default) added->capture_default_str();
+          }
+        },
+        option.member);
+  }
 }
 
 // The command named in `argv` (or the program itself) and its words.

@@ -24,6 +24,7 @@
 #include "tracer/exr_camera.h"
 #include "tracer/follow_camera.h"
 #include "tracer/image_output.h"
+#include "tracer/look.h"
 #include "tracer/progress.h"
 #include "tracer/render.h"
 #include "tracer/texture.h"
@@ -135,87 +136,6 @@ int bad_option(const std::string& message) {
 
 }  // namespace
 
-std::string parse_lighting(const LookOptions& o, scene::Lighting& out) {
-  if (!(o.sun_strength >= 0 && o.sun_strength < 1e6)) return "--sun-strength must be 0 or more";
-  if (o.lights != "sun" && o.lights != "three-point")
-    return "--lights expects sun or three-point, found '" + o.lights + "'";
-  if (!(o.sun_angle >= 0 && o.sun_angle < 90)) return "--sun-angle must be in [0, 90) degrees";
-  out = scene::Lighting{};
-  out.sun.angle_deg = float(o.sun_angle);
-  if (!o.sun_dir.empty()) {
-    glm::dvec3 d;
-    // Scaled by its largest component before normalising: 1e308,1e308,0 is
-    // a fine direction whose length overflows.
-    const bool read = parse_vec3(o.sun_dir, d);
-    const double size = read ? std::max({std::abs(d.x), std::abs(d.y), std::abs(d.z)}) : 0.0;
-    if (!(size > 0)) return "--sun-dir expects a non-zero X,Y,Z, found '" + o.sun_dir + "'";
-    out.sun.direction = glm::vec3(glm::normalize(d / size));
-  }
-  out.sun.irradiance *= float(o.sun_strength);
-  return {};
-}
-
-scene::Lighting camera_lighting(const LookOptions& o, const scene::Lighting& base, const glm::vec3& forward) {
-  if (o.lights != "three-point") return base;
-  // The preset sets its lights' irradiance itself: scale what it made.
-  scene::Lighting l = scene::three_point(forward, base);
-  l.sun.irradiance *= float(o.sun_strength);
-  for (scene::Sun& e : l.extra) e.irradiance *= float(o.sun_strength);
-  return l;
-}
-
-std::string check_look(const LookOptions& o) {
-  ToneMap tone;
-  if (!parse_tone_map(o.tonemap, tone)) return "--tonemap expects aces, filmic, shoulder or none, found '" + o.tonemap + "'";
-  if (!(std::abs(o.exposure) <= 32)) return "--exposure must be between -32 and 32 stops";
-  if (o.bounces < 0 || o.bounces > kMaxBounces) return "--bounces must be between 0 and 4";
-  if (!(o.env_strength >= 0 && o.env_strength < 1e6)) return "--env-strength must be 0 or more";
-  FilterKind filter;
-  if (!parse_filter(o.filter, filter))
-    return "--filter expects box, tent, gaussian or blackman-harris, found '" + o.filter + "'";
-  if (!(o.filter_width >= 0 && o.filter_width <= 16)) return "--filter-width must be between 0 and 16 pixels";
-  scene::ColorMode color_mode;
-  if (!scene::parse_color_mode(o.colors, color_mode))
-    return "--colors expects side, joint, depth or single, found '" + o.colors + "'";
-  scene::Material material;
-  if (!scene::parse_material(o.material, material))
-    return "--material expects colour, clay, normals or limits, found '" + o.material + "'";
-  glm::dvec3 color;
-  if (!o.color.empty() && !parse_vec3(o.color, color)) return "--color expects R,G,B, found '" + o.color + "'";
-  scene::Lighting lighting;
-  return parse_lighting(o, lighting);
-}
-
-void apply_look(const LookOptions& o, const skel::Skeleton& skeleton, SceneView& view) {
-  scene::ColorMode color_mode = scene::ColorMode::kSide;
-  scene::parse_color_mode(o.colors, color_mode);
-  scene::Material material = scene::Material::kColour;
-  scene::parse_material(o.material, material);
-  glm::dvec3 single_color(0.70, 0.66, 0.60);
-  if (!o.color.empty()) {
-    parse_vec3(o.color, single_color);
-    color_mode = scene::ColorMode::kSingle;
-  }
-  view.joint_albedo = scene::material_albedos(skeleton, material, color_mode, glm::vec3(single_color));
-  view.ground_albedo = scene::kGroundAlbedo;
-  view.normals_only = material == scene::Material::kNormals;
-  view.env_strength = float(o.env_strength);
-  if (!o.color.empty()) view.skin_albedo = glm::vec3(single_color);
-  else if (material == scene::Material::kClay) view.skin_albedo = glm::vec3(scene::kClayAlbedo);
-}
-
-void apply_look(const LookOptions& o, RenderSettings& st) {
-  parse_filter(o.filter, st.filter);
-  st.filter_radius = float(o.filter_width);
-  st.bounces = o.bounces;
-}
-
-ToneMap look_tone_map(const LookOptions& o) {
-  ToneMap tone = ToneMap::kAces;
-  parse_tone_map(o.tonemap, tone);
-  return o.material == "normals" ? ToneMap::kClip : tone;
-}
-
 int run_render(const RenderOptions& o) {
   const int64_t run_began = int64_t(std::time(nullptr));
   // Check every option before loading or writing anything.
@@ -238,7 +158,8 @@ int run_render(const RenderOptions& o) {
   const bool ground = !o.no_ground && o.ground != "none";
   const bool catcher = ground && o.ground == "catcher";
   if (o.png_bits != 8 && o.png_bits != 16) return bad_option("--png-bits must be 8 or 16");
-  if (std::string err = check_look(o); !err.empty()) return bad_option(err);
+  Look look;
+  if (std::string err = make_look(o, look); !err.empty()) return bad_option(err);
   if (!(o.noise >= 0 && o.noise < 10)) return bad_option("--noise must be between 0 (off) and 10");
   if (!(o.time_limit >= 0 && o.time_limit < 1e7)) return bad_option("--time-limit must be 0 (none) or a number of seconds");
   const bool exr = std::filesystem::path(o.output).extension() == ".exr" ||
@@ -246,8 +167,8 @@ int run_render(const RenderOptions& o) {
   ImageOptions image_options;
   image_options.with_alpha = o.transparent || catcher;
   image_options.png_bits = o.png_bits;
-  image_options.tone = look_tone_map(o);
-  image_options.exposure = float(std::exp2(o.exposure));
+  image_options.tone = look.tone;
+  image_options.exposure = look.exposure;
   ExrOptions& exr_options = image_options.exr;
   if (std::string err = parse_aov_list(o.aov, exr_options.aovs); !err.empty()) return bad_option(err);
   exr_options.full_float = o.exr_float;
@@ -260,8 +181,6 @@ int run_render(const RenderOptions& o) {
                       " is lossy and would corrupt the ID and data layers; use a lossless one or --aov none");
   scene::View view;
   if (std::string err = parse_view_option(o.view, view); !err.empty()) return bad_option(err);
-  scene::Lighting lighting;
-  if (std::string err = parse_lighting(o, lighting); !err.empty()) return bad_option(err);
   std::unique_ptr<Texture> environment;
   if (!o.env.empty()) {
     std::string why;
@@ -575,8 +494,8 @@ int run_render(const RenderOptions& o) {
 
   SceneView sv;
   sv.scene = &sc;
-  sv.lighting = lighting;
-  apply_look(o, *skeleton, sv);
+  sv.lighting = look.lighting;
+  apply_look(look, *skeleton, sv);
   sv.environment = environment.get();
   sv.skin_texture = texture.get();
 
@@ -600,7 +519,7 @@ int run_render(const RenderOptions& o) {
   st.threads = o.threads;
   st.transparent = o.transparent;
   st.shadow_catcher = catcher;
-  apply_look(o, st);
+  apply_look(look, st);
   st.noise = float(o.noise);
   st.cancel = &interrupted;
   st.aovs = exr && !exr_options.aovs.empty();
@@ -684,7 +603,7 @@ int run_render(const RenderOptions& o) {
     if (std::string err = scene::make_camera_frame(cam, o.width, o.height, sv.camera); !err.empty())
       return bad_option("frame " + std::to_string(f.number) + ": " + err);
     // The studio preset follows the camera (a turntable keeps its lighting).
-    sv.lighting = camera_lighting(o, lighting, sv.camera.forward);
+    sv.lighting = camera_lighting(look, sv.camera.forward);
 
     RenderStats stats;
     RenderSettings frame_st = st;

@@ -63,39 +63,14 @@ uint8_t to_display(const std::vector<uint8_t>& table, float linear) {
   return table[size_t(std::lround(s * float(kTableSize - 1)))];
 }
 
-// `text` as one shell word: as it is if it is plain, else in single quotes.
-std::string shell_word(const std::string& text) {
-  const bool plain = !text.empty() && text.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
-                                                             "0123456789_-+=.,/:@%") == std::string::npos;
-  if (plain) return text;
-  std::string out = "'";
-  for (char ch : text) out += ch == '\'' ? std::string("'\\''") : std::string(1, ch);
-  return out + "'";
-}
-
 // The `skelray render` command line that `o` stands for: the file, output,
 // size, samples and seed, each look option that differs from render's
 // default, the animation's time, `camera` (its options) and the pose.
 std::string command_line_of(const RenderOptions& o, const std::string& camera) {
-  const RenderOptions d;
   std::string cmd = "skelray render " + shell_word(o.file) + " -o " + shell_word(o.output) + " --width " +
                     std::to_string(o.width) + " --height " + std::to_string(o.height) + " --spp " +
                     std::to_string(o.spp) + " --seed " + std::to_string(o.seed);
-  if (o.material != d.material) cmd += " --material " + o.material;
-  if (o.colors != d.colors) cmd += " --colors " + o.colors;
-  if (!o.color.empty()) cmd += " --color " + shell_word(o.color);
-  if (o.lights != d.lights) cmd += " --lights " + o.lights;
-  if (o.bounces != d.bounces) cmd += " --bounces " + std::to_string(o.bounces);
-  if (o.sun_angle != d.sun_angle) cmd += " --sun-angle " + number_text(o.sun_angle);
-  if (!o.sun_dir.empty()) cmd += " --sun-dir " + shell_word(o.sun_dir);
-  if (o.sun_strength != d.sun_strength) cmd += " --sun-strength " + number_text(o.sun_strength);
-  if (!o.env.empty()) cmd += " --env " + shell_word(o.env);
-  if (o.env_strength != d.env_strength) cmd += " --env-strength " + number_text(o.env_strength);
-  if (o.tonemap != d.tonemap) cmd += " --tonemap " + o.tonemap;
-  if (o.exposure != d.exposure) cmd += " --exposure " + number_text(o.exposure);
-  if (o.filter != d.filter) cmd += " --filter " + o.filter;
-  if (o.filter_width != d.filter_width) cmd += " --filter-width " + number_text(o.filter_width);
-  if (!o.skin.empty()) cmd += " --skin " + shell_word(o.skin);
+  cmd += look_arguments(o);
   if (!o.anim.empty()) cmd += " --anim " + shell_word(o.anim) + " --time " + number_text(o.time);
   cmd += " " + camera;
   for (const std::string& p : o.pose) cmd += " --pose " + shell_word(p);
@@ -159,8 +134,9 @@ ViewSession::ViewSession(const ViewSettings& settings)
     : settings_(settings), device_(std::make_unique<scene::EmbreeDevice>()) {
   settings_.preview_scale = std::max(1, settings_.preview_scale);
   display_.assign(size_t(settings_.width) * size_t(settings_.height) * 4, 0);
-  table_ = make_display_table(look_tone_map(settings_));  // as `render` writes a PNG
-  exposure_ = float(std::exp2(settings_.exposure));
+  // A wrong look leaves the defaults here; check_settings refuses it.
+  look_error_ = make_look(settings_, look_);
+  table_ = make_display_table(look_.tone);  // as `render` writes a PNG
   // An unknown name stays front here; check_settings refuses it.
   parse_view_option(settings_.view, standard_view_);
 }
@@ -172,7 +148,7 @@ std::string ViewSession::check_settings() const {
   if (std::string err = check_threads(settings_.threads); !err.empty()) return err;
   scene::View view;
   if (std::string err = parse_view_option(settings_.view, view); !err.empty()) return err;
-  return check_look(settings_);
+  return look_error_;
 }
 
 bool ViewSession::load(const std::string& path) {
@@ -278,8 +254,7 @@ std::string ViewSession::rebuild() {
     return err;
   scene_ = std::move(sc);
   view_.scene = scene_.get();
-  parse_lighting(settings_, base_lighting_);
-  apply_look(settings_, *skeleton_, view_);
+  apply_look(look_, *skeleton_, view_);
   view_.environment = environment_.get();
   scene_dirty_ = false;
   return {};
@@ -460,12 +435,12 @@ bool ViewSession::step() {
   RenderSettings st;
   st.seed = settings_.seed;
   st.threads = settings_.threads;
-  apply_look(settings_, st);
+  apply_look(look_, st);
   RenderStats stats;
   const int w = settings_.width, h = settings_.height;
   scene::CameraFrame full;
   scene::make_camera_frame(camera_, w, h, full);
-  view_.lighting = camera_lighting(settings_, base_lighting_, full.forward);  // the studio preset follows the camera
+  view_.lighting = camera_lighting(look_, full.forward);  // the studio preset follows the camera
   if (dirty_) {
     // A small, one-sample picture first, so that dragging stays fluid.
     const int s = settings_.preview_scale;
@@ -548,9 +523,9 @@ void ViewSession::update_display(int row_begin, int row_end) {
                                          : glm::vec3(preview_.at(std::min(x / s, preview_.width - 1),
                                                                  std::min(y / s, preview_.height - 1)));
         uint8_t* p = &display_[(size_t(y) * size_t(w) + size_t(x)) * 4];
-        p[0] = to_display(table_, c.r * exposure_);
-        p[1] = to_display(table_, c.g * exposure_);
-        p[2] = to_display(table_, c.b * exposure_);
+        p[0] = to_display(table_, c.r * look_.exposure);
+        p[1] = to_display(table_, c.g * look_.exposure);
+        p[2] = to_display(table_, c.b * look_.exposure);
         p[3] = 255;
       }
       if (selected_ < 0) continue;

@@ -227,8 +227,8 @@ class ViewSession {
   SceneView view_;
   std::unique_ptr<Texture> environment_;
   std::vector<uint8_t> table_;  // linear to 8-bit display values (display_table)
-  float exposure_ = 1.0f;
-  scene::Lighting base_lighting_;  // from the settings; the preset is set per camera
+  Look look_;                // the settings' look, read once
+  std::string look_error_;   // why it could not be read ("" if it could)
   scene::Camera camera_;
   scene::View standard_view_ = scene::View::kFront;
   int selected_ = -1;

@@ -289,14 +289,15 @@ TEST(SunDirection, HugeComponentsStillGiveTheirDirection) {
   // direction (1, 1, 0)/sqrt(2).
   tracer::LookOptions look;
   look.sun_dir = "1e308,1e308,0";
-  scene::Lighting lighting;
-  ASSERT_EQ(tracer::parse_lighting(look, lighting), "");
+  tracer::Look typed;
+  ASSERT_EQ(tracer::make_look(look, typed), "");
+  const scene::Lighting& lighting = typed.lighting;
   EXPECT_NEAR(lighting.sun.direction.x, 0.70710678, 1e-6);
   EXPECT_NEAR(lighting.sun.direction.y, 0.70710678, 1e-6);
   EXPECT_EQ(lighting.sun.direction.z, 0.0f);
   // So does one too small to square.
   look.sun_dir = "0,1e-320,0";
-  ASSERT_EQ(tracer::parse_lighting(look, lighting), "");
+  ASSERT_EQ(tracer::make_look(look, typed), "");
   EXPECT_EQ(lighting.sun.direction.y, 1.0f);
 }
 
