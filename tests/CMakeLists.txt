@@ -55,6 +55,9 @@ skelray_test(generate_test tracer/generate_test.cpp)
 add_dependencies(generate_test skelray)
 skelray_test(viewer_test tracer/viewer_test.cpp)
 add_dependencies(viewer_test skelray)
+# View scripts parsed and run on a session, without a window.
+skelray_test(view_script_test tracer/view_script_test.cpp)
+add_dependencies(view_script_test skelray)
 # `skelray view` in a window of a virtual X server (xvfb-run, Mesa's software OpenGL).
 skelray_test(view_test tracer/view_test.cpp)
 add_dependencies(view_test skelray)

@@ -20,6 +20,7 @@
 #include "skel/forward_kinematics.h"
 #include "skel/skel_parser.h"
 #include "tracer/image_output.h"
+#include "tracer/view_script.h"
 
 namespace tracer {
 namespace {
@@ -61,17 +62,14 @@ void pin_gl_drivers() {
 }
 
 struct App {
-  explicit App(const ViewOptions& o) : options(o), session(o.settings), ui(!o.no_ui) {}
+  explicit App(const ViewOptions& o) : options(o), session(o.settings) { state.ui = !o.no_ui; }
 
   const ViewOptions& options;
   ViewSession session;
   GLFWwindow* window = nullptr;
   GLuint texture = 0;
   uint64_t uploaded_version = ~uint64_t{0};  // the session's display_version() in the texture
-  bool ui = true;
-  bool labels = false;
-  bool playing = false;
-  bool quit = false;
+  ViewWindowState state;  // playing, labels, panel, a screenshot asked for, quit, a script's wait
   int exit_code = kExitOk;
   size_t file_index = 0;
   std::vector<std::string> dropped;
@@ -80,11 +78,9 @@ struct App {
   std::string message;  // the last thing done, shown in the panel
   std::string camera_text;
 
-  // The script, and how many more full passes it waits for.
+  // The script, and the next command to run.
   std::vector<ScriptCommand> script;
   size_t next_command = 0;
-  int waiting = 0;
-  std::string screenshot;  // to be taken of the next frame drawn
 
   // Dragging, and the time from input to the first image after it.
   bool dragging = false;
@@ -107,99 +103,36 @@ struct App {
     passes = 0;
   }
 
-  void load(const std::string& path) {
-    if (session.load(path)) {
-      message = "loaded " + path;
-      std::snprintf(path_input, sizeof path_input, "%s", path.c_str());
-      glfwSetWindowTitle(window, ("skelray view: " + path).c_str());
-    } else {
-      message = "kept the last good skeleton";
-      std::fprintf(stderr, "%s\n", session.error().c_str());
+  // Shows and prints what a command did: the window's half of every
+  // command, whatever its verb.
+  void show(const ScriptReport& r) {
+    if (!r.loaded.empty()) {
+      std::snprintf(path_input, sizeof path_input, "%s", r.loaded.c_str());
+      glfwSetWindowTitle(window, ("skelray view: " + r.loaded).c_str());
     }
-    note_input();
+    if (!r.message.empty()) message = r.message;
+    if (!r.camera.empty()) camera_text = r.camera;
+    for (const std::string* line : {&r.camera, &r.out})
+      if (!line->empty()) std::printf("%s\n", line->c_str()), std::fflush(stdout);
+    if (!r.error.empty()) std::fprintf(stderr, "%s\n", r.error.c_str());
+    if (!r.note.empty() && !options.quiet) std::fprintf(stderr, "%s\n", r.note.c_str());
+    if (r.exit_code != kExitOk) exit_code = r.exit_code;
+    if (r.input) note_input();
   }
 
-  // "selected NAME #INDEX" (or "selected nothing") on stdout.
-  void print_selection() {
-    const int j = session.selected();
-    if (j < 0) std::printf("selected nothing\n");
-    else std::printf("selected %s #%d\n", session.skeleton().joints[size_t(j)].name.c_str(), j);
-    std::fflush(stdout);
-  }
-
-  void print_camera() {
-    camera_text = camera_options(session.camera());
-    std::printf("%s\n", camera_text.c_str());
-    std::fflush(stdout);
-  }
-
-  void save(const std::string& base) {
-    const auto t0 = Clock::now();
-    if (std::string err = session.save(base); !err.empty()) {
-      message = err;
-      std::fprintf(stderr, "skelray view: error: %s\n", err.c_str());
-      exit_code = kExitFailure;
-      return;
-    }
-    const double s = std::chrono::duration<double>(Clock::now() - t0).count();
-    message = "saved " + base + ".png and " + base + ".exr";
-    if (!options.quiet) std::fprintf(stderr, "skelray view: %s (%.2f s)\n  %s\n", message.c_str(), s,
-                                     session.render_command(base + ".exr").c_str());
-  }
+  // Runs a command, from the script or from a key, button or click.
+  void run(const ScriptCommand& command) { show(run_script_command(command, options.script, session, state)); }
+  void load(const std::string& path) { run({.verb = ScriptVerb::kLoad, .path = path}); }
+  void save(const std::string& base) { run({.verb = ScriptVerb::kSave, .path = base}); }
+  void print_camera() { run({.verb = ScriptVerb::kCamera}); }
 
   // Script commands run until one has to wait for the render (or a frame).
   void run_script() {
-    while (!quit && waiting == 0 && screenshot.empty() && next_command < script.size()) {
-      const ScriptCommand& c = script[next_command++];
-      auto num = [&](size_t i) { return c.numbers[i]; };  // read and checked by parse_view_script
-      auto fail = [&](size_t arg, const std::string& what) {
-        const skel::SourceLoc at = arg < c.arg_locs.size() ? c.arg_locs[arg] : c.loc;
-        std::fprintf(stderr, "%s:%d:%d: error: %s\n", options.script.c_str(), at.line, at.column, what.c_str());
-        exit_code = kExitBadInput;
-        quit = true;
-      };
-      auto joint = [&](size_t arg) {
-        const int j = session.find_joint(c.args[arg]);
-        if (j < 0) fail(arg, "expected a joint of " + session.path() + ", found '" + c.args[arg] + "'");
-        return j;
-      };
-      if (c.verb == "orbit") session.orbit(num(0), num(1)), note_input();
-      else if (c.verb == "pan") session.pan(num(0), num(1)), note_input();
-      else if (c.verb == "zoom") session.zoom(num(0)), note_input();
-      else if (c.verb == "view") {
-        scene::View v;
-        scene::parse_view(c.args[0], v);
-        session.set_view(v);
-        note_input();
-      } else if (c.verb == "frame") session.frame(), note_input();
-      else if (c.verb == "select") {
-        if (const int j = joint(0); j >= 0) session.select(j);
-      } else if (c.verb == "click") {
-        session.select(session.pick(num(0), num(1)));
-        print_selection();
-      } else if (c.verb == "dof") {
-        skel::Dof d;
-        parse_dof_name(c.args[1], d);
-        if (const int j = joint(0); j >= 0) {
-          if (!session.skeleton().joints[size_t(j)].dofs[d].active)
-            fail(1, "expected a free DOF of joint '" + c.args[0] + "', found " + c.args[1] + " (locked)");
-          else session.set_dof(j, d, num(2)), session.select(j), note_input();
-        }
-      } else if (c.verb == "time") session.set_time(num(0)), note_input();
-      else if (c.verb == "play") playing = true;
-      else if (c.verb == "pause") playing = false;
-      else if (c.verb == "wait") {
-        waiting = int(num(0));
-        if (waiting == 0) return;  // wait 0: this frame is drawn before the next command
-      }
-      else if (c.verb == "load") load(c.args[0]);
-      else if (c.verb == "labels") labels = c.args[0] == "on";
-      else if (c.verb == "ui") ui = c.args[0] == "on";
-      else if (c.verb == "camera") print_camera();
-      else if (c.verb == "save") save(c.args[0]);
-      else if (c.verb == "screenshot") screenshot = c.args[0];
-      else if (c.verb == "quit") quit = true;
-    }
+    while (!state.quit && state.wait_passes == 0 && !state.wait_frame && state.screenshot.empty() &&
+           next_command < script.size())
+      run(script[next_command++]);
+    // `wait 0`: this frame is drawn before the next command.
+    state.wait_frame = false;
   }
 
   void handle_mouse() {
@@ -220,10 +153,8 @@ struct App {
       }
       note_input();
     }
-    if (dragging && ImGui::IsMouseReleased(0) && drag_distance < 3) {
-      session.select(session.pick(io.MousePos.x, io.MousePos.y));
-      print_selection();
-    }
+    if (dragging && ImGui::IsMouseReleased(0) && drag_distance < 3)
+      run({.verb = ScriptVerb::kClick, .amount = {io.MousePos.x, io.MousePos.y}});
     if (!left && !right) dragging = false;
     if (!io.WantCaptureMouse && io.MouseWheel != 0) {
       session.zoom(std::pow(1.1, double(io.MouseWheel)));
@@ -240,15 +171,15 @@ struct App {
     if (ImGui::IsKeyPressed(GLFW_KEY_F, false)) session.frame(), note_input();
     if (ImGui::IsKeyPressed(GLFW_KEY_C, false)) print_camera();
     if (ImGui::IsKeyPressed(GLFW_KEY_S, false)) save(next_save_base(session.path()));
-    if (ImGui::IsKeyPressed(GLFW_KEY_L, false)) labels = !labels;
-    if (ImGui::IsKeyPressed(GLFW_KEY_O, false)) ui = focus_path = true;
-    if (ImGui::IsKeyPressed(GLFW_KEY_H, false)) ui = !ui;
-    if (ImGui::IsKeyPressed(GLFW_KEY_SPACE, false) && session.has_animation()) playing = !playing;
+    if (ImGui::IsKeyPressed(GLFW_KEY_L, false)) state.labels = !state.labels;
+    if (ImGui::IsKeyPressed(GLFW_KEY_O, false)) state.ui = focus_path = true;
+    if (ImGui::IsKeyPressed(GLFW_KEY_H, false)) state.ui = !state.ui;
+    if (ImGui::IsKeyPressed(GLFW_KEY_SPACE, false) && session.has_animation()) state.playing = !state.playing;
     if (ImGui::IsKeyPressed(GLFW_KEY_R, false) && !session.watched_path().empty()) load(session.watched_path());
     const size_t n = options.files.size();
     if (n > 1 && ImGui::IsKeyPressed(GLFW_KEY_N, false)) load(options.files[file_index = (file_index + 1) % n]);
     if (n > 1 && ImGui::IsKeyPressed(GLFW_KEY_P, false)) load(options.files[file_index = (file_index + n - 1) % n]);
-    if (ImGui::IsKeyPressed(GLFW_KEY_Q, false) || ImGui::IsKeyPressed(GLFW_KEY_ESCAPE, false)) quit = true;
+    if (ImGui::IsKeyPressed(GLFW_KEY_Q, false) || ImGui::IsKeyPressed(GLFW_KEY_ESCAPE, false)) state.quit = true;
   }
 
   // Puts the next widget, a button (or with `extra`, a checkbox) showing
@@ -304,13 +235,13 @@ struct App {
     flow("Save");
     if (ImGui::Button("Save")) save(next_save_base(session.path()));
     flow("Labels", ImGui::GetFrameHeight() + ImGui::GetStyle().ItemInnerSpacing.x);
-    ImGui::Checkbox("Labels", &labels);
+    ImGui::Checkbox("Labels", &state.labels);
     if (!camera_text.empty()) ImGui::TextWrapped("%s", camera_text.c_str());
     if (!message.empty()) ImGui::TextWrapped("%s", message.c_str());
 
     if (session.has_animation()) {
       ImGui::Separator();
-      if (ImGui::Button(playing ? "Pause" : "Play")) playing = !playing;
+      if (ImGui::Button(state.playing ? "Pause" : "Play")) state.playing = !state.playing;
       ImGui::SameLine();
       float t = float(session.time());
       if (ImGui::SliderFloat("time", &t, float(session.time_start()), float(session.time_end()), "%.3f s"))
@@ -365,7 +296,7 @@ struct App {
     std::vector<JointLabel> all;
     std::vector<LabelBox> boxes;
     for (const JointLabel& l : session.labels()) {
-      if (!labels && l.joint != session.selected()) continue;  // the selected joint is always named
+      if (!state.labels && l.joint != session.selected()) continue;  // the selected joint is always named
       const ImVec2 text = ImGui::CalcTextSize(sk.joints[size_t(l.joint)].name.c_str());
       all.push_back(l);
       boxes.push_back({l.joint, {l.pixel.x - 3.0f, l.pixel.y - 8.0f},
@@ -394,13 +325,13 @@ struct App {
     for (int y = 0; y < h; ++y)
       std::copy_n(&rows[size_t(h - 1 - y) * size_t(w) * 4], size_t(w) * 4, &flipped[size_t(y) * size_t(w) * 4]);
     for (size_t i = 3; i < flipped.size(); i += 4) flipped[i] = 255;
-    if (std::string err = write_display_pixels(screenshot, w, h, flipped); !err.empty()) {
+    if (std::string err = write_display_pixels(state.screenshot, w, h, flipped); !err.empty()) {
       std::fprintf(stderr, "skelray view: error: %s\n", err.c_str());
       exit_code = kExitFailure;
     } else if (!options.quiet) {
-      std::fprintf(stderr, "skelray view: screenshot %s (%dx%d, %d spp)\n", screenshot.c_str(), w, h, session.samples());
+      std::fprintf(stderr, "skelray view: screenshot %s (%dx%d, %d spp)\n", state.screenshot.c_str(), w, h, session.samples());
     }
-    screenshot.clear();
+    state.screenshot.clear();
   }
 
   // The image under the panel and the labels, drawn into the back buffer.
@@ -408,7 +339,7 @@ struct App {
     const int w = session.settings().width, h = session.settings().height;
     ImGui::GetBackgroundDrawList()->AddImage(reinterpret_cast<ImTextureID>(static_cast<intptr_t>(texture)), ImVec2(0, 0),
                                              ImVec2(float(w), float(h)));
-    if (session.loaded() && (labels || session.selected() >= 0)) draw_labels();
+    if (session.loaded() && (state.labels || session.selected() >= 0)) draw_labels();
     ImGui::Render();
     int fw = 0, fh = 0;
     glfwGetFramebufferSize(window, &fw, &fh);
@@ -457,8 +388,8 @@ struct App {
     auto last_check = Clock::now();
     auto last_tick = Clock::now();
     const bool screenshot_mode = !options.screenshot.empty();
-    while (!quit && !glfwWindowShouldClose(window)) {
-      const bool busy = !session.converged() || playing || next_command < script.size() || latency_pending;
+    while (!state.quit && !glfwWindowShouldClose(window)) {
+      const bool busy = !session.converged() || state.playing || next_command < script.size() || latency_pending;
       if (busy) glfwPollEvents();
       else glfwWaitEventsTimeout(0.25);
       const auto now = Clock::now();
@@ -476,15 +407,15 @@ struct App {
       // a rendered image and not just the preview, and so that passes, which
       // `wait` counts, go on while playing; a slow scene drops frames. A
       // screenshot the script asked for holds the clock until it is taken.
-      if (playing && session.has_animation() && shown_in_full() && screenshot.empty()) {
+      if (state.playing && session.has_animation() && shown_in_full() && state.screenshot.empty()) {
         double t = session.time() + std::chrono::duration<double>(now - last_tick).count();
         if (t > session.time_end()) t = session.time_start();
         session.set_time(t);
         last_tick = now;
       }
-      if (!playing) last_tick = now;
+      if (!state.playing) last_tick = now;
       run_script();
-      if (quit) break;
+      if (state.quit) break;
       // A resized window renders at its new size (in window units, so a
       // HiDPI screen does not quadruple the work).
       int ww = 0, wh = 0;
@@ -502,7 +433,7 @@ struct App {
       ImGui::NewFrame();
       handle_mouse();
       handle_keys();
-      if (ui) draw_panel();
+      if (state.ui) draw_panel();
       const bool was_restart = session.restarting();
       const int before = session.samples();
       const bool rendered = session.step();
@@ -510,9 +441,9 @@ struct App {
       if (session.samples() > before) {
         // A sweep over the whole image finished: one progressive pass.
         ++passes;
-        if (waiting > 0) --waiting;
+        if (state.wait_passes > 0) --state.wait_passes;
       }
-      if (waiting > 0 && session.converged()) waiting = 0;
+      if (state.wait_passes > 0 && session.converged()) state.wait_passes = 0;
       draw();
       glFinish();
       if (rendered && was_restart && latency_pending) {
@@ -521,12 +452,12 @@ struct App {
       }
       // A screenshot shows a rendered image: it waits for a full pass of
       // what is on screen, never the preview.
-      if (!screenshot.empty() && shown_in_full()) take_screenshot();
+      if (!state.screenshot.empty() && shown_in_full()) take_screenshot();
       if (screenshot_mode && (passes >= options.after || session.converged()) && shown_in_full() &&
           next_command >= script.size() && !latency_pending) {
-        screenshot = options.screenshot;
+        state.screenshot = options.screenshot;
         take_screenshot();
-        quit = true;
+        state.quit = true;
       }
       glfwSwapBuffers(window);
       started = true;

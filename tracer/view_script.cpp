@@ -1,46 +1,79 @@
+// View scripts: the parser, which reads each line against kScriptVerbs, and
+// the executor, which runs a command on a ViewSession.
 #include "tracer/view_script.h"
 
+#include <chrono>
 #include <cctype>
 #include <cmath>
+#include <cstdio>
 #include <string_view>
 #include <utility>
 
-#include "scene/camera.h"
 #include "skel/text_lexer.h"
 #include "tracer/commands.h"
 #include "tracer/frame_pattern.h"
+#include "tracer/viewer.h"
 
 namespace tracer {
 namespace {
 
-struct VerbSpec {
-  const char* verb;
-  int args;
-  const char* kinds;  // per argument: n number, s word, d DOF name, v view name, o on/off
-  const char* usage;
-};
+// "orbit, pan, ..., quit": the verbs an unknown one is told about.
+std::string verb_list() {
+  std::string out;
+  for (const ScriptVerbSpec& v : kScriptVerbs) out += (out.empty() ? "" : ", ") + std::string(v.name);
+  return out;
+}
 
-constexpr VerbSpec kVerbs[] = {
-    {"orbit", 2, "nn", "orbit YAW PITCH (degrees)"},
-    {"pan", 2, "nn", "pan DX DY (fractions of the view)"},
-    {"zoom", 1, "n", "zoom FACTOR (2: twice as close)"},
-    {"view", 1, "v", "view front|back|left|right|top|three-quarter"},
-    {"frame", 0, "", "frame"},
-    {"select", 1, "s", "select JOINT"},
-    {"click", 2, "nn", "click X Y (window pixels)"},
-    {"dof", 3, "sdn", "dof JOINT rotx|roty|rotz|transx|transy|transz VALUE"},
-    {"time", 1, "n", "time SECONDS"},
-    {"play", 0, "", "play"},
-    {"pause", 0, "", "pause"},
-    {"wait", 1, "n", "wait PASSES"},
-    {"load", 1, "s", "load FILE"},
-    {"labels", 1, "o", "labels on|off"},
-    {"ui", 1, "o", "ui on|off"},
-    {"camera", 0, "", "camera"},
-    {"save", 1, "s", "save BASE (writes BASE.png and BASE.exr)"},
-    {"screenshot", 1, "s", "screenshot FILE.png"},
-    {"quit", 0, "", "quit"},
-};
+// Reads the words of one line into `cmd`'s values by its verb's spec; ""
+// or the error, with `at` set to where it is.
+std::string read_arguments(const ScriptVerbSpec& spec, ScriptCommand& cmd, skel::SourceLoc& at) {
+  for (int a = 0; a < spec.arg_count; ++a) {
+    const std::string& w = cmd.args[size_t(a)];
+    at = cmd.arg_locs[size_t(a)];
+    double v = 0;
+    switch (spec.args[size_t(a)]) {
+      case ScriptArg::kNumber:
+        if (skel::parse_number(w, v) != skel::NumberParse::kOk || !std::isfinite(v))
+          return std::string("expected a number in ") + spec.usage + ", found '" + w + "'";
+        // The one number of zoom, time and wait, the last of dof, the
+        // pair of orbit, pan and click.
+        if (spec.arg_count == 2) cmd.amount[a] = v;
+        else cmd.value = v;
+        break;
+      case ScriptArg::kWord:
+        // A joint before a DOF or alone for select; a file otherwise.
+        if (cmd.verb == ScriptVerb::kSelect || cmd.verb == ScriptVerb::kDof) cmd.joint = w;
+        else cmd.path = w;
+        break;
+      case ScriptArg::kDof:
+        if (!parse_dof_name(w, cmd.dof)) return "expected rotx, roty, rotz, transx, transy or transz, found '" + w + "'";
+        break;
+      case ScriptArg::kView:
+        if (!scene::parse_view(w, cmd.view))
+          return "expected front, back, left, right, top or three-quarter, found '" + w + "'";
+        break;
+      case ScriptArg::kOnOff:
+        if (w != "on" && w != "off") return "expected on or off, found '" + w + "'";
+        cmd.on = w == "on";
+        break;
+    }
+  }
+  // The numbers were read once above (parse_number: the whole word,
+  // finite); what follows checks their range, never re-reads them.
+  if (spec.arg_count > 0) at = cmd.arg_locs[0];
+  if (cmd.verb == ScriptVerb::kWait) {
+    if (!(cmd.value >= 0 && cmd.value <= kMaxScriptWait && cmd.value == std::floor(cmd.value)))
+      return "expected a count of passes from 0 to 1000000, found '" + cmd.args[0] + "'";
+    cmd.passes = int(cmd.value);
+    cmd.value = 0;
+  }
+  if (cmd.verb == ScriptVerb::kZoom && !(cmd.value >= 1 / kMaxScriptZoom && cmd.value <= kMaxScriptZoom))
+    return "expected a positive zoom factor from 0.000001 to 1000000, found '" + cmd.args[0] + "'";
+  // A save is one still: a pattern would be filled in with frame 0.
+  if ((cmd.verb == ScriptVerb::kSave || cmd.verb == ScriptVerb::kScreenshot) && has_frame_pattern(cmd.path))
+    return "expected a file name without a frame pattern ('#' or '%d'), found '" + cmd.path + "'";
+  return {};
+}
 
 }  // namespace
 
@@ -70,67 +103,30 @@ std::optional<std::vector<ScriptCommand>> parse_view_script(const std::string& t
     }
     if (!words.empty()) {
       ScriptCommand cmd;
-      cmd.verb = words[0].first;
       cmd.loc = {line, words[0].second};
-      const VerbSpec* spec = nullptr;
-      for (const VerbSpec& v : kVerbs)
-        if (cmd.verb == v.verb) spec = &v;
+      const ScriptVerbSpec* spec = nullptr;
+      for (const ScriptVerbSpec& v : kScriptVerbs)
+        if (words[0].first == v.name) spec = &v;
       if (!spec) {
-        diag.error(path, cmd.loc, "expected a command (orbit, pan, zoom, view, frame, select, click, dof, time, play, "
-                                  "pause, wait, load, labels, ui, camera, save, screenshot, quit), found '" + cmd.verb + "'");
+        diag.error(path, cmd.loc, "expected a command (" + verb_list() + "), found '" + words[0].first + "'");
         return std::nullopt;
       }
-      if (int(words.size()) - 1 != spec->args) {
-        const skel::SourceLoc at = int(words.size()) - 1 > spec->args
-                                       ? skel::SourceLoc{line, words[size_t(spec->args) + 1].second}
+      cmd.verb = spec->verb;
+      if (int(words.size()) - 1 != spec->arg_count) {
+        const skel::SourceLoc at = int(words.size()) - 1 > spec->arg_count
+                                       ? skel::SourceLoc{line, words[size_t(spec->arg_count) + 1].second}
                                        : skel::SourceLoc{line, int(row.size()) + 1};
         diag.error(path, at, std::string("expected ") + spec->usage + ", found " + std::to_string(words.size() - 1) +
                                  " argument" + (words.size() == 2 ? "" : "s"));
         return std::nullopt;
       }
-      for (int a = 0; a < spec->args; ++a) {
-        const std::string& w = words[size_t(a) + 1].first;
-        const skel::SourceLoc at{line, words[size_t(a) + 1].second};
-        const char kind = spec->kinds[a];
-        double v = 0;
-        skel::Dof dof;
-        scene::View view;
-        if (kind == 'n' && (skel::parse_number(w, v) != skel::NumberParse::kOk || !std::isfinite(v))) {
-          diag.error(path, at, std::string("expected a number in ") + spec->usage + ", found '" + w + "'");
-          return std::nullopt;
-        }
-        if (kind == 'd' && !parse_dof_name(w, dof)) {
-          diag.error(path, at, "expected rotx, roty, rotz, transx, transy or transz, found '" + w + "'");
-          return std::nullopt;
-        }
-        if (kind == 'v' && !scene::parse_view(w, view)) {
-          diag.error(path, at, "expected front, back, left, right, top or three-quarter, found '" + w + "'");
-          return std::nullopt;
-        }
-        if (kind == 'o' && w != "on" && w != "off") {
-          diag.error(path, at, "expected on or off, found '" + w + "'");
-          return std::nullopt;
-        }
-        cmd.args.push_back(w);
-        cmd.arg_locs.push_back(at);
-        cmd.numbers.push_back(kind == 'n' ? v : 0.0);
+      for (size_t a = 1; a < words.size(); ++a) {
+        cmd.args.push_back(std::move(words[a].first));
+        cmd.arg_locs.push_back({line, words[a].second});
       }
-      // The numbers were read once above (parse_number: the whole word,
-      // finite); what follows checks their range, never re-reads them.
-      const double first = cmd.numbers.empty() ? 0.0 : cmd.numbers[0];
-      if (cmd.verb == "wait" && !(first >= 0 && first <= 1e6 && first == std::floor(first))) {
-        diag.error(path, cmd.arg_locs[0], "expected a count of passes from 0 to 1000000, found '" + cmd.args[0] + "'");
-        return std::nullopt;
-      }
-      if (cmd.verb == "zoom" && !(first >= 1 / kMaxScriptZoom && first <= kMaxScriptZoom)) {
-        diag.error(path, cmd.arg_locs[0], "expected a positive zoom factor from 0.000001 to 1000000, found '" +
-                                              cmd.args[0] + "'");
-        return std::nullopt;
-      }
-      if ((cmd.verb == "save" || cmd.verb == "screenshot") && has_frame_pattern(cmd.args[0])) {
-        // A save is one still: a pattern would be filled in with frame 0.
-        diag.error(path, cmd.arg_locs[0], "expected a file name without a frame pattern ('#' or '%d'), found '" +
-                                              cmd.args[0] + "'");
+      skel::SourceLoc at = cmd.loc;
+      if (std::string err = read_arguments(*spec, cmd, at); !err.empty()) {
+        diag.error(path, at, std::move(err));
         return std::nullopt;
       }
       out.push_back(std::move(cmd));
@@ -140,6 +136,108 @@ std::optional<std::vector<ScriptCommand>> parse_view_script(const std::string& t
     ++line;
   }
   return out;
+}
+
+ScriptReport run_script_command(const ScriptCommand& c, const std::string& script_path, ViewSession& session,
+                                ViewWindowState& window) {
+  ScriptReport r;
+  // A command that cannot run stops the script, as a parse error would.
+  auto fail = [&](size_t arg, const std::string& what) {
+    const skel::SourceLoc at = arg < c.arg_locs.size() ? c.arg_locs[arg] : c.loc;
+    r.error = skel::format_diagnostic({skel::Severity::kError, script_path, at, what});
+    r.exit_code = kExitBadInput;
+    window.quit = true;
+  };
+  // Joints are named against the file shown when the command runs.
+  auto find_joint = [&] {
+    const int j = session.find_joint(c.joint);
+    if (j < 0) fail(0, "expected a joint of " + session.path() + ", found '" + c.joint + "'");
+    return j;
+  };
+  switch (c.verb) {
+    case ScriptVerb::kOrbit:
+      session.orbit(c.amount.x, c.amount.y);
+      r.input = true;
+      break;
+    case ScriptVerb::kPan:
+      session.pan(c.amount.x, c.amount.y);
+      r.input = true;
+      break;
+    case ScriptVerb::kZoom:
+      session.zoom(c.value);
+      r.input = true;
+      break;
+    case ScriptVerb::kView:
+      session.set_view(c.view);
+      r.input = true;
+      break;
+    case ScriptVerb::kFrame:
+      session.frame();
+      r.input = true;
+      break;
+    case ScriptVerb::kSelect:
+      if (const int j = find_joint(); j >= 0) session.select(j);
+      break;
+    case ScriptVerb::kClick: {
+      session.select(session.pick(c.amount.x, c.amount.y));
+      const int j = session.selected();
+      r.out = j < 0 ? "selected nothing"
+                    : "selected " + session.skeleton().joints[size_t(j)].name + " #" + std::to_string(j);
+      break;
+    }
+    case ScriptVerb::kDof:
+      if (const int j = find_joint(); j >= 0) {
+        if (!session.skeleton().joints[size_t(j)].dofs[c.dof].active) {
+          fail(1, "expected a free DOF of joint '" + c.joint + "', found " + c.args[1] + " (locked)");
+        } else {
+          session.set_dof(j, c.dof, c.value);
+          session.select(j);
+          r.input = true;
+        }
+      }
+      break;
+    case ScriptVerb::kTime:
+      session.set_time(c.value);
+      r.input = true;
+      break;
+    case ScriptVerb::kPlay: window.playing = true; break;
+    case ScriptVerb::kPause: window.playing = false; break;
+    case ScriptVerb::kWait:
+      window.wait_passes = c.passes;
+      window.wait_frame = true;
+      break;
+    case ScriptVerb::kLoad:
+      if (session.load(c.path)) {
+        r.message = "loaded " + c.path;
+        r.loaded = c.path;
+      } else {
+        r.message = "kept the last good skeleton";
+        r.error = session.error();
+      }
+      r.input = true;
+      break;
+    case ScriptVerb::kLabels: window.labels = c.on; break;
+    case ScriptVerb::kUi: window.ui = c.on; break;
+    case ScriptVerb::kCamera: r.camera = camera_options(session.camera()); break;
+    case ScriptVerb::kSave: {
+      const auto t0 = std::chrono::steady_clock::now();
+      if (std::string err = session.save(c.path); !err.empty()) {
+        r.message = err;
+        r.error = "skelray view: error: " + err;
+        r.exit_code = kExitFailure;
+        break;
+      }
+      const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      r.message = "saved " + c.path + ".png and " + c.path + ".exr";
+      char seconds[32];
+      std::snprintf(seconds, sizeof seconds, " (%.2f s)", s);
+      r.note = "skelray view: " + r.message + seconds + "\n  " + session.render_command(c.path + ".exr");
+      break;
+    }
+    case ScriptVerb::kScreenshot: window.screenshot = c.path; break;
+    case ScriptVerb::kQuit: window.quit = true; break;
+  }
+  return r;
 }
 
 }  // namespace tracer

@@ -1,5 +1,5 @@
 // libFuzzer harness: view script text -> parse_view_script, and the
-// promises the program relies on when it runs the commands.
+// promises the executor relies on when it runs the commands.
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -23,18 +23,25 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
                                                                               skel::format_diagnostic(d));
   }
   if (!script) return 0;
+  using tracer::ScriptVerb;
   for (const tracer::ScriptCommand& c : *script) {
-    FUZZ_CHECK(c.args.size() == c.arg_locs.size() && c.args.size() == c.numbers.size(),
-               "one place and one number per argument: " + c.verb);
+    const tracer::ScriptVerbSpec& spec = tracer::script_verb_spec(c.verb);
+    FUZZ_CHECK(size_t(c.verb) < tracer::kScriptVerbCount, "a verb outside the table");
+    FUZZ_CHECK(c.args.size() == size_t(spec.arg_count) && c.arg_locs.size() == c.args.size(),
+               std::string("one word and one place per argument: ") + spec.name);
     FUZZ_CHECK(c.loc.line >= 1 && c.loc.line <= lines, "command outside the text");
-    for (double v : c.numbers) FUZZ_CHECK(std::isfinite(v), "non-finite number in " + c.verb);
-    for (const std::string& a : c.args) FUZZ_CHECK(!a.empty(), "empty argument in " + c.verb);
-    if (c.verb == "zoom")
-      FUZZ_CHECK(c.numbers[0] >= 1 / tracer::kMaxScriptZoom && c.numbers[0] <= tracer::kMaxScriptZoom,
+    FUZZ_CHECK(std::isfinite(c.amount.x) && std::isfinite(c.amount.y) && std::isfinite(c.value),
+               std::string("non-finite number in ") + spec.name);
+    for (const std::string& a : c.args) FUZZ_CHECK(!a.empty(), std::string("empty argument in ") + spec.name);
+    if (c.verb == ScriptVerb::kSelect || c.verb == ScriptVerb::kDof)
+      FUZZ_CHECK(!c.joint.empty(), std::string("no joint in ") + spec.name);
+    if (c.verb == ScriptVerb::kLoad || c.verb == ScriptVerb::kSave || c.verb == ScriptVerb::kScreenshot)
+      FUZZ_CHECK(!c.path.empty(), std::string("no file in ") + spec.name);
+    if (c.verb == ScriptVerb::kZoom)
+      FUZZ_CHECK(c.value >= 1 / tracer::kMaxScriptZoom && c.value <= tracer::kMaxScriptZoom,
                  "zoom factor out of bounds");
-    if (c.verb == "wait")
-      FUZZ_CHECK(c.numbers[0] >= 0 && c.numbers[0] <= 1e6 && c.numbers[0] == std::floor(c.numbers[0]),
-                 "wait count not a whole number from 0 to 1e6");
+    if (c.verb == ScriptVerb::kWait)
+      FUZZ_CHECK(c.passes >= 0 && c.passes <= tracer::kMaxScriptWait, "wait count not from 0 to kMaxScriptWait");
   }
   return 0;
 }

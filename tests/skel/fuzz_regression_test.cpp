@@ -103,8 +103,8 @@ TEST(FuzzRegressions, ViewScriptsParseOrFailCleanly) {
     EXPECT_TRUE(fails_cleanly(script.has_value(), diag, text)) << f.filename();
     if (!script) continue;
     for (const tracer::ScriptCommand& c : *script) {
-      ASSERT_EQ(c.numbers.size(), c.args.size()) << f.filename();
-      for (double v : c.numbers) EXPECT_TRUE(std::isfinite(v)) << f.filename();
+      ASSERT_EQ(c.arg_locs.size(), c.args.size()) << f.filename();
+      EXPECT_TRUE(std::isfinite(c.amount.x) && std::isfinite(c.amount.y) && std::isfinite(c.value)) << f.filename();
     }
   }
 }

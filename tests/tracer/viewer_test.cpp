@@ -1,8 +1,8 @@
 // Tests of the view's state without a window (tracer/viewer.h): camera
 // moves against hand-worked geometry, standard views, picking at projected
 // box centres, DOF clamping, reload with the last good skeleton kept, the
-// progressive bands against the still render, script parsing, and the
-// --pose settings that carry a view's pose to `skelray render`.
+// progressive bands against the still render, and the --pose settings that
+// carry a view's pose to `skelray render`. Scripts: view_script_test.cpp.
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -702,83 +702,6 @@ TEST(PoseSettings, RenderPoseIsClampedLikeTheFile) {
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_NE(bad.err.find("no joint named 'knee_q'"), std::string::npos) << bad.err;
   EXPECT_FALSE(std::filesystem::exists(dir.file("d.png")));
-}
-
-// ---- scripts ------------------------------------------------------------------------
-
-TEST(ViewScript, ParsesCommandsWithTheirPlaces) {
-  skel::Diagnostics diag;
-  const auto script = tracer::parse_view_script(
-      "# a demo\norbit 30 -5\n\n  view three-quarter  # the usual\ndof knee_l RotX 0.5\nsave out/a\nselect #3 #the knee\nquit\n", "s.txt",
-      diag);
-  ASSERT_TRUE(script) << test_support::all_messages(diag);
-  ASSERT_EQ(script->size(), 6u);
-  EXPECT_EQ((*script)[0].verb, "orbit");
-  EXPECT_EQ((*script)[0].args, (std::vector<std::string>{"30", "-5"}));
-  EXPECT_EQ((*script)[1].verb, "view");
-  EXPECT_EQ((*script)[1].loc.line, 4);
-  EXPECT_EQ((*script)[1].loc.column, 3);
-  EXPECT_EQ((*script)[2].arg_locs[2].column, 17);
-  EXPECT_EQ((*script)[4].args, std::vector<std::string>{"#3"}) << "#N is a joint index, #word a comment";
-  EXPECT_EQ((*script)[5].verb, "quit");
-}
-
-// Every number is read once, by the checked parser, and handed over as a
-// value: a subnormal time or angle is a number like any other.
-TEST(ViewScript, NumbersAreReadOnceAsValues) {
-  skel::Diagnostics diag;
-  const auto script =
-      tracer::parse_view_script("orbit 1e-320 -2.5\ntime 0.25\ndof #1 rotx -1e-310\nzoom 1e-6\n", "s.txt", diag);
-  ASSERT_TRUE(script) << test_support::all_messages(diag);
-  ASSERT_EQ(script->size(), 4u);
-  EXPECT_EQ((*script)[0].numbers, (std::vector<double>{1e-320, -2.5}));
-  EXPECT_EQ((*script)[1].numbers, std::vector<double>{0.25});
-  EXPECT_EQ((*script)[2].numbers[2], -1e-310);
-  EXPECT_EQ((*script)[3].numbers, std::vector<double>{1e-6});
-}
-
-// The program: a script number out of range is a located error, exit 2,
-// before any window opens (so no display is needed).
-TEST(ViewScript, TheProgramLocatesABadScriptNumber) {
-  test_support::TempDir dir("skelray_viewer_test_");
-  const std::string script = dir.file("z.txt");
-  test_support::write_bytes(script, "orbit 10 5\nzoom 1e-320\n");
-  const auto r = test_support::run_skelray({"view", data_file("test.skel"), "--script", script}, dir);
-  EXPECT_EQ(r.exit_code, 2) << r.err;
-  EXPECT_NE(r.err.find(script + ":2:6: error: expected a positive zoom factor"), std::string::npos) << r.err;
-  EXPECT_EQ(r.err.find("stod"), std::string::npos) << r.err;
-}
-
-TEST(ViewScript, ErrorsNameLineAndColumn) {
-  struct Case {
-    const char* text;
-    int line, column;
-    const char* part;
-  };
-  const Case cases[] = {
-      {"orbit 1 2\nspin 3\n", 2, 1, "found 'spin'"},
-      {"orbit 1\n", 1, 8, "orbit YAW PITCH"},
-      {"orbit 1 2 3\n", 1, 11, "found 3 arguments"},
-      {"zoom x2\n", 1, 6, "expected a number"},
-      {"zoom 0\n", 1, 6, "positive"},
-      {"view side\n", 1, 6, "three-quarter"},
-      {"dof knee rot 1\n", 1, 10, "rotx"},
-      {"labels yes\n", 1, 8, "on or off"},
-      {"wait -1\n", 1, 6, "count of passes"},
-      // Numbers a double holds only as subnormals were read a second time
-      // with std::stod, whose out_of_range escaped ("skelray: error: stod").
-      {"orbit 0 0\nzoom 1e-320\n", 2, 6, "zoom factor from 0.000001 to 1000000"},
-      {"zoom 2000000\n", 1, 6, "zoom factor"},
-      {"wait 1e-320\n", 1, 6, "count of passes"},
-      {"wait 2.5\n", 1, 6, "count of passes"},
-      {"time 1e999\n", 1, 6, "expected a number"},
-  };
-  for (const Case& c : cases) {
-    skel::Diagnostics diag;
-    EXPECT_TRUE(test_support::single_error_at(tracer::parse_view_script(c.text, "s.txt", diag).has_value(), diag,
-                                              "s.txt", c.line, c.column, {c.part}))
-        << c.text;
-  }
 }
 
 }  // namespace
