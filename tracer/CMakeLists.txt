@@ -26,6 +26,7 @@ add_library(tracer STATIC
   scale_bench.cpp
   viewer.cpp
   view_script.cpp
+  view_script_run.cpp
 )
 target_link_libraries(tracer PUBLIC scene TBB::tbb PRIVATE PkgConfig::OIIO OpenEXR::OpenEXRCore nlohmann_json::nlohmann_json)
 # sqrt without errno has no branch, so the per-lane ray loops vectorise.

@@ -27,24 +27,17 @@ target_link_libraries(skel_fuzz_objs PUBLIC glm::glm skelray_warnings)
 target_compile_options(skel_fuzz_objs PRIVATE
   -fsanitize=${SKELRAY_FUZZ_SANITIZERS} -fsanitize=fuzzer-no-link ${skelray_fuzz_common_flags})
 
-# The camera-path parser and what the parsers call (view names, DOF names),
-# the same way: nlohmann-json is header-only, nothing here needs Embree or TBB.
+# The two tracer parsers, and what they call (view names, DOF names), the
+# same way: nlohmann-json is header-only, nothing here needs Embree or TBB.
 add_library(tracer_fuzz_objs OBJECT
   ../../scene/camera.cpp
   ../../tracer/camera_path.cpp
   ../../tracer/cli_common.cpp
   ../../tracer/frame_pattern.cpp
+  ../../tracer/view_script.cpp
 )
 target_link_libraries(tracer_fuzz_objs PUBLIC skel_fuzz_objs nlohmann_json::nlohmann_json)
 target_compile_options(tracer_fuzz_objs PRIVATE
-  -fsanitize=${SKELRAY_FUZZ_SANITIZERS} -fsanitize=fuzzer-no-link ${skelray_fuzz_common_flags})
-
-# The view script, instrumented too. Its executor, in the same file, runs
-# commands on a ViewSession, so its harness also links the tracer library
-# (uninstrumented, never called) for the session and what it renders with.
-add_library(view_script_fuzz_objs OBJECT ../../tracer/view_script.cpp)
-target_link_libraries(view_script_fuzz_objs PUBLIC tracer_fuzz_objs)
-target_compile_options(view_script_fuzz_objs PRIVATE
   -fsanitize=${SKELRAY_FUZZ_SANITIZERS} -fsanitize=fuzzer-no-link ${skelray_fuzz_common_flags})
 
 function(skelray_fuzzer name source)
@@ -58,4 +51,4 @@ skelray_fuzzer(fuzz_skel fuzz_skel.cpp)
 skelray_fuzzer(fuzz_anim fuzz_anim.cpp)
 skelray_fuzzer(fuzz_skin fuzz_skin.cpp)
 skelray_fuzzer(fuzz_camera_path fuzz_camera_path.cpp tracer_fuzz_objs)
-skelray_fuzzer(fuzz_view_script fuzz_view_script.cpp view_script_fuzz_objs tracer_fuzz_objs tracer)
+skelray_fuzzer(fuzz_view_script fuzz_view_script.cpp tracer_fuzz_objs)
