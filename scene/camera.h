@@ -1,4 +1,4 @@
-// Pinhole cameras: explicit, or framed automatically on a skeleton's bounds.
+// Pinhole cameras, and the one place cameras are fitted to points: stills, turntables and the view's frame.
 #pragma once
 
 #include <string>
@@ -62,9 +62,30 @@ enum class View { kFront, kBack, kLeft, kRight, kTop, kThreeQuarter };
 // Parses "front", "back", "left", "right", "top", "three-quarter"; false if unknown.
 bool parse_view(const std::string& name, View& out);
 
+// The fraction of the half-frame fitted points may fill: every fit leaves
+// an 8 % margin on each side of the picture.
+constexpr double kFrameMargin = 0.92;
+
+// The unit direction from a target toward a camera orbiting it: azimuth 0
+// on +z (the front view), 90 on +x, raised by `elevation_deg` toward +y.
+glm::dvec3 orbit_direction(double azimuth_deg, double elevation_deg);
+
 // A camera looking at `points` (say every box corner) from `view` (front
 // looks down -z, slightly raised), placed so every point is inside the frame
-// with a small margin and the picture is centred on them.
+// within kFrameMargin and the picture is centred on them. Its cost grows
+// with the points near the set's outline, not with every point times every
+// step of the search: runs of points whose bounds show they cannot be
+// extreme are skipped, which gives the camera a search of all would, bit
+// for bit.
 Camera frame_points(const std::vector<glm::dvec3>& points, View view, int width, int height, double fov_y_deg = 35.0);
+
+// The smallest distance from `centre` at which a camera looking at it from
+// each of `backs` (unit directions from the centre toward the camera, with
+// `up`) has every point inside kFrameMargin of a width×height frame; never
+// less than `nearest`, which is returned when there are no points. Skips
+// points as frame_points does.
+double fit_orbit_distance(const std::vector<glm::dvec3>& points, const glm::dvec3& centre,
+                          const std::vector<glm::dvec3>& backs, const glm::dvec3& up, int width, int height,
+                          double fov_y_deg, double nearest);
 
 }  // namespace scene

@@ -552,7 +552,7 @@ int run_render(const RenderOptions& o) {
   turntable.elevation_deg = o.elevation;
   turntable.start_angle_deg = o.start_angle;
   turntable.degrees = o.degrees;
-  turntable.distance = o.distance > 0 ? o.distance
+  turntable.distance = o.distance > 0 || o.turntable == 0 ? o.distance
                                       : fit_turntable_distance(turntable, all.center(), corners, o.width, o.height, o.fov);
   if (!explicit_camera && !path && o.turntable == 0) {
     camera = scene::frame_points(corners, view, o.width, o.height, o.fov);

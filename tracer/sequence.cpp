@@ -21,12 +21,6 @@ bool split_range(const std::string& text, std::string& a, std::string& b) {
   return !a.empty() && !b.empty();
 }
 
-glm::dvec3 orbit_direction(double azimuth_deg, double elevation_deg) {
-  const double az = azimuth_deg * M_PI / 180.0, el = elevation_deg * M_PI / 180.0;
-  // From the target toward the camera; azimuth 0 is the front (+z).
-  return {std::sin(az) * std::cos(el), std::sin(el), std::cos(az) * std::cos(el)};
-}
-
 }  // namespace
 
 std::string select_frames(int count, int start_number, int step, const std::string& range, std::vector<FrameSpec>& out) {
@@ -62,7 +56,7 @@ scene::Camera turntable_camera(const Turntable& t, const glm::dvec3& centre, int
   const double azimuth = t.start_angle_deg + t.degrees * double(index) / double(std::max(1, t.frames));
   scene::Camera c;
   c.look_at = centre;
-  c.position = centre + orbit_direction(azimuth, t.elevation_deg) * t.distance;
+  c.position = centre + scene::orbit_direction(azimuth, t.elevation_deg) * t.distance;
   c.up = {0, 1, 0};
   c.fov_y_deg = fov_y_deg;
   return c;
@@ -70,28 +64,14 @@ scene::Camera turntable_camera(const Turntable& t, const glm::dvec3& centre, int
 
 double fit_turntable_distance(const Turntable& t, const glm::dvec3& centre, const std::vector<glm::dvec3>& points,
                               int width, int height, double fov_y_deg) {
-  const double margin = 0.92;
-  const double ty = std::tan(fov_y_deg * M_PI / 360.0) * margin;
-  const double tx = ty * double(width) / double(height);
   double radius = 0;
   for (const glm::dvec3& p : points) radius = std::max(radius, glm::length(p - centre));
-  double dist = radius * 1.05 + 1e-9;  // never inside the skeleton
-  std::vector<double> angles;
-  for (int k = 0; k < 360; ++k) angles.push_back(t.start_angle_deg + t.degrees * k / 360.0);
-  for (int i = 0; i < t.frames; ++i) angles.push_back(t.start_angle_deg + t.degrees * i / std::max(1, t.frames));
-  for (double az : angles) {
-    const glm::dvec3 back = orbit_direction(az, t.elevation_deg);
-    const glm::dvec3 fwd = -back;
-    const glm::dvec3 right = glm::normalize(glm::cross(fwd, glm::dvec3(0, 1, 0)));
-    const glm::dvec3 up = glm::cross(right, fwd);
-    for (const glm::dvec3& p : points) {
-      const glm::dvec3 d = p - centre;
-      const double z = glm::dot(d, fwd);
-      dist = std::max(dist, std::abs(glm::dot(d, right)) / tx - z);
-      dist = std::max(dist, std::abs(glm::dot(d, up)) / ty - z);
-    }
-  }
-  return dist;
+  std::vector<glm::dvec3> backs;
+  for (int k = 0; k < 360; ++k) backs.push_back(scene::orbit_direction(t.start_angle_deg + t.degrees * k / 360.0, t.elevation_deg));
+  for (int i = 0; i < t.frames; ++i)
+    backs.push_back(scene::orbit_direction(t.start_angle_deg + t.degrees * i / std::max(1, t.frames), t.elevation_deg));
+  // Never inside the skeleton.
+  return scene::fit_orbit_distance(points, centre, backs, {0, 1, 0}, width, height, fov_y_deg, radius * 1.05 + 1e-9);
 }
 
 }  // namespace tracer

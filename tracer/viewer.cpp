@@ -119,9 +119,8 @@ scene::Camera orbit_camera(const scene::Camera& c, double yaw_deg, double pitch_
   double azimuth = std::atan2(offset.x, offset.z) * 180.0 / kPiD;
   azimuth += yaw_deg;
   elevation = std::clamp(elevation + pitch_deg, -89.0, 89.0);
-  const double el = elevation * kPiD / 180.0, az = azimuth * kPiD / 180.0;
   scene::Camera out = c;
-  out.position = c.look_at + r * glm::dvec3(std::cos(el) * std::sin(az), std::sin(el), std::cos(el) * std::cos(az));
+  out.position = c.look_at + r * scene::orbit_direction(azimuth, elevation);
   out.up = {0, 1, 0};
   return usable_or(out, c);
 }
@@ -321,7 +320,7 @@ void ViewSession::frame() {
       const double z = glm::dot(d, glm::dvec3(f.forward));
       const double sx = glm::dot(d, glm::dvec3(f.right)) / (z * f.tan_half_fov_y * f.aspect);
       const double sy = glm::dot(d, glm::dvec3(f.up)) / (z * f.tan_half_fov_y);
-      if (z <= 0 || std::abs(sx) > 0.92 || std::abs(sy) > 0.92) {
+      if (z <= 0 || std::abs(sx) > scene::kFrameMargin || std::abs(sy) > scene::kFrameMargin) {
         inside = false;
         break;
       }
