@@ -1,6 +1,7 @@
 // Tests of scene/camera: the pinhole camera frame against plain trigonometry,
-// its error cases, view names, and auto-framing checked with this file's own
-// pinhole projection of every box corner.
+// its error cases, view names, orbit directions, auto-framing checked with
+// this file's own pinhole projection of every box corner, fits worked out by
+// hand, and fits of large clouds against an exhaustive search written here.
 #include "scene/camera.h"
 
 #include <gtest/gtest.h>
@@ -9,6 +10,7 @@
 #include <cmath>
 #include <limits>
 #include <optional>
+#include <random>
 #include <ostream>
 #include <string>
 #include <vector>
@@ -383,6 +385,197 @@ TEST(FramePoints, BackAndTopViewsLookFromBehindAndFromAbove) {
   ASSERT_EQ(scene::make_camera_frame(top, 640, 480, f), "");
   EXPECT_GT(top.position.y, top.look_at.y);
   EXPECT_LT(f.forward.y, -0.999);
+}
+
+// ---------------------------------------------------------------------------
+// orbit_direction
+
+TEST(OrbitDirection, AzimuthTurnsFromPlusZTowardPlusXAndElevationRaises) {
+  const auto near = [](const glm::dvec3& a, const glm::dvec3& b) { return glm::length(a - b) < 1e-15; };
+  EXPECT_TRUE(near(scene::orbit_direction(0, 0), {0, 0, 1}));
+  EXPECT_TRUE(near(scene::orbit_direction(90, 0), {1, 0, 0}));
+  EXPECT_TRUE(near(scene::orbit_direction(-90, 0), {-1, 0, 0}));
+  EXPECT_TRUE(near(scene::orbit_direction(180, 0), {0, 0, -1}));
+  // 30° up behind: height sin 30 = 1/2, the rest cos 30 along -z.
+  EXPECT_TRUE(near(scene::orbit_direction(180, 30), {0, 0.5, -std::sqrt(3.0) / 2}));
+  EXPECT_NEAR(glm::length(scene::orbit_direction(37, -12)), 1.0, 1e-15);
+}
+
+// ---------------------------------------------------------------------------
+// Fits worked out by hand
+
+// A 90° lens on a square film sees tan 45° · 0.92 = 0.92 of the distance to
+// either side at the fitted margin. From +z toward the origin, a point at
+// (0.5, 0, 1) is 0.5 to the side at depth D - 1, so D = 1 + 0.5 / 0.92; the
+// points at (±1, 0, 0) need only 1 / 0.92, and (0, 0, 0.5) only 0.5.
+TEST(FitOrbitDistance, TheFarthestNeedWinsAsWorkedOut) {
+  const std::vector<glm::dvec3> points = {{1, 0, 0}, {-1, 0, 0}, {0, 0, 0.5}, {0.5, 0, 1}};
+  const double margin = 0.92 * std::tan(kPi / 4);
+  const std::vector<glm::dvec3> front = {{0, 0, 1}};
+  EXPECT_NEAR(scene::fit_orbit_distance(points, {0, 0, 0}, front, {0, 1, 0}, 64, 64, 90, 0), 1 + 0.5 / margin, 1e-12);
+  // The same from +x: (1, 0, 0) is then nearest, depth D - 1 and 0 to the
+  // side; (0.5, 0, 1) is 1 to the side at depth D - 0.5: D = 0.5 + 1 / 0.92.
+  const std::vector<glm::dvec3> side = {{1, 0, 0}};
+  EXPECT_NEAR(scene::fit_orbit_distance(points, {0, 0, 0}, side, {0, 1, 0}, 64, 64, 90, 0), 0.5 + 1 / margin, 1e-12);
+  // Both directions: the larger.
+  const std::vector<glm::dvec3> both = {{0, 0, 1}, {1, 0, 0}};
+  EXPECT_NEAR(scene::fit_orbit_distance(points, {0, 0, 0}, both, {0, 1, 0}, 64, 64, 90, 0), 0.5 + 1 / margin, 1e-12);
+  // A film twice as wide halves the sideways need from the front: 1 + 0.25 / 0.92.
+  EXPECT_NEAR(scene::fit_orbit_distance(points, {0, 0, 0}, front, {0, 1, 0}, 128, 64, 90, 0), 1 + 0.25 / margin,
+              1e-12);
+  // Never nearer than asked, and with no points exactly that.
+  EXPECT_EQ(scene::fit_orbit_distance(points, {0, 0, 0}, front, {0, 1, 0}, 64, 64, 90, 7.5), 7.5);
+  EXPECT_EQ(scene::fit_orbit_distance({}, {0, 0, 0}, front, {0, 1, 0}, 64, 64, 90, 2.0), 2.0);
+}
+
+// From the top (looking down -y, +x to the right, -z up the picture) a
+// 90° lens on a film twice as wide as high: the square x, z in [-1, 1] at
+// y = 0 fixes the height H = 1 / 0.92 by its depth-wise extent. Across, the
+// point (1, 0.5, 0) stands nearer the camera, so the picture is centred
+// where (1 - c) / (H - 0.5) = (1 + c) / H: c = 0.5 / (2H - 0.5).
+TEST(FramePoints, TheTopViewOfASquareAndAPostIsAsWorkedOut) {
+  const std::vector<glm::dvec3> points = {{-1, 0, -1}, {1, 0, -1}, {-1, 0, 1}, {1, 0, 1}, {1, 0.5, 0}};
+  const scene::Camera cam = scene::frame_points(points, scene::View::kTop, 128, 64, 90);
+  const double h = 1 / (0.92 * std::tan(kPi / 4)), c = 0.5 / (2 * h - 0.5);
+  EXPECT_NEAR(cam.position.x, c, 1e-12);
+  EXPECT_NEAR(cam.position.y, h, 1e-12);
+  EXPECT_NEAR(cam.position.z, 0, 1e-12);
+  // Looking straight down at the height of the bounds' centre.
+  EXPECT_NEAR(glm::length(cam.look_at - glm::dvec3(c, 0.25, 0)), 0, 1e-12);
+  EXPECT_EQ(cam.up, glm::dvec3(0, 0, -1));
+}
+
+// ---------------------------------------------------------------------------
+// Large clouds: the fits skip runs of points, and must give what a visit of
+// every point gives, bit for bit. The exhaustive fits below are written out
+// plainly, as the fits were before they learned to skip.
+
+scene::Camera exhaustive_frame_points(const std::vector<glm::dvec3>& points, scene::View view, int width, int height,
+                                      double fov_y_deg) {
+  glm::dvec3 back(0, 0, 1), up(0, 1, 0);
+  switch (view) {
+    case scene::View::kFront: back = scene::orbit_direction(0, 12); break;
+    case scene::View::kBack: back = scene::orbit_direction(180, 12); break;
+    case scene::View::kLeft: back = scene::orbit_direction(-90, 12); break;
+    case scene::View::kRight: back = scene::orbit_direction(90, 12); break;
+    case scene::View::kThreeQuarter: back = scene::orbit_direction(40, 25); break;
+    case scene::View::kTop: back = {0, 1, 0}, up = {0, 0, -1}; break;
+  }
+  skel::Bounds b;
+  for (const glm::dvec3& p : points) b.extend(p);
+  const glm::dvec3 fwd = -back, right = glm::normalize(glm::cross(fwd, up)), cam_up = glm::cross(right, fwd);
+  const double ty = std::tan(fov_y_deg * M_PI / 360.0) * scene::kFrameMargin, tx = ty * double(width) / double(height);
+  double a1 = -1e300, a2 = -1e300, a3 = -1e300, a4 = -1e300;
+  for (const glm::dvec3& p : points) {
+    const double pr = glm::dot(p, right), pu = glm::dot(p, cam_up), pf = glm::dot(p, fwd);
+    a1 = std::max(a1, pr - tx * pf);
+    a2 = std::max(a2, -pr - tx * pf);
+    a3 = std::max(a3, pu - ty * pf);
+    a4 = std::max(a4, -pu - ty * pf);
+  }
+  const double cf = std::min(-(a1 + a2) / (2 * tx), -(a3 + a4) / (2 * ty));
+  double c_r = (a1 - a2) / 2, c_u = (a3 - a4) / 2;
+  const double span = std::max(glm::length(b.extent()), 1e-9);
+  for (const auto& [axis, c_axis] : {std::pair{right, &c_r}, std::pair{cam_up, &c_u}}) {
+    double lo = *c_axis - span, hi = *c_axis + span;
+    for (int i = 0; i < 60; ++i) {
+      const double mid = 0.5 * (lo + hi);
+      double least = 1e300, most = -1e300;
+      for (const glm::dvec3& p : points) {
+        const double v = (glm::dot(p, axis) - mid) / (glm::dot(p, fwd) - cf);
+        least = std::min(least, v);
+        most = std::max(most, v);
+      }
+      (least + most > 0 ? lo : hi) = mid;
+    }
+    *c_axis = 0.5 * (lo + hi);
+  }
+  scene::Camera cam;
+  cam.fov_y_deg = fov_y_deg;
+  cam.up = up;
+  cam.position = right * c_r + cam_up * c_u + fwd * cf;
+  cam.look_at = cam.position + fwd * std::max(glm::dot(b.center() - cam.position, fwd), 1e-9);
+  return cam;
+}
+
+double exhaustive_orbit_distance(const std::vector<glm::dvec3>& points, const glm::dvec3& centre,
+                                 const std::vector<glm::dvec3>& backs, int width, int height, double fov_y_deg) {
+  const double ty = std::tan(fov_y_deg * M_PI / 360.0) * scene::kFrameMargin, tx = ty * double(width) / double(height);
+  double dist = 0;
+  for (const glm::dvec3& back : backs) {
+    const glm::dvec3 fwd = -back, right = glm::normalize(glm::cross(fwd, glm::dvec3(0, 1, 0)));
+    const glm::dvec3 up = glm::cross(right, fwd);
+    for (const glm::dvec3& p : points) {
+      const glm::dvec3 d = p - centre;
+      const double z = glm::dot(d, fwd);
+      dist = std::max(dist, std::abs(glm::dot(d, right)) / tx - z);
+      dist = std::max(dist, std::abs(glm::dot(d, up)) / ty - z);
+    }
+  }
+  return dist;
+}
+
+// Clouds a fit may meet: a skeleton-like walk of small boxes (each point
+// near the last, as corners come joint by joint), the same shuffled, a
+// ball's inside with its surface, and a box whose faces carry many points
+// exactly on one plane (ties everywhere), far from the origin.
+std::vector<std::vector<glm::dvec3>> clouds() {
+  std::mt19937_64 rng(16);
+  std::uniform_real_distribution<double> u(-1, 1);
+  std::vector<std::vector<glm::dvec3>> out(4);
+  glm::dvec3 at(0);
+  for (int j = 0; j < 6000; ++j) {
+    at += glm::dvec3(u(rng), u(rng) + 0.3, u(rng)) * 0.1;
+    for (int c = 0; c < 8; ++c) out[0].push_back(at + glm::dvec3(c & 1 ? 0.03 : -0.03, c & 2 ? 0.1 : 0, c & 4 ? 0.03 : -0.03));
+  }
+  out[1] = out[0];
+  std::shuffle(out[1].begin(), out[1].end(), rng);
+  for (int i = 0; i < 30000; ++i) {
+    glm::dvec3 p(u(rng), u(rng), u(rng));
+    if (glm::length(p) > 1) continue;
+    out[2].push_back(i % 3 == 0 ? glm::normalize(p) * 2.0 : p);
+  }
+  for (int i = 0; i < 30000; ++i) {
+    glm::dvec3 p(std::round(u(rng) * 8) / 8, std::round(u(rng) * 8) / 8, std::round(u(rng) * 8) / 8);
+    p[i % 3] = i % 2 ? 1 : -1;  // on a face
+    out[3].push_back(p * 3.0 + glm::dvec3(1000, -20, 5));
+  }
+  return out;
+}
+
+TEST(FramePoints, LargeCloudsGiveTheExhaustiveCameraBitForBit) {
+  const auto all = clouds();
+  for (size_t k = 0; k < all.size(); ++k) {
+    for (const scene::View view : kAllViews) {
+      for (const auto& [w, h, fov] : {std::tuple{320, 180, 35.0}, std::tuple{90, 160, 120.0}, std::tuple{64, 64, 0.5}}) {
+        SCOPED_TRACE("cloud " + std::to_string(k) + " " + view_name(view) + " " + std::to_string(w) + "x" +
+                     std::to_string(h) + " fov " + std::to_string(fov));
+        const scene::Camera want = exhaustive_frame_points(all[k], view, w, h, fov);
+        const scene::Camera got = scene::frame_points(all[k], view, w, h, fov);
+        EXPECT_EQ(got.position, want.position);
+        EXPECT_EQ(got.look_at, want.look_at);
+        EXPECT_EQ(got.up, want.up);
+      }
+    }
+  }
+}
+
+TEST(FitOrbitDistance, LargeCloudsGiveTheExhaustiveDistanceBitForBit) {
+  const auto all = clouds();
+  for (size_t k = 0; k < all.size(); ++k) {
+    skel::Bounds b;
+    for (const glm::dvec3& p : all[k]) b.extend(p);
+    for (const double elevation : {15.0, -40.0, 80.0}) {
+      std::vector<glm::dvec3> backs;
+      for (int a = 0; a < 72; ++a) backs.push_back(scene::orbit_direction(5.0 * a + 1, elevation));
+      for (const auto& [w, h, fov] : {std::tuple{320, 180, 35.0}, std::tuple{90, 160, 120.0}}) {
+        SCOPED_TRACE("cloud " + std::to_string(k) + " elevation " + std::to_string(elevation) + " " +
+                     std::to_string(w) + "x" + std::to_string(h));
+        const double want = exhaustive_orbit_distance(all[k], b.center(), backs, w, h, fov);
+        EXPECT_EQ(scene::fit_orbit_distance(all[k], b.center(), backs, {0, 1, 0}, w, h, fov, 0), want);
+      }
+    }
+  }
 }
 
 }  // namespace
