@@ -2,6 +2,7 @@ add_library(skel STATIC
   diagnostic.cpp
   input_file.cpp
   text_lexer.cpp
+  parser_support.cpp
   skel_parser.cpp
   skeleton.cpp
   forward_kinematics.cpp

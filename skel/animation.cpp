@@ -4,8 +4,7 @@
 #include <cfloat>
 #include <cmath>
 
-#include "skel/skel_parser.h"
-#include "skel/text_lexer.h"
+#include "skel/parser_support.h"
 
 namespace skel {
 namespace {
@@ -40,14 +39,12 @@ bool is_whole(double v) { return v >= 0 && std::floor(v) == v; }
 // The parser proper: a cursor over the tokens and the kind of block open.
 // Blocks nest at most three deep (animation, channel, keys), so the state is
 // a small enum, not a stack.
-class Parser {
+class Parser : TokenParser {
  public:
   Parser(const std::vector<Token>& tokens, const std::string& path, Diagnostics& diag)
-      : tokens_(tokens), path_(path), diag_(diag) {}
+      : TokenParser(tokens, path, diag, is_format_keyword) {}
 
-  std::optional<Animation> run() {
-    Animation anim;
-    anim.path = path_;
+  bool read(Animation& anim) {
     enum class Block { kTop, kAnimation, kChannel } block = Block::kTop;
     bool seen_animation = false;
     SourceLoc animation_loc, animation_close, channel_loc;
@@ -56,25 +53,24 @@ class Parser {
     double numchannels = 0;
     while (true) {
       const Token& t = tokens_[pos_];
-      double number;
-      const bool is_number = t.kind == TokenKind::kWord && parse_number(t.text, number) != NumberParse::kNotANumber;
       if (block == Block::kTop) {
+        const bool number = is_number(t);
         if (t.kind == TokenKind::kEnd) {
           if (!seen_animation) return fail(t, "expected an 'animation { ... }' block, found end of file");
           break;
         }
-        if (seen_animation && (t.kind != TokenKind::kWord || is_number || is_format_keyword(t.text))) {
+        if (seen_animation && (t.kind != TokenKind::kWord || number || is_format_keyword(t.text))) {
           return fail(t, "expected end of file after the animation block closed at " + loc_text(animation_close) +
                              ", found " + describe(t));
         }
-        if (t.kind != TokenKind::kWord || is_number || (is_format_keyword(t.text) && t.text != "animation")) {
-          return fail(t, "expected 'animation {', found " + std::string(is_number ? "number " : "") + describe(t));
+        if (t.kind != TokenKind::kWord || number || (is_format_keyword(t.text) && t.text != "animation")) {
+          return fail(t, "expected 'animation {', found " + std::string(number ? "number " : "") + describe(t));
         }
         if (t.text != "animation") {
-          if (!skip_unknown()) return std::nullopt;
+          if (!skip_unknown()) return false;
           continue;
         }
-        if (!expect_open_brace("'animation'")) return std::nullopt;
+        if (!expect_open_brace(1, "animation")) return false;
         seen_animation = true;
         animation_loc = t.loc;
         block = Block::kAnimation;
@@ -87,32 +83,28 @@ class Parser {
         }
         if (t.kind == TokenKind::kCloseBrace) {
           if (numchannels_given && numchannels != static_cast<double>(anim.channels.size())) {
-            diag_.warn(path_, numchannels_loc, "'numchannels " + fmt(numchannels) + "' but the animation has " +
-                                                   std::to_string(anim.channels.size()) +
-                                                   " channel blocks; using the blocks");
+            warn(numchannels_loc, "'numchannels " + fmt(numchannels) + "' but the animation has " +
+                                      std::to_string(anim.channels.size()) + " channel blocks; using the blocks");
           }
           animation_close = t.loc;
           block = Block::kTop;
           ++pos_;
           continue;
         }
-        if (t.kind == TokenKind::kOpenBrace) {
-          return fail(t, "expected 'range', 'numchannels', 'channel' or '}', found '{'");
-        }
         if (t.text == "range") {
           double v[2];
-          if (!read_numbers(2, v, "T0 T1")) return std::nullopt;
+          if (!read_numbers(2, v, "T0 T1")) return false;
           warn_repeat(t, range_given, range_loc);
           range_given = true;
           range_loc = t.loc;
           anim.range_start = v[0];
           anim.range_end = v[1];
-          if (v[0] > v[1]) diag_.warn(path_, t.loc, "range ends before it starts");
+          if (v[0] > v[1]) warn(t.loc, "range ends before it starts");
           continue;
         }
         if (t.text == "numchannels") {
           const Token& count = tokens_[pos_ + 1];
-          if (!read_numbers(1, &numchannels, "N")) return std::nullopt;
+          if (!read_numbers(1, &numchannels, "N")) return false;
           if (!is_whole(numchannels)) {
             return fail(count, "expected a whole number of channels after 'numchannels', found " + describe(count));
           }
@@ -122,21 +114,17 @@ class Parser {
           continue;
         }
         if (t.text == "channel") {
-          if (!open_channel(anim)) return std::nullopt;
+          if (!open_channel(anim)) return false;
           channel_loc = t.loc;
           extrapolate_given = keys_given = false;
           block = Block::kChannel;
           continue;
         }
-        if (is_number) {
-          return fail(t, "expected 'range', 'numchannels', 'channel' or '}', found number " + describe(t) +
-                             " (too many numbers after the previous keyword?)");
-        }
         if (is_format_keyword(t.text)) {
           return fail(t, "expected 'range', 'numchannels', 'channel' or '}', found " + describe(t) +
                              " outside any channel");
         }
-        if (!skip_unknown()) return std::nullopt;
+        if (!skip_unknown_or_fail("'range', 'numchannels', 'channel' or '}'")) return false;
         continue;
       }
       // Inside a channel.
@@ -149,7 +137,6 @@ class Parser {
         ++pos_;
         continue;
       }
-      if (t.kind == TokenKind::kOpenBrace) return fail(t, "expected 'extrapolate', 'keys' or '}', found '{'");
       if (t.text == "extrapolate") {
         Extrapolation modes[2];
         for (int i = 0; i < 2; ++i) {
@@ -173,32 +160,19 @@ class Parser {
         warn_repeat(t, keys_given, keys_loc);
         keys_given = true;
         keys_loc = t.loc;
-        if (!read_keys(ch)) return std::nullopt;
+        if (!read_keys(ch)) return false;
         continue;
-      }
-      if (is_number) {
-        return fail(t, "expected 'extrapolate', 'keys' or '}', found number " + describe(t) +
-                           " (too many numbers after the previous keyword?)");
       }
       if (is_format_keyword(t.text)) {
         return fail(t, "expected 'extrapolate', 'keys' or '}', found " + describe(t) +
                            " inside the channel opened at " + loc_text(channel_loc) + " (missing '}'?)");
       }
-      if (!skip_unknown()) return std::nullopt;
+      if (!skip_unknown_or_fail("'extrapolate', 'keys' or '}'")) return false;
     }
-    return anim;
+    return true;
   }
 
  private:
-  std::optional<Animation> fail(const Token& t, std::string message) {
-    diag_.error(path_, t.loc, std::move(message));
-    return std::nullopt;
-  }
-  bool fail_bool(const Token& t, std::string message) {
-    diag_.error(path_, t.loc, std::move(message));
-    return false;
-  }
-
   static std::string fmt(double v) {
     char buf[32];
     std::snprintf(buf, sizeof buf, "%.17g", v);
@@ -207,31 +181,9 @@ class Parser {
 
   void warn_repeat(const Token& key, bool given, SourceLoc first) {
     if (given) {
-      diag_.warn(path_, key.loc, quoted(key.text) + " given twice in one block (first at " + loc_text(first) +
-                                     "); keeping the last");
+      warn(key.loc, quoted(key.text) + " given twice in one block (first at " + loc_text(first) +
+                        "); keeping the last");
     }
-  }
-
-  // The token at pos_ + 1 must be '{': consumes both.
-  bool expect_open_brace(const std::string& after) {
-    const Token& brace = tokens_[pos_ + 1];
-    if (brace.kind != TokenKind::kOpenBrace) return fail_bool(brace, "expected '{' after " + after + ", found " + describe(brace));
-    pos_ += 2;
-    return true;
-  }
-
-  // One number token as `what`; false with an error if it is not a finite number.
-  bool read_number(const Token& t, double& out, const std::string& what) {
-    if (t.kind == TokenKind::kWord) {
-      switch (parse_number(t.text, out)) {
-        case NumberParse::kOk: return true;
-        case NumberParse::kNotFinite:
-          return fail_bool(t, "expected a finite number as " + what + ", found " + describe(t) +
-                                  " (NaN, infinity and overflowing values are not allowed)");
-        case NumberParse::kNotANumber: break;
-      }
-    }
-    return fail_bool(t, "expected a number as " + what + ", found " + describe(t));
   }
 
   // Reads `count` numbers after the keyword at pos_, advancing past them.
@@ -252,23 +204,23 @@ class Parser {
   bool open_channel(Animation& anim) {
     const Token& key = tokens_[pos_];
     const size_t place = anim.channels.size();
-    std::string label = "'channel";
+    std::string_view index_text;
     const Token& next = tokens_[pos_ + 1];
     if (next.kind == TokenKind::kWord) {
       double index;
       const NumberParse p = parse_number(next.text, index);
       if (p != NumberParse::kOk || !is_whole(index)) {
-        return fail_bool(next, "expected a channel index (a whole number) or '{' after 'channel', found " +
-                                   describe(next));
+        return fail(next, "expected a channel index (a whole number) or '{' after 'channel', found " +
+                              describe(next));
       }
       if (index != static_cast<double>(place)) {
-        diag_.warn(path_, next.loc, "channel numbered " + std::string(next.text) + " is channel block " +
-                                        std::to_string(place) + " (counting from 0); channels are used in file order");
+        warn(next.loc, "channel numbered " + std::string(next.text) + " is channel block " + std::to_string(place) +
+                           " (counting from 0); channels are used in file order");
       }
-      label += " " + std::string(next.text);
+      index_text = next.text;
       ++pos_;
     }
-    if (!expect_open_brace(label + "'")) return false;
+    if (!expect_open_brace(1, "channel", index_text)) return false;
     Channel ch;
     ch.loc = key.loc;
     anim.channels.push_back(std::move(ch));
@@ -285,13 +237,13 @@ class Parser {
       switch (parse_number(t.text, slope)) {
         case NumberParse::kOk: out = {TangentRule::kExplicit, slope}; return true;
         case NumberParse::kNotFinite:
-          return fail_bool(t, "expected a finite slope as " + what + ", found " + describe(t) +
-                                  " (NaN, infinity and overflowing values are not allowed)");
+          return fail(t, "expected a finite slope as " + what + ", found " + describe(t) +
+                             " (NaN, infinity and overflowing values are not allowed)");
         case NumberParse::kNotANumber: break;
       }
     }
-    return fail_bool(t, "expected a tangent rule (flat, linear, smooth or a slope) as " + what + ", found " +
-                            describe(t));
+    return fail(t, "expected a tangent rule (flat, linear, smooth or a slope) as " + what + ", found " +
+                       describe(t));
   }
 
   // `keys K { TIME VALUE IN OUT ... }`. K is checked against the keys
@@ -302,11 +254,11 @@ class Parser {
     double declared;
     if (!read_number(count_token, declared, "the number of keys after 'keys'")) return false;
     if (!is_whole(declared)) {
-      return fail_bool(count_token, "expected a whole number of keys after 'keys', found " + describe(count_token));
+      return fail(count_token, "expected a whole number of keys after 'keys', found " + describe(count_token));
     }
     const std::string label = "'keys " + std::string(count_token.text) + "'";
     ++pos_;
-    if (!expect_open_brace(label)) return false;
+    if (!expect_open_brace(1, "keys", count_token.text)) return false;
     const SourceLoc open_loc = key.loc;
     std::vector<Key> keys;
     const Token* previous_time = nullptr;
@@ -315,25 +267,24 @@ class Parser {
       const std::string n_read = std::to_string(keys.size());
       if (t.kind == TokenKind::kCloseBrace) {
         if (static_cast<double>(keys.size()) != declared) {
-          return fail_bool(t, label + " block opened at " + loc_text(open_loc) + " holds " + n_read + " key" +
-                                  (keys.size() == 1 ? "" : "s") + ", not " + std::string(count_token.text) +
-                                  ": expected " + (static_cast<double>(keys.size()) < declared ? "another key" : "'}'") +
-                                  ", found '}'");
+          return fail(t, label + " block opened at " + loc_text(open_loc) + " holds " + n_read + " key" +
+                             (keys.size() == 1 ? "" : "s") + ", not " + std::string(count_token.text) +
+                             ": expected " + (static_cast<double>(keys.size()) < declared ? "another key" : "'}'") +
+                             ", found '}'");
         }
         ++pos_;
         break;
       }
       if (t.kind == TokenKind::kEnd) {
-        return fail_bool(t, "expected '}' to close the " + label + " block opened at " + loc_text(open_loc) + " (" +
-                                n_read + " keys read), found end of file");
+        return fail(t, "expected '}' to close the " + label + " block opened at " + loc_text(open_loc) + " (" +
+                           n_read + " keys read), found end of file");
       }
       if (t.kind == TokenKind::kOpenBrace) {
-        return fail_bool(t, "expected a key (TIME VALUE TANGENT_IN TANGENT_OUT) or '}', found '{'");
+        return fail(t, "expected a key (TIME VALUE TANGENT_IN TANGENT_OUT) or '}', found '{'");
       }
-      double ignored;
-      if (static_cast<double>(keys.size()) >= declared && parse_number(t.text, ignored) == NumberParse::kNotANumber) {
-        return fail_bool(t, "expected '}' to close the " + label + " block opened at " + loc_text(open_loc) +
-                                " after its " + n_read + " keys, found " + describe(t));
+      if (static_cast<double>(keys.size()) >= declared && !is_number(t)) {
+        return fail(t, "expected '}' to close the " + label + " block opened at " + loc_text(open_loc) +
+                           " after its " + n_read + " keys, found " + describe(t));
       }
       if (static_cast<double>(keys.size()) >= declared) {
         // More keys than declared: count them (four words each) to say how many.
@@ -341,9 +292,9 @@ class Parser {
         while (tokens_[pos_ + words].kind == TokenKind::kWord) ++words;
         const std::string held = words % 4 == 0 ? std::to_string(keys.size() + words / 4)
                                                 : "more than " + std::string(count_token.text);
-        return fail_bool(t, "expected '}' after " + std::string(count_token.text) + " keys (" + label +
-                                " block opened at " + loc_text(open_loc) + "), found " + describe(t) +
-                                ": the block holds " + held + " keys, not " + std::string(count_token.text));
+        return fail(t, "expected '}' after " + std::string(count_token.text) + " keys (" + label +
+                           " block opened at " + loc_text(open_loc) + "), found " + describe(t) +
+                           ": the block holds " + held + " keys, not " + std::string(count_token.text));
       }
       const std::string which = "key " + std::to_string(keys.size() + 1);
       Key k;
@@ -353,9 +304,9 @@ class Parser {
       if (!read_tangent(tokens_[pos_ + 2], k.in, "the in-tangent of " + which)) return false;
       if (!read_tangent(tokens_[pos_ + 3], k.out, "the out-tangent of " + which)) return false;
       if (previous_time && !(k.time > keys.back().time)) {
-        return fail_bool(time, "expected key times in increasing order, found time " + describe(time) + " of " +
-                                   which + " after time " + describe(*previous_time) + " of key " +
-                                   std::to_string(keys.size()));
+        return fail(time, "expected key times in increasing order, found time " + describe(time) + " of " +
+                              which + " after time " + describe(*previous_time) + " of key " +
+                              std::to_string(keys.size()));
       }
       previous_time = &time;
       keys.push_back(k);
@@ -364,17 +315,6 @@ class Parser {
     ch.keys = std::move(keys);
     return true;
   }
-
-  // An unknown word: a keyword from another tool. Skip it with the numbers
-  // after it; if it opens a block (`word {` or `word name {`), skip the block.
-  bool skip_unknown() {
-    return skip_unknown_keyword(tokens_, pos_, path_, diag_, [](std::string_view w) { return is_format_keyword(w); });
-  }
-
-  const std::vector<Token>& tokens_;
-  const std::string& path_;
-  Diagnostics& diag_;
-  size_t pos_ = 0;
 };
 
 // Slope of the straight line between keys a and b (0 if they share a time,
@@ -424,9 +364,7 @@ double evaluate_inside(const std::vector<Key>& keys, double t) {
 }  // namespace
 
 std::optional<Animation> parse_anim(std::string_view text, const std::string& path, Diagnostics& diag) {
-  const std::vector<Token> tokens = tokenize(text, path, diag);
-  if (!check_file_kind(tokens, text, FileKind::kAnimation, path, diag)) return std::nullopt;
-  return Parser(tokens, path, diag).run();
+  return parse_tokens<Parser, Animation>(text, path, FileKind::kAnimation, diag);
 }
 
 std::optional<Animation> load_animation(const std::string& path, const LoadOptions& options, Diagnostics& diag) {

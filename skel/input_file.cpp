@@ -1,3 +1,4 @@
+// Input files opened without blocking, and whole text files read through them.
 #include "skel/input_file.h"
 
 #include <cerrno>
@@ -104,6 +105,11 @@ bool InputFile::read_all(std::string& out, Diagnostics& diag, size_t max_bytes) 
   }
   out.resize(have);
   return true;
+}
+
+bool read_text_file(const std::string& path, std::string& out, Diagnostics& diag, size_t max_bytes) {
+  std::optional<InputFile> file = InputFile::open(path, diag);
+  return file && file->read_all(out, diag, max_bytes);
 }
 
 }  // namespace skel

@@ -45,4 +45,10 @@ class InputFile {
   uint64_t size_ = 0;
 };
 
+// Reads the whole file at `path` into `out` through InputFile (so a FIFO
+// or a device is refused, never waited on); false, with an error about the
+// whole file in `diag`, if it cannot or if it holds more than `max_bytes`.
+bool read_text_file(const std::string& path, std::string& out, Diagnostics& diag,
+                    size_t max_bytes = size_t{1} << 30);
+
 }  // namespace skel

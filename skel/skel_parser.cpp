@@ -1,12 +1,7 @@
+// The .skel parser: tokens to the parse tree, as written, with source locations.
 #include "skel/skel_parser.h"
 
-#include <cstdio>
-#include <cstring>
-#include <sstream>
-
-#include "skel/fnv1a.h"
-#include "skel/input_file.h"
-#include "skel/text_lexer.h"
+#include "skel/parser_support.h"
 
 namespace skel {
 namespace {
@@ -42,15 +37,28 @@ std::string ordinal(int i) {
   return i < 9 ? kWords[i] : std::to_string(i + 1) + "th";
 }
 
+bool is_known_property(std::string_view w) {
+  if (w == "offset" || w == "boxmin" || w == "boxmax" || w == "pose" || w == "activateDOF" || w == "orient")
+    return true;
+  for (const char* k : kLimitKeywords) {
+    if (w == k) return true;
+  }
+  return false;
+}
+
+// Whether `w` is a keyword of the format: a joint type or a property.
+bool is_format_keyword(std::string_view w) {
+  JointType ignored;
+  return is_known_property(w) || joint_type_from_word(w, ignored);
+}
+
 // The parser proper: a cursor over the tokens and a stack of open joints.
-class Parser {
+class Parser : TokenParser {
  public:
   Parser(const std::vector<Token>& tokens, const std::string& path, Diagnostics& diag)
-      : tokens_(tokens), path_(path), diag_(diag) {}
+      : TokenParser(tokens, path, diag, is_format_keyword) {}
 
-  std::optional<SkelFile> run() {
-    SkelFile file;
-    file.path = path_;
+  bool read(SkelFile& file) {
     std::vector<int> open;  // indices of the joints whose '}' is still to come
     while (true) {
       const Token& t = tokens_[pos_];
@@ -68,57 +76,34 @@ class Parser {
         ++pos_;
         continue;
       }
-      if (t.kind == TokenKind::kOpenBrace) {
-        return fail(t, open.empty() ? "expected a joint keyword such as 'balljoint', found '{'"
-                                    : "expected a keyword, a joint or '}', found '{'");
-      }
       JointType type;
       if (joint_type_from_word(t.text, type)) {
-        if (!open_joint(file, type, open.empty() ? -1 : open.back())) return std::nullopt;
+        if (!open_joint(file, type, open.empty() ? -1 : open.back())) return false;
         open.push_back(static_cast<int>(file.joints.size()) - 1);
         continue;
       }
-      if (is_known_property(t.text)) {
-        if (open.empty()) return fail(t, "expected a joint keyword such as 'balljoint', found property " + describe(t) + " outside any joint");
-        if (!read_property(file.joints[open.back()])) return std::nullopt;
+      if (open.empty()) {
+        if (is_known_property(t.text)) {
+          return fail(t, "expected a joint keyword such as 'balljoint', found property " + describe(t) +
+                             " outside any joint");
+        }
+        if (!skip_unknown_or_fail("a joint keyword such as 'balljoint'", "")) return false;
         continue;
       }
-      double number;
-      if (parse_number(t.text, number) != NumberParse::kNotANumber) {
-        // Unknown keywords take their numbers with them, so a stray number
-        // means a keyword got more than it takes.
-        return fail(t, open.empty() ? "expected a joint keyword such as 'balljoint', found number " + describe(t)
-                                    : "expected a keyword, a joint or '}', found number " + describe(t) +
-                                          " (too many numbers after the previous keyword?)");
+      if (is_known_property(t.text)) {
+        if (!read_property(file.joints[open.back()])) return false;
+        continue;
       }
-      if (!skip_unknown()) return std::nullopt;
+      if (!skip_unknown_or_fail("a keyword, a joint or '}'")) return false;
     }
     if (file.joints.empty()) {
       return fail(tokens_[pos_], "expected at least one joint ('balljoint NAME { ... }'), found none");
     }
-    return file;
+    return true;
   }
 
  private:
-  std::optional<SkelFile> fail(const Token& t, std::string message) {
-    diag_.error(path_, t.loc, std::move(message));
-    return std::nullopt;
-  }
-  bool fail_bool(const Token& t, std::string message) {
-    diag_.error(path_, t.loc, std::move(message));
-    return false;
-  }
-
   static std::string label(const JointNode& j) { return j.name.empty() ? "(unnamed)" : "'" + j.name + "'"; }
-
-  static bool is_known_property(std::string_view w) {
-    if (w == "offset" || w == "boxmin" || w == "boxmax" || w == "pose" || w == "activateDOF" || w == "orient")
-      return true;
-    for (const char* k : kLimitKeywords) {
-      if (w == k) return true;
-    }
-    return false;
-  }
 
   // `TYPE [NAME] {`
   bool open_joint(SkelFile& file, JointType type, int parent) {
@@ -126,18 +111,12 @@ class Parser {
     node.type = type;
     node.loc = tokens_[pos_].loc;
     node.parent = parent;
-    const std::string keyword = joint_type_keyword(type);
     ++pos_;
     if (tokens_[pos_].kind == TokenKind::kWord) {
       node.name = std::string(tokens_[pos_].text);
       ++pos_;
     }
-    const Token& brace = tokens_[pos_];
-    if (brace.kind != TokenKind::kOpenBrace) {
-      return fail_bool(brace, "expected '{' after '" + keyword + (node.name.empty() ? "" : " " + node.name) +
-                                  "', found " + describe(brace));
-    }
-    ++pos_;
+    if (!expect_open_brace(0, joint_type_keyword(type), node.name)) return false;
     file.joints.push_back(std::move(node));
     return true;
   }
@@ -149,21 +128,14 @@ class Parser {
       const Token& t = tokens_[pos_ + 1 + i];
       if (t.kind != TokenKind::kWord) {
         // The message is built only on failure: this loop reads every number of a file.
-        return fail_bool(t, "expected " + std::string(what) + " after '" + std::string(key.text) + "' (" +
-                                std::to_string(count) + " numbers), " +
-                                (count > 1 ? "number " + std::to_string(i + 1) + " missing: " : "") + "found " +
-                                describe(t));
+        return fail(t, "expected " + std::string(what) + " after '" + std::string(key.text) + "' (" +
+                           std::to_string(count) + " numbers), " +
+                           (count > 1 ? "number " + std::to_string(i + 1) + " missing: " : "") + "found " +
+                           describe(t));
       }
-      switch (parse_number(t.text, out[i])) {
-        case NumberParse::kOk: break;
-        case NumberParse::kNotFinite:
-          return fail_bool(t, "expected a finite number as the " + ordinal(i) + " value of '" +
-                                  std::string(key.text) + "', found " + describe(t) +
-                                  " (NaN, infinity and overflowing values are not allowed)");
-        case NumberParse::kNotANumber:
-          return fail_bool(t, "expected a number as the " + ordinal(i) + " value of '" + std::string(key.text) +
-                                  "', found " + describe(t));
-      }
+      const NumberParse result = parse_number(t.text, out[i]);
+      if (result != NumberParse::kOk)
+        return number_error(t, result, "the " + ordinal(i) + " value of '" + std::string(key.text) + "'");
     }
     pos_ += 1 + count;
     return true;
@@ -171,8 +143,8 @@ class Parser {
 
   void warn_repeat(const Token& key, bool given, SourceLoc first) {
     if (given) {
-      diag_.warn(path_, key.loc, "'" + std::string(key.text) + "' given twice in one joint (first at " +
-                                      loc_text(first) + "); keeping the last value");
+      warn(key.loc, "'" + std::string(key.text) + "' given twice in one joint (first at " + loc_text(first) +
+                        "); keeping the last value");
     }
   }
 
@@ -210,8 +182,8 @@ class Parser {
           }
         }
       }
-      return fail_bool(t, "expected RotX, RotY, RotZ, TransX, TransY or TransZ after 'activateDOF', found " +
-                              describe(t));
+      return fail(t, "expected RotX, RotY, RotZ, TransX, TransY or TransZ after 'activateDOF', found " +
+                         describe(t));
     }
     for (int d = 0; d < kDofCount; ++d) {
       if (w == kLimitKeywords[d]) {
@@ -222,22 +194,8 @@ class Parser {
         return true;
       }
     }
-    return fail_bool(key, "internal: unhandled keyword");
+    return fail(key, "internal: unhandled keyword");
   }
-
-  // An unknown word: a keyword from another tool. Skip it with the numbers
-  // after it; if it opens a block (`word {` or `word name {`), skip the block.
-  bool skip_unknown() {
-    return skip_unknown_keyword(tokens_, pos_, path_, diag_, [](std::string_view w) {
-      JointType ignored;
-      return is_known_property(w) || joint_type_from_word(w, ignored);
-    });
-  }
-
-  const std::vector<Token>& tokens_;
-  const std::string& path_;
-  Diagnostics& diag_;
-  size_t pos_ = 0;
 };
 
 }  // namespace
@@ -254,22 +212,11 @@ const char* joint_type_keyword(JointType type) {
 }
 
 std::optional<SkelFile> parse_skel(std::string_view text, const std::string& path, Diagnostics& diag) {
-  const std::vector<Token> tokens = tokenize(text, path, diag);
-  if (!check_file_kind(tokens, text, FileKind::kSkeleton, path, diag)) return std::nullopt;
-  return Parser(tokens, path, diag).run();
-}
-
-bool read_text_file(const std::string& path, std::string& out, Diagnostics& diag, size_t max_bytes) {
-  std::optional<InputFile> file = InputFile::open(path, diag);
-  return file && file->read_all(out, diag, max_bytes);
+  return parse_tokens<Parser, SkelFile>(text, path, FileKind::kSkeleton, diag);
 }
 
 std::optional<SkelFile> parse_skel_file(const std::string& path, Diagnostics& diag) {
-  std::string text;
-  if (!read_text_file(path, text, diag)) return std::nullopt;
-  std::optional<SkelFile> file = parse_skel(text, path, diag);
-  if (file) file->source_hash = fnv1a64(text);
-  return file;
+  return parse_text_file(path, diag, parse_skel);
 }
 
 }  // namespace skel

@@ -9,8 +9,7 @@
 #include <glm/gtc/matrix_inverse.hpp>
 #include <glm/mat3x3.hpp>
 
-#include "skel/skel_parser.h"
-#include "skel/text_lexer.h"
+#include "skel/parser_support.h"
 
 namespace skel {
 namespace {
@@ -46,23 +45,20 @@ struct MaxIndex {
 
 // The parser proper: a cursor over the tokens. Blocks nest at most two deep
 // (bindings/matrix, material), each read by its own loop, so nothing recurses.
-class Parser {
+class Parser : TokenParser {
  public:
   Parser(const std::vector<Token>& tokens, const std::string& path, Diagnostics& diag)
-      : tokens_(tokens), path_(path), diag_(diag) {}
+      : TokenParser(tokens, path, diag, is_format_keyword) {}
 
-  std::optional<SkinMesh> run() {
-    SkinMesh mesh;
-    mesh.path = path_;
+  bool read(SkinMesh& mesh) {
     while (true) {
       const Token& t = tokens_[pos_];
       if (t.kind == TokenKind::kEnd) break;
-      double number;
-      const bool is_number = t.kind == TokenKind::kWord && parse_number(t.text, number) != NumberParse::kNotANumber;
+      const bool number = is_number(t);
       const std::string_view w = t.text;
-      if (t.kind != TokenKind::kWord || is_number || w == "matrix" || w == "texture") {
+      if (t.kind != TokenKind::kWord || number || w == "matrix" || w == "texture") {
         return fail(t, "expected a block (positions, normals, texcoords, skinweights, triangles, bindings or "
-                       "material), found " + std::string(is_number ? "number " : "") + describe(t) +
+                       "material), found " + std::string(number ? "number " : "") + describe(t) +
                            (w == "matrix" ? " outside a 'bindings' block" : w == "texture" ? " outside a 'material' block" : ""));
       }
       bool ok = true;
@@ -74,70 +70,44 @@ class Parser {
       else if (w == "bindings") ok = read_bindings(mesh);
       else if (w == "material") ok = read_material(mesh);
       else ok = skip_unknown();
-      if (!ok) return std::nullopt;
+      if (!ok) return false;
     }
-    if (!check_whole_file(mesh)) return std::nullopt;
+    if (!check_whole_file(mesh)) return false;
     mesh.bindings_loc = bindings_.loc;
-    return mesh;
+    return true;
   }
 
  private:
   static constexpr const char* kXyz[] = {"x", "y", "z"};
   static constexpr const char* kUv[] = {"u", "v"};
 
-  std::optional<SkinMesh> fail(const Token& t, std::string message) {
-    diag_.error(path_, t.loc, std::move(message));
-    return std::nullopt;
-  }
-  bool fail_bool(SourceLoc loc, std::string message) {
-    diag_.error(path_, loc, std::move(message));
-    return false;
-  }
-  bool fail_bool(const Token& t, std::string message) { return fail_bool(t.loc, std::move(message)); }
-
-  // One number token as `what`; false with an error if it is not a finite number.
-  bool read_number(const Token& t, double& out, const std::string& what) {
-    if (t.kind == TokenKind::kWord) {
-      switch (parse_number(t.text, out)) {
-        case NumberParse::kOk: return true;
-        case NumberParse::kNotFinite:
-          return fail_bool(t, "expected a finite number as " + what + ", found " + describe(t) +
-                                  " (NaN, infinity and overflowing values are not allowed)");
-        case NumberParse::kNotANumber: break;
-      }
-    }
-    return fail_bool(t, "expected a number as " + what + ", found " + describe(t));
-  }
-
   // An index token (a triangle's vertex, an attachment's joint): a whole number in [0, INT_MAX].
   bool read_index(const Token& t, int& out, const std::string& what) {
     double v;
     if (!read_number(t, v, what)) return false;
-    if (v < 0) return fail_bool(t, "expected " + what + " >= 0, found " + describe(t));
-    if (!is_whole(v)) return fail_bool(t, "expected a whole number as " + what + ", found " + describe(t));
-    if (v > INT_MAX) return fail_bool(t, "expected " + what + " below 2147483648, found " + describe(t));
+    if (v < 0) return fail(t, "expected " + what + " >= 0, found " + describe(t));
+    if (!is_whole(v)) return fail(t, "expected a whole number as " + what + ", found " + describe(t));
+    if (v > INT_MAX) return fail(t, "expected " + what + " below 2147483648, found " + describe(t));
     out = static_cast<int>(v);
     return true;
   }
 
-  // `KEYWORD COUNT {` at pos_: records the block (warning if it came
-  // before) and consumes the three tokens. COUNT is checked later against
+  // `KEYWORD COUNT {` at pos_: consumes the three tokens and records the
+  // block (warning if it came before). COUNT is checked later against
   // what the block holds, never used to size anything.
   bool open_block(BlockInfo& info, double& declared) {
     const Token& key = tokens_[pos_];
     const Token& count = tokens_[pos_ + 1];
     const std::string what = "the count after '" + std::string(key.text) + "'";
     if (!read_number(count, declared, what)) return false;
-    if (!is_whole(declared)) return fail_bool(count, "expected a whole number >= 0 as " + what + ", found " + describe(count));
-    const std::string label = "'" + std::string(key.text) + " " + std::string(count.text) + "'";
-    const Token& brace = tokens_[pos_ + 2];
-    if (brace.kind != TokenKind::kOpenBrace) return fail_bool(brace, "expected '{' after " + label + ", found " + describe(brace));
+    if (!is_whole(declared)) return fail(count, "expected a whole number >= 0 as " + what + ", found " + describe(count));
+    if (!expect_open_brace(2, key.text, count.text)) return false;
     if (info.given) {
-      diag_.warn(path_, key.loc, "'" + std::string(key.text) + "' block given twice (first at " + loc_text(info.loc) +
-                                     "); keeping the last");
+      warn(key.loc, "'" + std::string(key.text) + "' block given twice (first at " + loc_text(info.loc) +
+                        "); keeping the last");
     }
+    const std::string label = "'" + std::string(key.text) + " " + std::string(count.text) + "'";
     info = {true, key.loc, label, std::string(count.text)};
-    pos_ += 3;
     return true;
   }
 
@@ -154,14 +124,14 @@ class Parser {
     }
     error = true;
     if (t.kind == TokenKind::kEnd) {
-      return fail_bool(t, "expected '}' to close the " + info.label + " block opened at " + loc_text(info.loc) + " (" +
-                              count_of(read, one, many) + " read), found end of file");
+      return fail(t, "expected '}' to close the " + info.label + " block opened at " + loc_text(info.loc) + " (" +
+                         count_of(read, one, many) + " read), found end of file");
     }
     if (t.kind == TokenKind::kWord && is_format_keyword(t.text)) {
-      return fail_bool(t, "expected " + item + " or '}', found " + describe(t) + " inside the " + info.label +
-                              " block opened at " + loc_text(info.loc) + " (missing '}'?)");
+      return fail(t, "expected " + item + " or '}', found " + describe(t) + " inside the " + info.label +
+                         " block opened at " + loc_text(info.loc) + " (missing '}'?)");
     }
-    if (t.kind == TokenKind::kOpenBrace) return fail_bool(t, "expected " + item + " or '}', found '{'");
+    if (t.kind == TokenKind::kOpenBrace) return fail(t, "expected " + item + " or '}', found '{'");
     error = false;
     return false;
   }
@@ -170,7 +140,7 @@ class Parser {
   // it held what it declared.
   bool check_count(const BlockInfo& info, double declared, size_t read, const char* one, const char* many) {
     if (static_cast<double>(read) == declared) return true;
-    return fail_bool(info.loc, "the " + info.label + " block holds " + count_of(read, one, many) + ", not " + info.count);
+    return fail(info.loc, "the " + info.label + " block holds " + count_of(read, one, many) + ", not " + info.count);
   }
 
   // `positions N { x y z ... }`, `normals`, `texcoords`: D numbers per item.
@@ -194,7 +164,7 @@ class Parser {
         if (!read_number(tokens_[pos_ + c], v[c], "the " + std::string(component[c]) + " of " + which)) return false;
       }
       if (normal && v == glm::vec<D, double>(0)) {
-        return fail_bool(tokens_[pos_], "expected a non-zero normal as " + which + ", found 0 0 0");
+        return fail(tokens_[pos_], "expected a non-zero normal as " + which + ", found 0 0 0");
       }
       items.push_back(v);
       pos_ += D;
@@ -224,8 +194,8 @@ class Parser {
       double k;
       if (!read_number(k_token, k, "the number of attachments of " + which)) return false;
       if (!is_whole(k)) {
-        return fail_bool(k_token, "expected a whole number >= 0 as the number of attachments of " + which + ", found " +
-                                      describe(k_token));
+        return fail(k_token, "expected a whole number >= 0 as the number of attachments of " + which + ", found " +
+                                 describe(k_token));
       }
       ++pos_;
       double sum = 0;
@@ -239,8 +209,8 @@ class Parser {
         double weight;
         if (!read_number(weight_token, weight, "the weight of " + attachment)) return false;
         if (weight < 0) {
-          return fail_bool(weight_token, "expected a weight >= 0 as the weight of " + attachment + ", found " +
-                                             describe(weight_token));
+          return fail(weight_token, "expected a weight >= 0 as the weight of " + attachment + ", found " +
+                                        describe(weight_token));
         }
         if (joint > max_joint.value) max_joint = {joint, joint_token.loc, attachment};
         influences.push_back({joint, static_cast<float>(weight)});
@@ -248,21 +218,21 @@ class Parser {
         pos_ += 2;
       }
       if (!(sum > 0)) {
-        return fail_bool(k_token, "expected weights that sum to 1 for " + which + ", found " +
-                                      (k == 0 ? std::string("no attachments") : std::string("weights that sum to 0")) +
-                                      " (a vertex must follow at least one joint)");
+        return fail(k_token, "expected weights that sum to 1 for " + which + ", found " +
+                                 (k == 0 ? std::string("no attachments") : std::string("weights that sum to 0")) +
+                                 " (a vertex must follow at least one joint)");
       }
       if (std::fabs(sum - 1) > 1e-4) ++off;
       for (size_t i = first; i < influences.size(); ++i) {
         influences[i].weight = static_cast<float>(influences[i].weight / sum);
       }
-      if (influences.size() > INT_MAX) return fail_bool(k_token, "expected at most 2147483647 attachments in all");
+      if (influences.size() > INT_MAX) return fail(k_token, "expected at most 2147483647 attachments in all");
       begin.push_back(static_cast<int>(influences.size()));
     }
     if (!check_count(weights_, declared, begin.size() - 1, "vertex", "vertices")) return false;
     if (off > 0) {
-      diag_.warn(path_, weights_.loc, "the weights of " + count_of(off, "vertex", "vertices") +
-                                          " do not sum to 1 (within 1e-4); normalized them");
+      warn(weights_.loc, "the weights of " + count_of(off, "vertex", "vertices") +
+                             " do not sum to 1 (within 1e-4); normalized them");
     }
     mesh.influence_begin = std::move(begin);
     mesh.influences = std::move(influences);
@@ -310,18 +280,11 @@ class Parser {
       if (!is_matrix && at_close(bindings_, bindings.size(), "matrix", "matrices", item, error)) break;
       if (error) return false;
       if (!is_matrix) {
-        double ignored;
-        if (parse_number(t.text, ignored) != NumberParse::kNotANumber) {
-          return fail_bool(t, "expected " + item + " or '}', found number " + describe(t) +
-                                  " (too many numbers in the previous matrix?)");
-        }
-        if (!skip_unknown()) return false;
+        if (!skip_unknown_or_fail(item + " or '}'", "too many numbers in the previous matrix?")) return false;
         continue;
       }
       const std::string which = "matrix " + std::to_string(bindings.size());
-      const Token& brace = tokens_[pos_ + 1];
-      if (brace.kind != TokenKind::kOpenBrace) return fail_bool(brace, "expected '{' after 'matrix', found " + describe(brace));
-      pos_ += 2;
+      if (!expect_open_brace(1, "matrix")) return false;
       glm::dmat4 b(1.0);
       static const char* kRow[] = {"a (x axis)", "b (y axis)", "c (z axis)", "d (origin)"};
       for (int i = 0; i < 12; ++i) {
@@ -331,15 +294,15 @@ class Parser {
       pos_ += 12;
       const Token& close = tokens_[pos_];
       if (close.kind != TokenKind::kCloseBrace) {
-        return fail_bool(close, "expected '}' after the 12 numbers of " + which + " opened at " + loc_text(t.loc) +
-                                    ", found " + describe(close));
+        return fail(close, "expected '}' after the 12 numbers of " + which + " opened at " + loc_text(t.loc) +
+                               ", found " + describe(close));
       }
       ++pos_;
       const double det = glm::determinant(b);
       if (!(std::fabs(det) > 1e-12)) {
         char buf[32];
         std::snprintf(buf, sizeof buf, "%.3g", det);
-        return fail_bool(t, "expected an invertible bind matrix as " + which + ", found one with determinant " + buf);
+        return fail(t, "expected an invertible bind matrix as " + which + ", found one with determinant " + buf);
       }
       bindings.push_back(b);
     }
@@ -352,15 +315,13 @@ class Parser {
   bool read_material(SkinMesh& mesh) {
     const Token& key = tokens_[pos_];
     const Token& name = tokens_[pos_ + 1];
-    if (name.kind != TokenKind::kWord) return fail_bool(name, "expected a material name after 'material', found " + describe(name));
-    const Token& brace = tokens_[pos_ + 2];
+    if (name.kind != TokenKind::kWord) return fail(name, "expected a material name after 'material', found " + describe(name));
+    if (!expect_open_brace(2, "material", name.text)) return false;
     const std::string label = "'material " + std::string(name.text) + "'";
-    if (brace.kind != TokenKind::kOpenBrace) return fail_bool(brace, "expected '{' after " + label + ", found " + describe(brace));
     if (material_.given) {
-      diag_.warn(path_, key.loc, "'material' block given twice (first at " + loc_text(material_.loc) + "); keeping the last");
+      warn(key.loc, "'material' block given twice (first at " + loc_text(material_.loc) + "); keeping the last");
     }
     material_ = {true, key.loc, label, {}};
-    pos_ += 3;
     std::string texture;
     SourceLoc texture_loc;
     while (true) {
@@ -370,24 +331,23 @@ class Parser {
         break;
       }
       if (t.kind == TokenKind::kEnd) {
-        return fail_bool(t, "expected '}' to close the " + label + " block opened at " + loc_text(key.loc) +
-                                ", found end of file");
+        return fail(t, "expected '}' to close the " + label + " block opened at " + loc_text(key.loc) +
+                           ", found end of file");
       }
-      double ignored;
-      if (t.kind == TokenKind::kOpenBrace || parse_number(t.text, ignored) != NumberParse::kNotANumber ||
+      if (t.kind == TokenKind::kOpenBrace || is_number(t) ||
           (is_format_keyword(t.text) && t.text != "texture")) {
-        return fail_bool(t, "expected 'texture' or '}' in the " + label + " block opened at " + loc_text(key.loc) +
-                                ", found " + describe(t) + (t.kind == TokenKind::kWord && is_format_keyword(t.text) ? " (missing '}'?)" : ""));
+        return fail(t, "expected 'texture' or '}' in the " + label + " block opened at " + loc_text(key.loc) +
+                           ", found " + describe(t) + (t.kind == TokenKind::kWord && is_format_keyword(t.text) ? " (missing '}'?)" : ""));
       }
       if (t.text != "texture") {
         if (!skip_unknown()) return false;
         continue;
       }
       const Token& file = tokens_[pos_ + 1];
-      if (file.kind != TokenKind::kWord) return fail_bool(file, "expected a file name after 'texture', found " + describe(file));
+      if (file.kind != TokenKind::kWord) return fail(file, "expected a file name after 'texture', found " + describe(file));
       if (!texture.empty()) {
-        diag_.warn(path_, t.loc, "'texture' given twice in one material (first at " + loc_text(texture_loc) +
-                                     "); keeping the last");
+        warn(t.loc, "'texture' given twice in one material (first at " + loc_text(texture_loc) +
+                      "); keeping the last");
       }
       texture = std::string(file.text);
       texture_loc = t.loc;
@@ -412,43 +372,34 @@ class Parser {
                               Required{weights_, "skinweights"}, Required{triangles_, "triangles"},
                               Required{bindings_, "bindings"}}) {
       if (!r.info.given) {
-        return fail_bool(end, std::string("expected a '") + r.name + " N { ... }' block, found end of file without one");
+        return fail(end, std::string("expected a '") + r.name + " N { ... }' block, found end of file without one");
       }
     }
     const size_t n = mesh.positions.size();
-    if (n > INT_MAX) return fail_bool(positions_.loc, "expected at most 2147483647 vertices");
+    if (n > INT_MAX) return fail(positions_.loc, "expected at most 2147483647 vertices");
     struct PerVertex { const BlockInfo& info; size_t count; const char* one; const char* many; };
     for (const PerVertex& b : {PerVertex{normals_, mesh.normals.size(), "normal", "normals"},
                                PerVertex{texcoords_, mesh.texcoords.size(), "texture coordinate", "texture coordinates"},
                                PerVertex{weights_, mesh.influence_begin.size() - 1, "vertex", "vertices"}}) {
       if (b.info.given && b.count != n) {
-        return fail_bool(b.info.loc, "the " + b.info.label + " block holds " + count_of(b.count, b.one, b.many) +
-                                         " but the " + positions_.label + " block at " + loc_text(positions_.loc) +
-                                         " holds " + count_of(n, "vertex", "vertices") + ": expected one per vertex");
+        return fail(b.info.loc, "the " + b.info.label + " block holds " + count_of(b.count, b.one, b.many) +
+                                    " but the " + positions_.label + " block at " + loc_text(positions_.loc) +
+                                    " holds " + count_of(n, "vertex", "vertices") + ": expected one per vertex");
       }
     }
     if (max_vertex_.value >= static_cast<long long>(n)) {
-      return fail_bool(max_vertex_.loc, "expected a vertex index below " + std::to_string(n) + " (the " +
-                                            positions_.label + " block at " + loc_text(positions_.loc) + ") in " +
-                                            max_vertex_.where + ", found " + std::to_string(max_vertex_.value));
+      return fail(max_vertex_.loc, "expected a vertex index below " + std::to_string(n) + " (the " +
+                                       positions_.label + " block at " + loc_text(positions_.loc) + ") in " +
+                                       max_vertex_.where + ", found " + std::to_string(max_vertex_.value));
     }
     if (max_joint_.value >= static_cast<long long>(mesh.bindings.size())) {
-      return fail_bool(max_joint_.loc, "expected a joint index below " + std::to_string(mesh.bindings.size()) +
-                                           " (the " + bindings_.label + " block at " + loc_text(bindings_.loc) +
-                                           ") in " + max_joint_.where + ", found " + std::to_string(max_joint_.value));
+      return fail(max_joint_.loc, "expected a joint index below " + std::to_string(mesh.bindings.size()) +
+                                      " (the " + bindings_.label + " block at " + loc_text(bindings_.loc) +
+                                      ") in " + max_joint_.where + ", found " + std::to_string(max_joint_.value));
     }
     return true;
   }
 
-  // An unknown word: a keyword from another tool, skipped with its numbers or its block.
-  bool skip_unknown() {
-    return skip_unknown_keyword(tokens_, pos_, path_, diag_, [](std::string_view w) { return is_format_keyword(w); });
-  }
-
-  const std::vector<Token>& tokens_;
-  const std::string& path_;
-  Diagnostics& diag_;
-  size_t pos_ = 0;
   BlockInfo positions_, normals_, texcoords_, weights_, triangles_, bindings_, material_;
   MaxIndex max_vertex_, max_joint_;
 };
@@ -456,9 +407,7 @@ class Parser {
 }  // namespace
 
 std::optional<SkinMesh> parse_skin(std::string_view text, const std::string& path, Diagnostics& diag) {
-  const std::vector<Token> tokens = tokenize(text, path, diag);
-  if (!check_file_kind(tokens, text, FileKind::kSkin, path, diag)) return std::nullopt;
-  return Parser(tokens, path, diag).run();
+  return parse_tokens<Parser, SkinMesh>(text, path, FileKind::kSkin, diag);
 }
 
 std::optional<SkinMesh> load_skin(const std::string& path, const LoadOptions& options, Diagnostics& diag) {

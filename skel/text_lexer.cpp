@@ -1,3 +1,4 @@
+// The tokenizer, the number grammar and the file-kind check of the text formats.
 #include "skel/text_lexer.h"
 
 #include <charconv>
@@ -135,47 +136,6 @@ NumberParse parse_number(std::string_view w, double& out) {
 }
 
 std::string loc_text(SourceLoc loc) { return std::to_string(loc.line) + ":" + std::to_string(loc.column); }
-
-bool skip_unknown_keyword(const std::vector<Token>& tokens, size_t& pos, const std::string& path, Diagnostics& diag,
-                          const std::function<bool(std::string_view)>& is_keyword) {
-  const Token& key = tokens[pos];
-  size_t p = pos + 1;
-  double ignored;
-  int numbers = 0;
-  while (tokens[p].kind == TokenKind::kWord && parse_number(tokens[p].text, ignored) != NumberParse::kNotANumber) {
-    ++p;
-    ++numbers;
-  }
-  size_t brace = p;
-  if (numbers == 0 && tokens[p].kind == TokenKind::kWord && tokens[p + 1].kind == TokenKind::kOpenBrace &&
-      !is_keyword(tokens[p].text)) {
-    brace = p + 1;
-  }
-  if (tokens[brace].kind == TokenKind::kOpenBrace) {
-    int depth = 0;
-    size_t q = brace;
-    do {
-      if (tokens[q].kind == TokenKind::kEnd) {
-        diag.error(path, tokens[q].loc, "expected '}' to close block " + describe(key) + " opened at " +
-                                            loc_text(tokens[brace].loc) + ", found end of file");
-        return false;
-      }
-      if (tokens[q].kind == TokenKind::kOpenBrace) ++depth;
-      if (tokens[q].kind == TokenKind::kCloseBrace) --depth;
-      ++q;
-    } while (depth > 0);
-    diag.warn(path, key.loc, "unknown keyword " + describe(key) + " opens a block; skipped the block up to " +
-                                 loc_text(tokens[q - 1].loc));
-    pos = q;
-    return true;
-  }
-  diag.warn(path, key.loc, "unknown keyword " + describe(key) + " skipped" +
-                               (numbers ? " with the " + std::to_string(numbers) + " number" + (numbers > 1 ? "s" : "") +
-                                              " after it"
-                                        : ""));
-  pos = p;
-  return true;
-}
 
 FileKind sniff_file_kind(const std::vector<Token>& tokens) {
   if (tokens.empty() || tokens.front().kind != TokenKind::kWord) return FileKind::kUnknown;

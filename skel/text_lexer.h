@@ -1,7 +1,6 @@
 // Splits .skel/.anim text into words and braces, with source locations.
 #pragma once
 
-#include <functional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -31,13 +30,6 @@ enum class NumberParse { kOk, kNotANumber, kNotFinite };
 // `1e-3`). kNotFinite for `nan`, `inf` and values that overflow a double;
 // kNotANumber for any other word (hex included). Underflow reads as 0.
 NumberParse parse_number(std::string_view word, double& out);
-
-// Skips the unknown keyword at tokens[pos] (a keyword from another tool)
-// with the numbers after it, or with the block it opens (`word {`, or
-// `word name {` where `is_keyword(name)` is false), and warns at its place.
-// False, with an error in `diag`, if that block never closes.
-bool skip_unknown_keyword(const std::vector<Token>& tokens, size_t& pos, const std::string& path, Diagnostics& diag,
-                          const std::function<bool(std::string_view)>& is_keyword);
 
 // The text formats skelray reads, told apart by the word that opens them.
 enum class FileKind { kSkeleton, kSkin, kAnimation, kBvh, kUnknown };

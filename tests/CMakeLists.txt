@@ -13,6 +13,7 @@ function(skelray_test name source)
 endfunction()
 
 skelray_test(text_lexer_test skel/text_lexer_test.cpp)
+skelray_test(parser_support_test skel/parser_support_test.cpp)
 skelray_test(skel_parser_test skel/skel_parser_test.cpp)
 skelray_test(skeleton_test skel/skeleton_test.cpp)
 skelray_test(forward_kinematics_test skel/forward_kinematics_test.cpp)

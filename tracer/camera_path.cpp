@@ -10,7 +10,7 @@
 #include <glm/geometric.hpp>
 #include <nlohmann/json.hpp>
 
-#include "skel/skel_parser.h"
+#include "skel/input_file.h"
 
 namespace tracer {
 namespace {

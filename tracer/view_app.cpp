@@ -18,7 +18,7 @@
 #include <imgui.h>
 
 #include "skel/forward_kinematics.h"
-#include "skel/skel_parser.h"
+#include "skel/input_file.h"
 #include "tracer/image_output.h"
 
 namespace tracer {

@@ -9,7 +9,7 @@
 
 #include "skel/animation.h"
 #include "skel/forward_kinematics.h"
-#include "skel/skel_parser.h"
+#include "skel/input_file.h"
 #include "tracer/camera_path.h"
 #include "tracer/view_script.h"
 

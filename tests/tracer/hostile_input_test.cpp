@@ -18,7 +18,7 @@
 #include <sys/stat.h>
 #include <sys/types.h>
 
-#include "skel/skel_parser.h"
+#include "skel/input_file.h"
 #include "tests/test_support.h"
 
 namespace {
