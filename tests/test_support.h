@@ -1,5 +1,6 @@
 // Helpers shared by the test programs: sample data paths, diagnostics as
-// text, temporary folders, whole-file reads and writes, images read back.
+// text, temporary folders, small disks that fill up, whole-file reads and
+// writes, images read back.
 #ifndef SKELRAY_TESTS_TEST_SUPPORT_H_
 #define SKELRAY_TESTS_TEST_SUPPORT_H_
 
@@ -27,6 +28,7 @@
 
 #include <OpenImageIO/imageio.h>
 #include <glm/vec3.hpp>
+#include <sys/mount.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -81,6 +83,26 @@ class TempDir {
 
  private:
   std::filesystem::path path_;
+};
+
+// A small tmpfs at `dir` for the length of a test: a disk that fills up.
+// Mounting needs root (CI runs as root); elsewhere the test is skipped.
+class SmallDisk {
+ public:
+  SmallDisk(const std::string& dir, size_t bytes) : dir_(dir) {
+    const std::string options = "size=" + std::to_string(bytes);
+    mounted_ = ::mount("tmpfs", dir.c_str(), "tmpfs", 0, options.c_str()) == 0;
+  }
+  ~SmallDisk() {
+    if (mounted_) ::umount2(dir_.c_str(), MNT_DETACH);
+  }
+  SmallDisk(const SmallDisk&) = delete;
+  SmallDisk& operator=(const SmallDisk&) = delete;
+  bool mounted() const { return mounted_; }
+
+ private:
+  std::string dir_;
+  bool mounted_ = false;
 };
 
 // The whole content of the file at `path` (empty if it cannot be read).

@@ -90,8 +90,14 @@ AtomicFile::AtomicFile(std::string target) : target_(std::move(target)) {
 }
 
 AtomicFile::~AtomicFile() {
+  if (!committed_) discard();
+}
+
+void AtomicFile::discard() {
   if (fd_ >= 0) ::close(fd_);
-  if (!committed_ && !temp_path_.empty()) ::unlink(temp_path_.c_str());
+  fd_ = -1;
+  if (!temp_path_.empty()) ::unlink(temp_path_.c_str());
+  temp_path_.clear();
 }
 
 void AtomicFile::fail(const std::string& why) {
@@ -133,7 +139,10 @@ int64_t AtomicFile::size() const {
 }
 
 std::string AtomicFile::commit() {
-  if (!ok()) return error_;
+  if (!ok()) {
+    discard();
+    return error_;
+  }
   // Data first: on file systems that allocate late (ext4, XFS, NFS) a full
   // disk shows only here, and a rename before the data is durable could
   // leave an empty file after a crash.
@@ -158,9 +167,12 @@ std::string AtomicFile::commit() {
   const int fd = fd_;
   fd_ = -1;
   if (::close(fd) != 0) fail(errno_text(errno));
-  if (!ok()) return error_;
-  if (::rename(temp_path_.c_str(), target_.c_str()) != 0) {
+  if (ok() && ::rename(temp_path_.c_str(), target_.c_str()) != 0)
     error_ = "cannot rename the finished file to '" + target_ + "': " + errno_text(errno);
+  if (!ok()) {
+    // Removed now, not when this object goes, so that a failed commit
+    // leaves nothing behind however long its caller keeps the object.
+    discard();
     return error_;
   }
   committed_ = true;

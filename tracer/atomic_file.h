@@ -41,10 +41,13 @@ class AtomicFile {
   void fail(const std::string& why);
 
   // Syncs, closes and renames the file over the target. "" or why not (the
-  // temporary file is then removed and the target left as it was).
+  // temporary file is then already removed and the target left as it was).
   std::string commit();
 
  private:
+  // Closes and removes the temporary file.
+  void discard();
+
   std::string target_;
   std::string temp_path_;  // "" while the file is unnamed (O_TMPFILE)
   int fd_ = -1;

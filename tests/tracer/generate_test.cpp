@@ -4,7 +4,8 @@
 // limits, boxes with volume and children at their ends, a 200,000-joint chain
 // (no recursion anywhere), invalid options one block each, and the command:
 // a loadable file, bad options (exit 2, nothing written), a failed write
-// (exit 1, no temporary file left).
+// (exit 1, no temporary file left: a missing folder, a folder in the way, a
+// full disk, a file size limit).
 #include "tracer/generate.h"
 
 #include <gtest/gtest.h>
@@ -295,6 +296,23 @@ TEST(GenerateCommand, AFailedWriteExitsOneAndLeavesNoTemporaryFile) {
     EXPECT_EQ(out.entries(), std::set<std::string>{"folder.skel"});
     EXPECT_TRUE(std::filesystem::is_directory(out.file("folder.skel")));
   }
+}
+
+// A disk that fills while the text is written: the system's reason, the
+// old file kept and no temporary file left.
+TEST(GenerateCommand, AFullDiskKeepsTheOldFileAndLeavesNoTemporaryFile) {
+  TempDir out("generate_test_out_"), logs("generate_test_logs_");
+  constexpr size_t kDisk = 64 << 10;
+  ASSERT_GT(generate("tree", 20000).size(), 2 * kDisk) << "the text must not fit";
+  test_support::SmallDisk disk(out.path().string(), kDisk);
+  if (!disk.mounted()) GTEST_SKIP() << "cannot mount a tmpfs here (needs root)";
+  const std::string file = out.file("g.skel");
+  test_support::write_bytes(file, "old");
+  const RunResult r = run_skelray({"generate", "--joints", "20000", "-o", file}, logs);
+  EXPECT_EQ(r.exit_code, kExitFailure) << r.err;
+  EXPECT_EQ(r.err, "skelray generate: error: cannot write '" + file + "': No space left on device\n");
+  EXPECT_EQ(out.entries(), std::set<std::string>{"g.skel"});
+  EXPECT_EQ(test_support::file_bytes(file), "old");
 }
 
 TEST(GenerateCommand, AWriteCutShortRemovesTheTemporaryFileAndKeepsTheOldOne) {

@@ -1,5 +1,6 @@
 // Tests that no write loses data: every write checked (full disks, file size
-// limits), temporary files created exclusively under names nobody can plant,
+// limits), temporary files created exclusively under names nobody can plant
+// and removed when a write or its rename fails (a contact sheet's included),
 // resumed sequences that render broken frames again, frames claimed by one
 // process at a time, and outputs refused where they would replace an input
 // or another output.
@@ -8,7 +9,6 @@
 #include <gtest/gtest.h>
 
 #include <fcntl.h>
-#include <sys/mount.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
@@ -38,6 +38,7 @@ using test_support::file_bytes;
 using test_support::quote;
 using test_support::RunResult;
 using test_support::run_skelray;
+using test_support::SmallDisk;
 using test_support::TempDir;
 using test_support::write_bytes;
 using tracer::kExitBadInput;
@@ -66,24 +67,6 @@ int frames_rendered(const std::string& err) {
   std::smatch m;
   return std::regex_search(err, m, std::regex("(\\d+) frames rendered")) ? std::stoi(m[1]) : -1;
 }
-
-// A small tmpfs at `dir` for the length of a test: a disk that fills up.
-// Mounting needs root (CI runs as root); elsewhere the test is skipped.
-class SmallDisk {
- public:
-  SmallDisk(const std::string& dir, size_t bytes) : dir_(dir) {
-    const std::string options = "size=" + std::to_string(bytes);
-    mounted_ = ::mount("tmpfs", dir.c_str(), "tmpfs", 0, options.c_str()) == 0;
-  }
-  ~SmallDisk() {
-    if (mounted_) ::umount2(dir_.c_str(), MNT_DETACH);
-  }
-  bool mounted() const { return mounted_; }
-
- private:
-  std::string dir_;
-  bool mounted_ = false;
-};
 
 // A child process that holds a write lock on `path` until killed; its pid.
 pid_t hold_lock_in_child(const std::string& path) {
@@ -144,6 +127,23 @@ TEST(AtomicFile, AnUncommittedFileLeavesNothingBehind) {
     f.write_at("abandoned", 9, 0);
   }
   EXPECT_TRUE(dir.entries().empty());
+}
+
+// A folder at the target makes the last step, the rename, fail (for root
+// too, who passes every permission check): commit says why, and has
+// already removed the temporary file it named for the rename.
+TEST(AtomicFile, ACommitWhoseRenameFailsHasRemovedItsTemporaryFile) {
+  TempDir dir("hostile_out_");
+  const std::string target = dir.file("c.bin");
+  tracer::AtomicFile f(target);
+  ASSERT_TRUE(f.ok()) << f.error();
+  ASSERT_TRUE(f.write_at("lost", 4, 0));
+  fs::create_directory(target);
+  write_bytes(dir.file("c.bin/kept"), "kept");
+  EXPECT_EQ(f.commit(), "cannot rename the finished file to '" + target + "': Is a directory");
+  EXPECT_FALSE(f.ok());
+  EXPECT_EQ(dir.entries(), std::set<std::string>{"c.bin"}) << "while the writer still exists";
+  EXPECT_EQ(file_bytes(dir.file("c.bin/kept")), "kept");
 }
 
 // Under a file size limit every format's writer fails part-way; the old
@@ -397,6 +397,23 @@ TEST(ContactSheet, NamedLikeOneOfTheFramesIsRefusedBeforeRendering) {
     EXPECT_NE(r.err.find("--contact-sheet '" + sheet + "' is frame "), std::string::npos) << r.err;
     EXPECT_EQ(dir.entries(), std::set<std::string>{"sub"}) << "something was written for " << sheet;
   }
+}
+
+// A contact sheet whose rename fails (a folder where it goes, found only
+// once the frames are rendered): an error, the frames and the folder kept,
+// and no temporary file left beside them.
+TEST(ContactSheet, ARenameThatFailsLeavesTheFramesAndNoTemporaryFile) {
+  TempDir dir("hostile_out_"), logs("hostile_logs_");
+  const std::string sheet = dir.file("sheet.png");
+  fs::create_directory(sheet);
+  write_bytes(dir.file("sheet.png/kept"), "kept");
+  const RunResult r = run_skelray(
+      render_args(dir.file("f.####.png"), 32, 18, {"--turntable", "2", "--contact-sheet", sheet}), logs);
+  EXPECT_EQ(r.exit_code, kExitFailure) << r.err;
+  EXPECT_EQ(r.err, "skelray render: error: cannot rename the finished file to '" + sheet + "': Is a directory\n");
+  EXPECT_EQ(dir.entries(), (std::set<std::string>{"f.0000.png", "f.0001.png", "sheet.png"}));
+  EXPECT_EQ(file_bytes(dir.file("sheet.png/kept")), "kept");
+  EXPECT_TRUE(reads_whole(dir.file("f.0001.png")));
 }
 
 TEST(Outputs, AnOutputThatWouldReplaceAnInputIsRefused) {
