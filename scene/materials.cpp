@@ -57,13 +57,13 @@ std::vector<Side> joint_sides(const skel::Skeleton& skeleton) {
   const size_t n = skeleton.joints.size();
   std::vector<Side> side(n, Side::kCentre);
   if (n == 0) return side;
-  // Placement is judged in the rest pose (every DOF at 0), so a tilted head
-  // or a twisted spine stays in the centre.
-  skel::Skeleton rest = skeleton;
-  for (skel::Joint& j : rest.joints)
-    for (skel::DofState& d : j.dofs) d.value = 0;
-  const std::vector<glm::dmat4> world = skel::world_from_joints(rest);
-  const skel::Bounds b = skel::skeleton_bounds(rest, world);
+  // Placement is judged with every DOF at 0 (not even the file's pose), so
+  // a tilted head or a twisted spine stays in the centre.
+  skel::Pose zero;
+  zero.root_offset = skeleton.joints[0].offset;
+  zero.dofs.assign(n, {});
+  const std::vector<glm::dmat4> world = skel::world_from_joints(skeleton, zero);
+  const skel::Bounds b = skel::skeleton_bounds(skeleton, world);
   const glm::dvec3 e = b.empty() ? glm::dvec3(1) : b.extent();
   const double tol = 0.01 * std::max({e.x, e.y, e.z, 1e-9});
   for (size_t i = 0; i < n; ++i) {
@@ -95,21 +95,23 @@ bool parse_material(const std::string& name, Material& out) {
   return true;
 }
 
-std::vector<double> limit_closeness(const skel::Skeleton& skeleton) {
+std::vector<double> limit_closeness(const skel::Skeleton& skeleton, const skel::Pose& pose) {
   std::vector<double> out(skeleton.joints.size(), -1.0);
   for (size_t i = 0; i < out.size(); ++i) {
-    for (const skel::DofState& d : skeleton.joints[i].dofs) {
+    for (int k = 0; k < skel::kDofCount; ++k) {
+      const skel::DofState& d = skeleton.joints[i].dofs[size_t(k)];
       if (!d.active || !(d.min > -skel::kUnlimited) || !(d.max < skel::kUnlimited)) continue;
+      const double value = pose.dofs[i][size_t(k)];
       const double half = 0.5 * (d.max - d.min);
-      const double t = half > 0 ? std::min(1.0, std::abs(d.value - 0.5 * (d.min + d.max)) / half) : 1.0;
+      const double t = half > 0 ? std::min(1.0, std::abs(value - 0.5 * (d.min + d.max)) / half) : 1.0;
       out[i] = std::max(out[i], t);
     }
   }
   return out;
 }
 
-std::vector<glm::vec3> limit_albedos(const skel::Skeleton& skeleton) {
-  const std::vector<double> t = limit_closeness(skeleton);
+std::vector<glm::vec3> limit_albedos(const skel::Skeleton& skeleton, const skel::Pose& pose) {
+  const std::vector<double> t = limit_closeness(skeleton, pose);
   std::vector<glm::vec3> out(t.size());
   for (size_t i = 0; i < t.size(); ++i)
     out[i] = t[i] < 0 ? glm::vec3(0.35f) : hsv(0.33f * float(1.0 - t[i]), 0.8f, 0.9f);
@@ -170,9 +172,9 @@ std::vector<glm::vec3> joint_albedos(const skel::Skeleton& skeleton, ColorMode m
   return out;
 }
 
-std::vector<glm::vec3> material_albedos(const skel::Skeleton& skeleton, Material material, ColorMode mode,
-                                        const glm::vec3& single) {
-  if (material == Material::kLimits) return limit_albedos(skeleton);
+std::vector<glm::vec3> material_albedos(const skel::Skeleton& skeleton, const skel::Pose& pose, Material material,
+                                        ColorMode mode, const glm::vec3& single) {
+  if (material == Material::kLimits) return limit_albedos(skeleton, pose);
   if (material == Material::kClay) return joint_albedos(skeleton, ColorMode::kSingle, glm::vec3(kClayAlbedo));
   return joint_albedos(skeleton, mode, single);
 }

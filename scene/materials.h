@@ -6,6 +6,7 @@
 
 #include <glm/vec3.hpp>
 
+#include "skel/pose.h"
 #include "skel/skeleton.h"
 
 namespace scene {
@@ -53,19 +54,19 @@ bool parse_material(const std::string& name, Material& out);
 // The clay albedo.
 constexpr float kClayAlbedo = 0.6f;
 
-// How near each joint is to a limit, in [0, 1]: the largest over its active
-// DOFs with both limits finite of |value − mid| / (half the range) (1 at a
-// limit, 0 in the middle; a DOF locked by equal limits counts 1); -1 for a
-// joint with no such DOF.
-std::vector<double> limit_closeness(const skel::Skeleton& skeleton);
+// How near each joint is to a limit in `pose`, in [0, 1]: the largest over
+// its active DOFs with both limits finite of |value − mid| / (half the
+// range) (1 at a limit, 0 in the middle; a DOF locked by equal limits
+// counts 1); -1 for a joint with no such DOF. `pose` must fit `skeleton`.
+std::vector<double> limit_closeness(const skel::Skeleton& skeleton, const skel::Pose& pose);
 
-// The limits material's albedos: hue from green (0) through yellow to red
-// (1); a neutral grey where a joint has no limits.
-std::vector<glm::vec3> limit_albedos(const skel::Skeleton& skeleton);
+// The limits material's albedos in `pose`: hue from green (0) through
+// yellow to red (1); a neutral grey where a joint has no limits.
+std::vector<glm::vec3> limit_albedos(const skel::Skeleton& skeleton, const skel::Pose& pose);
 
 // Each joint's albedo under `material`: the colour mode's (colour), one
-// clay tone, or the limit closeness (limits); normals shows no albedo.
-std::vector<glm::vec3> material_albedos(const skel::Skeleton& skeleton, Material material, ColorMode mode,
-                                        const glm::vec3& single);
+// clay tone, or the limit closeness in `pose` (limits); normals shows no albedo.
+std::vector<glm::vec3> material_albedos(const skel::Skeleton& skeleton, const skel::Pose& pose, Material material,
+                                        ColorMode mode, const glm::vec3& single);
 
 }  // namespace scene

@@ -4,6 +4,7 @@ add_library(skel STATIC
   text_lexer.cpp
   skel_parser.cpp
   skeleton.cpp
+  pose.cpp
   forward_kinematics.cpp
   drawn_shape.cpp
   animation.cpp

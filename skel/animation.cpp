@@ -480,22 +480,24 @@ std::string check_animation(const Animation& animation, const Skeleton& skeleton
          std::to_string(needed);
 }
 
-void apply_animation(const Animation& animation, double t, Skeleton& skeleton) {
+void sample_animation_unclamped(const Animation& animation, double t, const Skeleton& skeleton, Pose& pose) {
   const std::vector<Channel>& ch = animation.channels;
   if (skeleton.joints.empty()) return;
-  // Joints are stored parent-before-child, so joint 0 is the first root.
-  for (int a = 0; a < 3 && a < static_cast<int>(ch.size()); ++a) {
-    skeleton.joints[0].offset[a] = evaluate_channel(ch[a], t);
-  }
+  for (int a = 0; a < 3 && a < static_cast<int>(ch.size()); ++a) pose.root_offset[a] = evaluate_channel(ch[size_t(a)], t);
   for (size_t j = 0; j < skeleton.joints.size(); ++j) {
-    Joint& joint = skeleton.joints[j];
-    const int base = joint.type == JointType::kPrismatic ? kTransX : kRotX;
+    const int base = skeleton.joints[j].type == JointType::kPrismatic ? kTransX : kRotX;
     for (int a = 0; a < 3; ++a) {
-      const size_t c = 3 + 3 * j + a;
+      const size_t c = 3 + 3 * j + size_t(a);
       if (c >= ch.size()) return;
-      set_dof(joint, static_cast<Dof>(base + a), evaluate_channel(ch[c], t));
+      pose.dofs[j][size_t(base + a)] = evaluate_channel(ch[c], t);
     }
   }
+}
+
+void sample_animation(const Animation& animation, double t, const Skeleton& skeleton, Pose& pose) {
+  sample_animation_unclamped(animation, t, skeleton, pose);
+  // The DOFs no channel drives were inside their limits already.
+  clamp_pose(skeleton, pose);
 }
 
 }  // namespace skel

@@ -1,4 +1,4 @@
-// .anim keyframe animations: the parsed channels, their evaluation, posing a skeleton.
+// .anim keyframe animations: the parsed channels, their evaluation, the pose they give a skeleton.
 #pragma once
 
 #include <optional>
@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "skel/diagnostic.h"
+#include "skel/pose.h"
 #include "skel/skeleton.h"
 
 namespace skel {
@@ -67,10 +68,18 @@ double evaluate_channel(const Channel& channel, double t);
 // message naming both numbers.
 std::string check_animation(const Animation& animation, const Skeleton& skeleton);
 
-// Poses `skeleton` at time `t`: channels 0-2 replace the first root's offset,
-// then three channels per joint set its pose values (clamped to the limits;
-// rotations for ball, hinge and free joints, translations for prismatic
-// ones, nothing for fixed ones). `animation` must fit (check_animation).
-void apply_animation(const Animation& animation, double t, Skeleton& skeleton);
+// Writes into `pose` what `animation` gives `skeleton` at time `t`:
+// channels 0-2 replace the root offset, then three channels per joint set
+// its DOFs (clamped to the limits, set_dof; rotations for ball, hinge and
+// free joints, translations for prismatic ones, nothing for fixed ones).
+// DOFs no channel drives (a free joint's translations) keep their values,
+// so start from rest_pose. The skeleton is not changed. `animation` must
+// fit (check_animation) and `pose` have one entry per joint.
+void sample_animation(const Animation& animation, double t, const Skeleton& skeleton, Pose& pose);
+
+// The same, before clamping: every driven DOF (an inactive one too) holds
+// its channel's value. What `skelray info` reports a clamp against; not a
+// pose to draw (clamp_pose makes it one).
+void sample_animation_unclamped(const Animation& animation, double t, const Skeleton& skeleton, Pose& pose);
 
 }  // namespace skel

@@ -6,10 +6,14 @@
 
 namespace skel {
 
-glm::dmat4 local_from_joint(const Joint& j) {
-  const double cx = std::cos(j.dofs[kRotX].value), sx = std::sin(j.dofs[kRotX].value);
-  const double cy = std::cos(j.dofs[kRotY].value), sy = std::sin(j.dofs[kRotY].value);
-  const double cz = std::cos(j.dofs[kRotZ].value), sz = std::sin(j.dofs[kRotZ].value);
+glm::dmat4 local_from_joint(const Skeleton& skeleton, const Pose& pose, size_t joint) {
+  const std::array<double, kDofCount>& v = pose.dofs[joint];
+  // Joints are stored parent-before-child, so joint 0 is the first root:
+  // the one whose offset an animation moves.
+  const glm::dvec3& offset = joint == 0 ? pose.root_offset : skeleton.joints[joint].offset;
+  const double cx = std::cos(v[kRotX]), sx = std::sin(v[kRotX]);
+  const double cy = std::cos(v[kRotY]), sy = std::sin(v[kRotY]);
+  const double cz = std::cos(v[kRotZ]), sz = std::sin(v[kRotZ]);
   // R = Rz · Ry · Rx written out; glm is column-major: m[col][row].
   glm::dmat4 m(1.0);
   m[0][0] = cz * cy;
@@ -21,18 +25,18 @@ glm::dmat4 local_from_joint(const Joint& j) {
   m[2][0] = cz * sy * cx + sz * sx;
   m[2][1] = sz * sy * cx - cz * sx;
   m[2][2] = cy * cx;
-  m[3][0] = j.offset.x + j.dofs[kTransX].value;
-  m[3][1] = j.offset.y + j.dofs[kTransY].value;
-  m[3][2] = j.offset.z + j.dofs[kTransZ].value;
+  m[3][0] = offset.x + v[kTransX];
+  m[3][1] = offset.y + v[kTransY];
+  m[3][2] = offset.z + v[kTransZ];
   return m;
 }
 
-std::vector<glm::dmat4> world_from_joints(const Skeleton& skeleton) {
+std::vector<glm::dmat4> world_from_joints(const Skeleton& skeleton, const Pose& pose) {
   std::vector<glm::dmat4> world(skeleton.joints.size());
   for (size_t i = 0; i < skeleton.joints.size(); ++i) {
-    const Joint& j = skeleton.joints[i];
-    const glm::dmat4 local = local_from_joint(j);
-    world[i] = j.parent < 0 ? local : world[j.parent] * local;
+    const int parent = skeleton.joints[i].parent;
+    const glm::dmat4 local = local_from_joint(skeleton, pose, i);
+    world[i] = parent < 0 ? local : world[size_t(parent)] * local;
   }
   return world;
 }

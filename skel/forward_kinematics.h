@@ -1,4 +1,4 @@
-// Forward kinematics: joint-local and world matrices of a posed skeleton.
+// Forward kinematics: joint-local and world matrices of a skeleton in a pose.
 #pragma once
 
 #include <array>
@@ -7,17 +7,21 @@
 #include <glm/mat4x4.hpp>
 #include <glm/vec3.hpp>
 
+#include "skel/pose.h"
 #include "skel/skeleton.h"
 
 namespace skel {
 
-// The joint's local matrix, column vectors:
-// L = T(offset + t) · Rz(z) · Ry(y) · Rx(x), from its DOF values.
-glm::dmat4 local_from_joint(const Joint& joint);
+// Joint `joint`'s local matrix in `pose`, column vectors:
+// L = T(offset + t) · Rz(z) · Ry(y) · Rx(x), with the pose's DOF values and
+// the joint's offset (the pose's root_offset for joint 0). `pose` must fit
+// `skeleton` (one entry per joint) and `joint` be one of its joints.
+glm::dmat4 local_from_joint(const Skeleton& skeleton, const Pose& pose, size_t joint);
 
-// World matrices of every joint, W = W_parent · L, in one forward pass over
-// the parent-before-child order (no recursion).
-std::vector<glm::dmat4> world_from_joints(const Skeleton& skeleton);
+// World matrices of every joint in `pose`, W = W_parent · L, in one forward
+// pass over the parent-before-child order (no recursion). `pose` must have
+// one entry per joint.
+std::vector<glm::dmat4> world_from_joints(const Skeleton& skeleton, const Pose& pose);
 
 // The eight world-space corners of a joint's box turned by its orient
 // (W · orient · corner), corner k having x from box_max if bit 0 of k is

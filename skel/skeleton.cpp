@@ -76,12 +76,6 @@ std::string not_a_rotation(const glm::dmat3& m) {
 
 }  // namespace
 
-void set_dof(Joint& joint, Dof dof, double value) {
-  DofState& d = joint.dofs[dof];
-  d.written = value;
-  d.value = d.active ? std::clamp(value, d.min, d.max) : 0.0;
-}
-
 std::optional<Skeleton> build_skeleton(const SkelFile& file, Diagnostics& diag) {
   if (file.joints.empty()) {
     diag.error(file.path, kWholeFile, "expected at least one joint, found none");
@@ -150,8 +144,7 @@ std::optional<Skeleton> build_skeleton(const SkelFile& file, Diagnostics& diag) 
     // `pose` drives rotations, except on a slider where it is a translation;
     // a free joint's translations start at 0 (animation drives them).
     const int pose_base = node.type == JointType::kPrismatic ? kTransX : kRotX;
-    for (int d = 0; d < kDofCount; ++d) set_dof(j, static_cast<Dof>(d), 0.0);
-    for (int a = 0; a < 3; ++a) set_dof(j, static_cast<Dof>(pose_base + a), node.pose.value[a]);
+    for (int a = 0; a < 3; ++a) j.dofs[size_t(pose_base + a)].written = node.pose.value[a];
     skel.joints.push_back(std::move(j));
   }
   // Bones need a file without boxes and a child off its parent's pivot:
@@ -199,9 +192,7 @@ std::string validate(const Skeleton& skeleton) {
       if (j.box_min[a] > j.box_max[a]) return "joint " + std::to_string(i) + " has boxmin above boxmax";
     }
     for (const DofState& d : j.dofs) {
-      if (!(d.min <= d.max) || !std::isfinite(d.value)) return "joint " + std::to_string(i) + " has a bad DOF";
-      if (!d.active && d.value != 0) return "joint " + std::to_string(i) + " has an inactive DOF off zero";
-      if (d.active && (d.value < d.min || d.value > d.max)) return "joint " + std::to_string(i) + " has a DOF outside its limits";
+      if (!(d.min <= d.max) || !std::isfinite(d.written)) return "joint " + std::to_string(i) + " has a bad DOF";
     }
   }
   return {};

@@ -17,17 +17,14 @@ namespace skel {
 // The "unlimited" default of a DOF limit in the format.
 constexpr double kUnlimited = 100000.0;
 
-// One degree of freedom: its limits, the value written in the file and the
-// value in use (the written one clamped into [min, max]). An inactive DOF is
-// locked at 0.
+// One degree of freedom: whether the joint's type frees it, its limits, and
+// the value the file's `pose` writes (before clamping; the value in use is a
+// Pose's, skel/pose.h). An inactive DOF is locked at 0.
 struct DofState {
   bool active = false;
   double min = -kUnlimited;
   double max = kUnlimited;
   double written = 0;
-  double value = 0;
-
-  bool clamped() const { return value != written; }
 };
 
 // What is drawn for each joint: its box (turned by `orient`), or a bone to
@@ -61,10 +58,10 @@ struct Skeleton {
 
 // Turns a parse tree into a skeleton: defaults filled in, names generated
 // where missing, box corners and limits given the wrong way round swapped
-// (with a warning), DOFs activated per joint type, poses clamped, an
-// `orient` that is not a rotation warned and left out; `shape` is kBones
-// if no joint writes boxmin or boxmax and some child has a non-zero
-// offset, else kBoxes.
+// (with a warning), DOFs activated per joint type, the pose kept as written
+// (rest_pose clamps it), an `orient` that is not a rotation warned and left
+// out; `shape` is kBones if no joint writes boxmin or boxmax and some child
+// has a non-zero offset, else kBoxes.
 // Only fails (error in `diag`) if the tree has no joint.
 std::optional<Skeleton> build_skeleton(const SkelFile& file, Diagnostics& diag);
 
@@ -77,12 +74,9 @@ struct LoadOptions {
 // Parses and builds a .skel file; on failure `diag` holds the error(s).
 std::optional<Skeleton> load_skeleton(const std::string& path, const LoadOptions& options, Diagnostics& diag);
 
-// Sets DOF `dof` of joint `joint` to `value` clamped into its limits (does
-// nothing for an inactive DOF, which stays locked at 0).
-void set_dof(Joint& joint, Dof dof, double value);
-
 // Checks the structural invariants (parent before child, finite numbers,
 // min <= max); returns a message for the first broken one, empty if valid.
+// A pose is checked against it by validate(skeleton, pose) (skel/pose.h).
 std::string validate(const Skeleton& skeleton);
 
 // The limbs: chains of joints between branch points. For each joint, the

@@ -32,7 +32,7 @@ struct RenderScene {
 inline std::unique_ptr<RenderScene> make_render_scene(skel::Skeleton skeleton) {
   auto s = std::make_unique<RenderScene>();
   s->skeleton = std::move(skeleton);
-  EXPECT_EQ(scene::build_scene(s->device, s->skeleton, skel::world_from_joints(s->skeleton), {}, s->scene), "");
+  EXPECT_EQ(scene::build_scene(s->device, s->skeleton, skel::world_from_joints(s->skeleton, skel::rest_pose(s->skeleton)), {}, s->scene), "");
   s->view.scene = &s->scene;
   return s;
 }

@@ -158,7 +158,7 @@ int run_convergence_bench(const BenchOptions& o) {
   for (const std::string& file : {folder + "test.skel", o.file}) {
     std::optional<skel::Skeleton> s = load_or_report(file, false, ~uint64_t{0}, o.shape);
     if (!s) return kExitBadInput;
-    const std::vector<glm::dmat4> world = skel::world_from_joints(*s);
+    const std::vector<glm::dmat4> world = skel::world_from_joints(*s, skel::rest_pose(*s));
     scene::EmbreeDevice device;
     scene::SkeletonScene sc;
     if (!build_or_report(device, *s, world, {}, sc)) return kExitFailure;
@@ -252,7 +252,7 @@ int run_bench(const BenchOptions& o) {
     skin = load_skin_or_report(o.skin, false, *skeleton);
     if (!skin) return kExitBadInput;
   }
-  const std::vector<glm::dmat4> world = skel::world_from_joints(*skeleton);
+  const std::vector<glm::dmat4> world = skel::world_from_joints(*skeleton, skel::rest_pose(*skeleton));
   std::vector<glm::dvec3> points = skel::all_box_corners(*skeleton, world);
   if (skin) {
     std::vector<glm::vec3> p, n;

@@ -221,22 +221,23 @@ std::string parse_pose_setting(const std::string& text, const skel::Skeleton& sk
   return {};
 }
 
-std::vector<std::string> pose_settings_between(const skel::Skeleton& original, const skel::Skeleton& posed) {
+std::vector<std::string> pose_settings_between(const skel::Skeleton& skeleton, const skel::Pose& from,
+                                               const skel::Pose& to) {
   std::vector<std::string> out;
   std::map<std::string, int> uses;
-  for (const skel::Joint& j : posed.joints) ++uses[j.name];
-  for (size_t j = 0; j < posed.joints.size() && j < original.joints.size(); ++j) {
+  for (const skel::Joint& j : skeleton.joints) ++uses[j.name];
+  for (size_t j = 0; j < skeleton.joints.size(); ++j) {
     // A name another joint shares, or one that reads as an index, is
     // written as the joint's index.
-    const std::string& name = posed.joints[j].name;
+    const std::string& name = skeleton.joints[j].name;
     const std::string who = uses[name] == 1 && name.find('=') == std::string::npos && name.rfind('#', 0) != 0
                                 ? name
                                 : "#" + std::to_string(j);
     for (int d = 0; d < skel::kDofCount; ++d) {
-      const skel::DofState& now = posed.joints[j].dofs[size_t(d)];
-      if (!now.active || now.value == original.joints[j].dofs[size_t(d)].value) continue;
+      const double now = to.dofs[j][size_t(d)];
+      if (!skeleton.joints[j].dofs[size_t(d)].active || now == from.dofs[j][size_t(d)]) continue;
       char value[40];
-      std::snprintf(value, sizeof value, "%.17g", now.value);
+      std::snprintf(value, sizeof value, "%.17g", now);
       out.push_back(who + "." + kDofNames[d] + "=" + value);
     }
   }

@@ -13,6 +13,7 @@
 #include "scene/lights.h"
 #include "tracer/image_output.h"
 #include "skel/animation.h"
+#include "skel/pose.h"
 #include "skel/skeleton.h"
 #include "skel/skin.h"
 
@@ -102,10 +103,11 @@ int find_joint(const skel::Skeleton& skeleton, const std::string& name);
 std::string parse_pose_setting(const std::string& text, const skel::Skeleton& skeleton, PoseSetting& out);
 
 // The "JOINT.DOF=VALUE" settings (values printed to round-trip exactly)
-// that turn `original`'s pose into `posed`'s: one per active DOF whose value
-// differs, naming the joint by #index where its name is not unique. Both
-// must be the same skeleton.
-std::vector<std::string> pose_settings_between(const skel::Skeleton& original, const skel::Skeleton& posed);
+// that turn pose `from` of `skeleton` into `to`: one per active DOF whose
+// value differs, naming the joint by #index where its name is not unique.
+// Both poses must fit `skeleton`.
+std::vector<std::string> pose_settings_between(const skel::Skeleton& skeleton, const skel::Pose& from,
+                                               const skel::Pose& to);
 
 struct InfoOptions {
   std::string file = {};
@@ -145,9 +147,9 @@ struct LookOptions {
 // naming the option.
 std::string check_look(const LookOptions& look);
 // Sets what a (checked) look decides of the surfaces in `view`: the joints'
-// albedos (material, colours, --color), the ground's and the skin's, the
-// normals material and the environment's strength.
-void apply_look(const LookOptions& look, const skel::Skeleton& skeleton, SceneView& view);
+// albedos (material, colours, --color; the limits material reads `pose`),
+// the ground's and the skin's, the normals material and the environment's strength.
+void apply_look(const LookOptions& look, const skel::Skeleton& skeleton, const skel::Pose& pose, SceneView& view);
 // Sets what a (checked) look decides of the render: the pixel filter and
 // the bounces.
 void apply_look(const LookOptions& look, RenderSettings& settings);

@@ -1,4 +1,5 @@
 #include <algorithm>
+#include <array>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -60,7 +61,8 @@ void append_skin_json(const skel::SkinMesh& mesh, const std::vector<glm::dmat4>&
   out += "]}";
 }
 
-void print_json(const skel::Skeleton& s, const std::vector<glm::dmat4>& world, const skel::SkinMesh* skin) {
+void print_json(const skel::Skeleton& s, const skel::Pose& pose, const std::vector<glm::dmat4>& world,
+                const skel::SkinMesh* skin) {
   const skel::Bounds b = skel::skeleton_bounds(s, world);
   const skel::DrawnShape shape(s);
   std::string out = "{\n  \"file\": " + json_string(s.source) +
@@ -70,9 +72,9 @@ void print_json(const skel::Skeleton& s, const std::vector<glm::dmat4>& world, c
     out += i ? ",\n    {" : "\n    {";
     out += "\"name\": " + json_string(j.name) + ", \"type\": " + json_string(skel::joint_type_keyword(j.type)) +
            ", \"parent\": " + std::to_string(j.parent);
-    out += ", \"pose\": [" + num(j.dofs[skel::kRotX].value) + ", " + num(j.dofs[skel::kRotY].value) + ", " +
-           num(j.dofs[skel::kRotZ].value) + "]";
-    out += ", \"local\": " + json_matrix(skel::local_from_joint(j)) + ", \"world\": " + json_matrix(world[i]);
+    out += ", \"pose\": [" + num(pose.dofs[i][skel::kRotX]) + ", " + num(pose.dofs[i][skel::kRotY]) + ", " +
+           num(pose.dofs[i][skel::kRotZ]) + "]";
+    out += ", \"local\": " + json_matrix(skel::local_from_joint(s, pose, i)) + ", \"world\": " + json_matrix(world[i]);
     out += ", \"box_min\": " + json_vec(j.box_min) + ", \"box_max\": " + json_vec(j.box_max) +
            ", \"orient\": " + json_matrix(j.orient) + ", \"corners\": [";
     // Eight corners of each drawn piece, piece after piece (none for a joint that draws nothing).
@@ -92,12 +94,15 @@ void print_json(const skel::Skeleton& s, const std::vector<glm::dmat4>& world, c
   std::fwrite(out.data(), 1, out.size(), stdout);
 }
 
-std::string dof_triplet(const skel::Joint& j, int base, bool written) {
-  auto v = [&](int d) { return num(written ? j.dofs[base + d].written : j.dofs[base + d].value); };
+std::string dof_triplet(const std::array<double, skel::kDofCount>& dofs, int base) {
+  auto v = [&](int d) { return num(dofs[size_t(base + d)]); };
   return "(" + v(0) + ", " + v(1) + ", " + v(2) + ")";
 }
 
-void print_tree(const skel::Skeleton& s, const std::vector<glm::dmat4>& world) {
+// The tree, one joint a line; `asked` is what the file or the animation
+// asks of each DOF before clamping, so a clamp can be shown.
+void print_tree(const skel::Skeleton& s, const skel::Pose& pose, const skel::Pose& asked,
+                const std::vector<glm::dmat4>& world) {
   int roots = 0, depth = 0;
   for (const skel::Joint& j : s.joints) {
     roots += j.parent < 0;
@@ -118,13 +123,13 @@ void print_tree(const skel::Skeleton& s, const std::vector<glm::dmat4>& world) {
     for (int base : {int(skel::kRotX), int(skel::kTransX)}) {
       bool any_active = false, any_clamped = false;
       for (int d = 0; d < 3; ++d) {
-        any_active |= j.dofs[base + d].active;
-        any_clamped |= j.dofs[base + d].clamped();
+        any_active |= j.dofs[size_t(base + d)].active;
+        any_clamped |= pose.dofs[i][size_t(base + d)] != asked.dofs[i][size_t(base + d)];
       }
       if (!any_active) continue;
       line += base == skel::kRotX ? "  pose " : "  slide ";
-      line += dof_triplet(j, base, false);
-      if (any_clamped) line += "* (clamped from " + dof_triplet(j, base, true) + ")";
+      line += dof_triplet(pose.dofs[i], base);
+      if (any_clamped) line += "* (clamped from " + dof_triplet(asked.dofs[i], base) + ")";
       for (int d = 0; d < 3; ++d) {
         const skel::DofState& dof = j.dofs[base + d];
         if (!dof.active) continue;
@@ -152,6 +157,8 @@ void print_skin_summary(const skel::SkinMesh& mesh, const std::vector<glm::dmat4
 int run_info(const InfoOptions& o) {
   std::optional<skel::Skeleton> s = load_or_report(o.file, o.strict, ~uint64_t{0}, o.shape);
   if (!s) return kExitBadInput;
+  // What the file (or the animation at --time) asks, and the pose it gives.
+  skel::Pose asked = skel::written_pose(*s);
   if (!o.anim.empty()) {
     std::optional<skel::Animation> anim = load_animation_or_report(o.anim, o.strict, *s);
     if (!anim) return kExitBadInput;
@@ -159,18 +166,20 @@ int run_info(const InfoOptions& o) {
       std::fprintf(stderr, "skelray info: error: --time must be a finite number of seconds\n");
       return kExitBadInput;
     }
-    skel::apply_animation(*anim, o.time, *s);
+    skel::sample_animation_unclamped(*anim, o.time, *s, asked);
   }
+  skel::Pose pose = asked;
+  skel::clamp_pose(*s, pose);
   std::optional<skel::SkinMesh> skin;
   if (!o.skin.empty()) {
     skin = load_skin_or_report(o.skin, o.strict, *s);
     if (!skin) return kExitBadInput;
   }
-  const std::vector<glm::dmat4> world = skel::world_from_joints(*s);
+  const std::vector<glm::dmat4> world = skel::world_from_joints(*s, pose);
   if (o.json) {
-    print_json(*s, world, skin ? &*skin : nullptr);
+    print_json(*s, pose, world, skin ? &*skin : nullptr);
   } else {
-    print_tree(*s, world);
+    print_tree(*s, pose, asked, world);
     if (skin) print_skin_summary(*skin, world);
   }
   return kExitOk;

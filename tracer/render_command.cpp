@@ -186,7 +186,7 @@ std::string check_look(const LookOptions& o) {
   return parse_lighting(o, lighting);
 }
 
-void apply_look(const LookOptions& o, const skel::Skeleton& skeleton, SceneView& view) {
+void apply_look(const LookOptions& o, const skel::Skeleton& skeleton, const skel::Pose& pose, SceneView& view) {
   scene::ColorMode color_mode = scene::ColorMode::kSide;
   scene::parse_color_mode(o.colors, color_mode);
   scene::Material material = scene::Material::kColour;
@@ -196,7 +196,7 @@ void apply_look(const LookOptions& o, const skel::Skeleton& skeleton, SceneView&
     parse_vec3(o.color, single_color);
     color_mode = scene::ColorMode::kSingle;
   }
-  view.joint_albedo = scene::material_albedos(skeleton, material, color_mode, glm::vec3(single_color));
+  view.joint_albedo = scene::material_albedos(skeleton, pose, material, color_mode, glm::vec3(single_color));
   view.ground_albedo = scene::kGroundAlbedo;
   view.normals_only = material == scene::Material::kNormals;
   view.env_strength = float(o.env_strength);
@@ -339,8 +339,11 @@ int run_render(const RenderOptions& o) {
   std::vector<PoseSetting> pose_settings(o.pose.size());
   for (size_t i = 0; i < o.pose.size(); ++i)
     if (std::string err = parse_pose_setting(o.pose[i], *skeleton, pose_settings[i]); !err.empty()) return bad_option(err);
+  // The pose last sampled (the limits material reads it): the file's, the
+  // --pose settings over it, and over each animation sample.
+  skel::Pose pose = skel::rest_pose(*skeleton);
   auto apply_pose_settings = [&] {
-    for (const PoseSetting& p : pose_settings) skel::set_dof(skeleton->joints[size_t(p.joint)], p.dof, p.value);
+    for (const PoseSetting& p : pose_settings) skel::set_dof(pose, *skeleton, p.joint, p.dof, p.value);
   };
   apply_pose_settings();
   const int steps = o.shutter > 0 ? kMotionSteps : 1;
@@ -450,10 +453,10 @@ int run_render(const RenderOptions& o) {
     for (int k = 0; k < steps; ++k) {
       if (anim) {
         const double shutter_time = steps > 1 ? o.shutter / o.fps * double(k) / double(steps - 1) : 0.0;
-        skel::apply_animation(*anim, t0 + double(index) / o.fps + shutter_time, *skeleton);
+        skel::sample_animation(*anim, t0 + double(index) / o.fps + shutter_time, *skeleton, pose);
         apply_pose_settings();
       }
-      out.push_back(skel::world_from_joints(*skeleton));
+      out.push_back(skel::world_from_joints(*skeleton, pose));
     }
     return out;
   };
@@ -485,10 +488,10 @@ int run_render(const RenderOptions& o) {
   scene::Camera follow_framing;
   if (o.follow) {
     auto centre_at = [&](double time) {
-      skel::apply_animation(*anim, time, *skeleton);
+      skel::sample_animation(*anim, time, *skeleton, pose);
       apply_pose_settings();
       skel::Bounds b;
-      visit_drawn(skel::world_from_joints(*skeleton), [&](const glm::dvec3& p) { b.extend(p); });
+      visit_drawn(skel::world_from_joints(*skeleton, pose), [&](const glm::dvec3& p) { b.extend(p); });
       return b.empty() ? glm::dvec3(0) : b.center();
     };
     // Reflected past the file's range or the sequence's span, whichever reaches further: a
@@ -576,7 +579,7 @@ int run_render(const RenderOptions& o) {
   SceneView sv;
   sv.scene = &sc;
   sv.lighting = lighting;
-  apply_look(o, *skeleton, sv);
+  apply_look(o, *skeleton, pose, sv);
   sv.environment = environment.get();
   sv.skin_texture = texture.get();
 

@@ -82,7 +82,7 @@ struct StageSeconds {
   double tokenize = 1e300;  // skel::tokenize alone, a part of parse
   double parse = 1e300;     // skel::parse_skel: tokens and parse tree
   double build = 1e300;     // skel::build_skeleton
-  double fk = 1e300;        // skel::world_from_joints
+  double fk = 1e300;        // skel::rest_pose and skel::world_from_joints
   double scene = 1e300;     // scene::build_scene, default options, committed
 };
 
@@ -116,7 +116,8 @@ std::string run_stages(const std::string& text, const scene::EmbreeDevice& devic
   file.reset();  // as load_skeleton does: the tree is gone once the skeleton is built
   f0 = minor_faults();
   t0 = Clock::now();
-  const std::vector<glm::dmat4> world = skel::world_from_joints(*skeleton);
+  const skel::Pose pose = skel::rest_pose(*skeleton);
+  const std::vector<glm::dmat4> world = skel::world_from_joints(*skeleton, pose);
   best.fk = std::min(best.fk, seconds_since(t0));
   faults.fk = minor_faults() - f0;
   f0 = minor_faults();

@@ -331,14 +331,15 @@ struct App {
         for (int d = 0; d < skel::kDofCount; ++d) {
           const skel::DofState& s = j.dofs[size_t(d)];
           if (!s.active) continue;
+          const double value = session.pose().dofs[size_t(sel)][size_t(d)];
           const bool rot = d < 3;
           const bool unlimited = s.min <= -skel::kUnlimited || s.max >= skel::kUnlimited;
           // Sliders span the limits; an unlimited DOF half a turn either
           // way (a slide one unit).
           const double span = rot ? 3.14159265358979 : 1.0;
-          const float lo = float(unlimited ? std::max(s.min, s.value - span) : s.min);
-          const float hi = float(unlimited ? std::min(s.max, s.value + span) : s.max);
-          float v = float(s.value);
+          const float lo = float(unlimited ? std::max(s.min, value - span) : s.min);
+          const float hi = float(unlimited ? std::min(s.max, value + span) : s.max);
+          float v = float(value);
           // The limits inside the slider, not a line each: the panel stays short.
           char format[64];
           if (unlimited) std::snprintf(format, sizeof format, "%%.4f");

@@ -221,14 +221,15 @@ bool ViewSession::load(const std::string& path) {
     if (!environment_) return fail(settings_.env + ": error: --env: " + why);
   }
   const bool same_file = path == path_ && skeleton_;
-  original_ = *loaded;
   skeleton_ = std::move(loaded);
   skin_ = std::move(skin);
   animation_ = std::move(animation);
+  base_pose_ = skel::rest_pose(*skeleton_);
   if (animation_) {
     time_ = std::clamp(time_, animation_->range_start, animation_->range_end);
-    skel::apply_animation(*animation_, time_, *skeleton_);
+    skel::sample_animation(*animation_, time_, *skeleton_, base_pose_);
   }
+  pose_ = base_pose_;
   path_ = watch_path_ = path;
   watch_mtime_ = mtime;
   error_.clear();
@@ -255,7 +256,7 @@ bool ViewSession::reload_if_changed() {
 }
 
 std::vector<glm::dvec3> ViewSession::visible_points() const {
-  const std::vector<glm::dmat4> world = skel::world_from_joints(*skeleton_);
+  const std::vector<glm::dmat4> world = skel::world_from_joints(*skeleton_, pose_);
   if (!skin_) return skel::all_box_corners(*skeleton_, world);
   std::vector<glm::vec3> positions, normals;
   skel::skin_vertices(*skin_, world, positions, normals);
@@ -273,13 +274,13 @@ std::string ViewSession::rebuild() {
   for (const glm::dvec3& p : visible_points()) bounds.extend(p);
   options.fit_bounds = bounds;
   auto sc = std::make_unique<scene::SkeletonScene>();
-  if (std::string err = scene::build_scene(*device_, *skeleton_, skel::world_from_joints(*skeleton_), options, *sc);
+  if (std::string err = scene::build_scene(*device_, *skeleton_, skel::world_from_joints(*skeleton_, pose_), options, *sc);
       !err.empty())
     return err;
   scene_ = std::move(sc);
   view_.scene = scene_.get();
   parse_lighting(settings_, base_lighting_);
-  apply_look(settings_, *skeleton_, view_);
+  apply_look(settings_, *skeleton_, pose_, view_);
   view_.environment = environment_.get();
   scene_dirty_ = false;
   return {};
@@ -380,10 +381,9 @@ int ViewSession::find_joint(const std::string& name) const { return skeleton_ ? 
 
 void ViewSession::set_dof(int joint, skel::Dof dof, double value) {
   if (!skeleton_ || joint < 0 || joint >= int(skeleton_->joints.size())) return;
-  skel::Joint& j = skeleton_->joints[size_t(joint)];
-  const double before = j.dofs[dof].value;
-  skel::set_dof(j, dof, value);
-  if (j.dofs[dof].value == before) return;
+  const double before = pose_.dofs[size_t(joint)][dof];
+  skel::set_dof(pose_, *skeleton_, joint, dof, value);
+  if (pose_.dofs[size_t(joint)][dof] == before) return;
   scene_dirty_ = true;
   restart();
 }
@@ -427,7 +427,7 @@ std::vector<JointLabel> ViewSession::labels() const {
   if (!skeleton_) return out;
   scene::CameraFrame f;
   if (!scene::make_camera_frame(camera_, settings_.width, settings_.height, f).empty()) return out;
-  const std::vector<glm::dmat4> world = skel::world_from_joints(*skeleton_);
+  const std::vector<glm::dmat4> world = skel::world_from_joints(*skeleton_, pose_);
   for (size_t j = 0; j < world.size(); ++j) {
     const glm::vec3 d = glm::vec3(world[j][3]) - f.origin;
     const float z = glm::dot(d, f.forward);
@@ -442,7 +442,10 @@ std::vector<JointLabel> ViewSession::labels() const {
 void ViewSession::set_time(double t) {
   if (!animation_ || !skeleton_) return;
   time_ = std::clamp(t, animation_->range_start, animation_->range_end);
-  skel::apply_animation(*animation_, time_, *skeleton_);
+  skel::sample_animation(*animation_, time_, *skeleton_, base_pose_);
+  // The pose shown takes the animation's values where it drives a DOF and
+  // keeps the edits of the DOFs it does not drive (a free joint's slides).
+  skel::sample_animation(*animation_, time_, *skeleton_, pose_);
   scene_dirty_ = true;
   restart();
 }
@@ -607,12 +610,10 @@ RenderOptions ViewSession::render_options(const std::string& output) const {
 std::string ViewSession::render_command(const std::string& output) const { return render_options(output).command_line; }
 
 std::vector<std::string> ViewSession::pose_settings() const {
-  if (!skeleton_ || !original_) return {};
-  // What `skelray render` poses before the settings: the file's pose, or
-  // the animation's at the current time.
-  skel::Skeleton base = *original_;
-  if (animation_) skel::apply_animation(*animation_, time_, base);
-  return pose_settings_between(base, *skeleton_);
+  if (!skeleton_) return {};
+  // base_pose_ is what `skelray render` poses before the settings: the
+  // file's pose, or the animation's at the current time.
+  return pose_settings_between(*skeleton_, base_pose_, pose_);
 }
 
 std::string ViewSession::save(const std::string& base) const {

@@ -18,6 +18,7 @@
 #include "scene/embree_scene.h"
 #include "skel/animation.h"
 #include "skel/diagnostic.h"
+#include "skel/pose.h"
 #include "skel/skeleton.h"
 #include "skel/skin.h"
 #include "tracer/commands.h"
@@ -126,6 +127,8 @@ class ViewSession {
   const std::string& error() const { return error_; }
   const std::vector<std::string>& warnings() const { return warnings_; }
   const skel::Skeleton& skeleton() const { return *skeleton_; }
+  // The pose shown: the file's (or the animation's at time()) with the edits over it.
+  const skel::Pose& pose() const { return pose_; }
   const ViewSettings& settings() const { return settings_; }
 
   // The camera.
@@ -153,7 +156,8 @@ class ViewSession {
   // kHighlightTint, and a one-pixel outline of kHighlight just outside
   // them. The render itself does not restart.
   void select(int joint);
-  // Sets a DOF, clamped into its limits (an inactive one stays at 0).
+  // Sets a DOF of the pose shown, clamped into its limits (an inactive one
+  // stays at 0); the skeleton itself never changes.
   void set_dof(int joint, skel::Dof dof, double value);
   // Where each joint's pivot is seen (joints behind the camera left out).
   std::vector<JointLabel> labels() const;
@@ -163,7 +167,8 @@ class ViewSession {
   double time() const { return time_; }
   double time_start() const { return animation_ ? animation_->range_start : 0.0; }
   double time_end() const { return animation_ ? animation_->range_end : 0.0; }
-  // Poses the skeleton at time t (clamped into the animation's range).
+  // Poses the skeleton at time t (clamped into the animation's range): the
+  // DOFs the animation drives take its values, edits of the others stay.
   void set_time(double t);
 
   // The progressive render. Renders the next pass: after any change a
@@ -217,8 +222,9 @@ class ViewSession {
   std::filesystem::file_time_type watch_mtime_ = {};
   std::string error_;
   std::vector<std::string> warnings_;
-  std::optional<skel::Skeleton> skeleton_;  // as posed now
-  std::optional<skel::Skeleton> original_;  // as loaded
+  std::optional<skel::Skeleton> skeleton_;  // as loaded, never changed
+  skel::Pose base_pose_;  // the file's, or the animation's at time_: what edits are told from
+  skel::Pose pose_;       // shown: base_pose_ with the edits over it
   std::optional<skel::SkinMesh> skin_;
   std::optional<skel::Animation> animation_;
   double time_ = 0;

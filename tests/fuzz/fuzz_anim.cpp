@@ -1,5 +1,5 @@
 // libFuzzer harness: .anim text -> parse_anim -> evaluate_channel at many
-// times -> apply_animation to small fixed skeletons when the channel count fits.
+// times -> sample_animation of small fixed skeletons when the channel count fits.
 #include <cfloat>
 #include <cmath>
 #include <cstddef>
@@ -13,6 +13,7 @@
 #include "skel/animation.h"
 #include "skel/fnv1a.h"
 #include "skel/forward_kinematics.h"
+#include "skel/pose.h"
 #include "skel/skel_parser.h"
 #include "skel/skeleton.h"
 #include "tests/fuzz/fuzz_common.h"
@@ -148,12 +149,12 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     if (!skel::check_animation(*anim, fixed).empty()) continue;
     for (double t : {anim->range_start, anim->range_end, 0.0, -1.0, 1e300, -DBL_MAX, std::nan(""),
                      bits_to_double(hash)}) {
-      skel::Skeleton posed = fixed;
-      skel::apply_animation(*anim, t, posed);
-      const std::string why = skel::validate(posed);
-      FUZZ_CHECK(why.empty(), "validate() after apply_animation(t = " + fmt(t) + "): " + why);
-      const std::vector<glm::dmat4> world = skel::world_from_joints(posed);
-      (void)skel::skeleton_bounds(posed, world);
+      skel::Pose pose = skel::rest_pose(fixed);
+      skel::sample_animation(*anim, t, fixed, pose);
+      const std::string why = skel::validate(fixed, pose);
+      FUZZ_CHECK(why.empty(), "validate() after sample_animation(t = " + fmt(t) + "): " + why);
+      const std::vector<glm::dmat4> world = skel::world_from_joints(fixed, pose);
+      (void)skel::skeleton_bounds(fixed, world);
     }
   }
   return 0;

@@ -7,6 +7,7 @@
 
 #include "skel/drawn_shape.h"
 #include "skel/forward_kinematics.h"
+#include "skel/pose.h"
 #include "skel/skel_parser.h"
 #include "skel/skeleton.h"
 #include "tests/fuzz/fuzz_common.h"
@@ -40,12 +41,15 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::optional<skel::Skeleton> built = skel::build_skeleton(*file, diag);
   FUZZ_CHECK(built.has_value(), "build_skeleton failed on a parsed file: " + first_error(diag));
   if (!built) return 0;
-  skel::Skeleton skeleton = *built;
+  const skel::Skeleton& skeleton = *built;
   FUZZ_CHECK(skeleton.joints.size() == file->joints.size(), "build_skeleton changed the joint count");
   const std::string why = skel::validate(skeleton);
   FUZZ_CHECK(why.empty(), "validate() after build_skeleton: " + why);
 
-  std::vector<glm::dmat4> world = skel::world_from_joints(skeleton);
+  skel::Pose pose = skel::rest_pose(skeleton);
+  const std::string why_rest = skel::validate(skeleton, pose);
+  FUZZ_CHECK(why_rest.empty(), "validate() of the rest pose: " + why_rest);
+  std::vector<glm::dmat4> world = skel::world_from_joints(skeleton, pose);
   FUZZ_CHECK(world.size() == skeleton.joints.size(), "world_from_joints size");
   skel::Bounds bounds = skel::skeleton_bounds(skeleton, world);
   (void)bounds.center();
@@ -65,12 +69,12 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
 
   // Drive every DOF to both extremes: set_dof must clamp into the limits.
   for (double v : {1e300, -1e300, 0.0}) {
-    for (skel::Joint& j : skeleton.joints) {
-      for (int d = 0; d < skel::kDofCount; ++d) skel::set_dof(j, static_cast<skel::Dof>(d), v);
+    for (size_t j = 0; j < skeleton.joints.size(); ++j) {
+      for (int d = 0; d < skel::kDofCount; ++d) skel::set_dof(pose, skeleton, int(j), static_cast<skel::Dof>(d), v);
     }
-    const std::string why_set = skel::validate(skeleton);
+    const std::string why_set = skel::validate(skeleton, pose);
     FUZZ_CHECK(why_set.empty(), "validate() after set_dof(" + std::to_string(v) + "): " + why_set);
-    world = skel::world_from_joints(skeleton);
+    world = skel::world_from_joints(skeleton, pose);
     bounds = skel::skeleton_bounds(skeleton, world);
   }
   return 0;

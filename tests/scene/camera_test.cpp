@@ -48,7 +48,7 @@ using test_support::load_sample;
 std::vector<glm::dvec3> sample_corners(const std::string& name) {
   const std::optional<skel::Skeleton> s = load_sample(name);
   if (!s) return {};
-  return skel::all_box_corners(*s, skel::world_from_joints(*s));
+  return skel::all_box_corners(*s, skel::world_from_joints(*s, skel::rest_pose(*s)));
 }
 
 // This test's own pinhole camera: the image position, in pixels from the

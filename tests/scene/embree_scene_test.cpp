@@ -57,8 +57,8 @@ std::optional<skel::Skeleton> load_text(const std::string& text, const std::stri
   return s;
 }
 
-// A one-joint skeleton built directly: a ball joint at `offset`, rotated by
-// `rotation` (radians about x, then y, then z), with box [lo, hi].
+// A one-joint skeleton built directly: a ball joint at `offset`, rotated in
+// its rest pose by `rotation` (radians about x, then y, then z), with box [lo, hi].
 skel::Skeleton one_box(const glm::dvec3& offset, const glm::dvec3& rotation, const glm::dvec3& lo,
                        const glm::dvec3& hi) {
   skel::Joint j;
@@ -68,7 +68,7 @@ skel::Skeleton one_box(const glm::dvec3& offset, const glm::dvec3& rotation, con
   j.box_max = hi;
   for (int a = 0; a < 3; ++a) {
     j.dofs[a].active = true;
-    skel::set_dof(j, static_cast<skel::Dof>(a), rotation[a]);
+    j.dofs[a].written = rotation[a];
   }
   skel::Skeleton s;
   s.source = "one_box";
@@ -79,7 +79,7 @@ skel::Skeleton one_box(const glm::dvec3& offset, const glm::dvec3& rotation, con
 // A device, the posed skeleton's world matrices and its committed scene.
 struct TestScene {
   TestScene(const skel::Skeleton& s, const scene::SceneOptions& options) : skeleton(s) {
-    world = skel::world_from_joints(skeleton);
+    world = skel::world_from_joints(skeleton, skel::rest_pose(skeleton));
     build_error = scene::build_scene(device, skeleton, world, options, sc);
   }
   scene::EmbreeDevice device;
@@ -641,7 +641,7 @@ TEST(EmbreeScene, InstanceTransformMapsUnitCubeCornersToWorldBoxCorners) {
   for (const char* sample : {"test.skel", "dragon.skel"}) {
     const std::optional<skel::Skeleton> s = load_sample(sample);
     ASSERT_TRUE(s);
-    const std::vector<glm::dmat4> world = skel::world_from_joints(*s);
+    const std::vector<glm::dmat4> world = skel::world_from_joints(*s, skel::rest_pose(*s));
     for (size_t i = 0; i < s->joints.size(); ++i) {
       const skel::Joint& j = s->joints[i];
       const glm::dmat4 m = scene::instance_transform(skel::joint_box(j), world[i]);
@@ -727,7 +727,7 @@ TEST(EmbreeScene, AnOrientedBoxIsHitWhereOrientTurnsIt) {
     scene::SkeletonScene sc;
     scene::SceneOptions options{false};
     options.time_steps = steps;
-    const scene::PoseSteps world(size_t(steps), skel::world_from_joints(s));
+    const scene::PoseSteps world(size_t(steps), skel::world_from_joints(s, skel::rest_pose(s)));
     ASSERT_EQ(scene::build_scene(device, s, world, options, sc), "");
     const scene::RayHit on = scene::cast_ray(sc.root.get(), {0.5f, 0.0f, 5.0f}, {0, 0, -1}, 0.0f, 0.5f);
     ASSERT_TRUE(on.hit);

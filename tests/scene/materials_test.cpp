@@ -124,18 +124,30 @@ TEST(LimitCloseness, MatchesHandValues) {
       "balljoint d { rotzlimit 0.3 0.3 }\n"                         // locked: 1
       "balljoint e { rotylimit -2 2 pose 0 -0.5 0 }\n");            // 0.25
   ASSERT_TRUE(s);
-  const auto t = scene::limit_closeness(*s);
+  const skel::Pose rest = skel::rest_pose(*s);
+  const auto t = scene::limit_closeness(*s, rest);
   ASSERT_EQ(t.size(), 5u);
   EXPECT_NEAR(t[0], 0.5, 1e-12);
   EXPECT_NEAR(t[1], 1.0, 1e-12);
   EXPECT_EQ(t[2], -1.0);
   EXPECT_NEAR(t[3], 1.0, 1e-12);
   EXPECT_NEAR(t[4], 0.25, 1e-12);
-  const auto a = scene::limit_albedos(*s);
+  const auto a = scene::limit_albedos(*s, rest);
   EXPECT_GT(a[1].r, 2 * a[1].g) << "at a limit: red";
   EXPECT_GT(a[4].g, a[4].r) << "a quarter of the way: still green";
   EXPECT_EQ(a[2].r, a[2].g) << "no limits: grey";
   EXPECT_EQ(a[2].g, a[2].b);
+}
+
+TEST(LimitCloseness, ReadsThePoseNotTheFile) {
+  auto s = load_text("balljoint a { rotxlimit -1 1 pose 0.5 0 0 }\n");
+  ASSERT_TRUE(s);
+  skel::Pose p = skel::rest_pose(*s);
+  skel::set_dof(p, *s, 0, skel::kRotX, -0.25);  // |-0.25 - 0| / 1
+  EXPECT_NEAR(scene::limit_closeness(*s, p)[0], 0.25, 1e-12);
+  skel::set_dof(p, *s, 0, skel::kRotX, 0);  // the middle
+  EXPECT_EQ(scene::limit_closeness(*s, p)[0], 0.0);
+  EXPECT_NEAR(scene::limit_closeness(*s, skel::rest_pose(*s))[0], 0.5, 1e-12);
 }
 
 // Where a pixel and its neighbours all see one face (same joint, same data
@@ -143,7 +155,7 @@ TEST(LimitCloseness, MatchesHandValues) {
 TEST(Materials, NormalsMaterialShowsTheWorldNormal) {
   auto s = test_support::load_sample("test.skel");
   ASSERT_TRUE(s);
-  const auto world = skel::world_from_joints(*s);
+  const auto world = skel::world_from_joints(*s, skel::rest_pose(*s));
   scene::EmbreeDevice device;
   scene::SkeletonScene sc;
   ASSERT_EQ(scene::build_scene(device, *s, world, {}, sc), "");

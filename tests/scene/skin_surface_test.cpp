@@ -118,7 +118,7 @@ Aimed aim_at_vertices(RTCScene s, const skel::SkinMesh& mesh, const std::vector<
 TEST(SkinScene, RaysTowardSkinnedVerticesMeetTheMeshThereFromOutside) {
   auto w = load_wasp();
   ASSERT_TRUE(w);
-  const auto world = skel::world_from_joints(w->skeleton);
+  const auto world = skel::world_from_joints(w->skeleton, skel::rest_pose(w->skeleton));
   scene::EmbreeDevice device;
   scene::SkeletonScene sc;
   ASSERT_EQ(scene::build_scene(device, w->skeleton, world, mesh_only(w->mesh), sc), "");
@@ -135,7 +135,7 @@ TEST(SkinScene, RaysTowardSkinnedVerticesMeetTheMeshThereFromOutside) {
 TEST(SkinScene, ShadingNormalIsTheVertexNormalAtACorner) {
   auto w = load_wasp();
   ASSERT_TRUE(w);
-  const auto world = skel::world_from_joints(w->skeleton);
+  const auto world = skel::world_from_joints(w->skeleton, skel::rest_pose(w->skeleton));
   scene::SkinSurface surface(w->mesh, 1);
   surface.skin({world});
   const Posed posed = pose(w->mesh, world);
@@ -158,13 +158,13 @@ TEST(SkinScene, ShadingNormalIsTheVertexNormalAtACorner) {
 std::vector<glm::dmat4> shifted_world(skel::Skeleton s, const glm::dvec3& by) {
   for (skel::Joint& j : s.joints)
     if (j.parent < 0) j.offset += by;
-  return skel::world_from_joints(s);
+  return skel::world_from_joints(s, skel::rest_pose(s));
 }
 
 TEST(SkinScene, UpdateRefitsTheMeshToTheNewPose) {
   auto w = load_wasp();
   ASSERT_TRUE(w);
-  const auto world = skel::world_from_joints(w->skeleton);
+  const auto world = skel::world_from_joints(w->skeleton, skel::rest_pose(w->skeleton));
   scene::EmbreeDevice device;
   scene::SkeletonScene sc;
   ASSERT_EQ(scene::build_scene(device, w->skeleton, world, mesh_only(w->mesh, true), sc), "");
@@ -182,7 +182,7 @@ TEST(SkinScene, UpdateRefitsTheMeshToTheNewPose) {
 TEST(SkinScene, MotionBlurMovesTheMeshAcrossTheShutter) {
   auto w = load_wasp();
   ASSERT_TRUE(w);
-  const auto world = skel::world_from_joints(w->skeleton);
+  const auto world = skel::world_from_joints(w->skeleton, skel::rest_pose(w->skeleton));
   const glm::dvec3 shift(0, 0, 3.0);  // well clear of the wasp's own size along z
   scene::SceneOptions o = mesh_only(w->mesh);
   o.time_steps = 2;
@@ -203,7 +203,7 @@ TEST(SkinScene, MotionBlurMovesTheMeshAcrossTheShutter) {
 TEST(SkinScene, BoxesGroundAndSkinCarryTheirMasks) {
   auto w = load_wasp();
   ASSERT_TRUE(w);
-  const auto world = skel::world_from_joints(w->skeleton);
+  const auto world = skel::world_from_joints(w->skeleton, skel::rest_pose(w->skeleton));
   scene::SceneOptions o = mesh_only(w->mesh);
   o.ground = true;
   o.boxes = true;

@@ -9,10 +9,13 @@
 // loading, fitting wasp.skel and not test.skel, joint positions against FK
 // composed here from rotation matrices written out by hand and channel
 // values evaluated by the test's own key tables (read off the file).
+// Sampling: where each channel goes, the skeleton left unchanged, and the
+// same pose at the same time whatever was sampled before.
 #include "skel/animation.h"
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <initializer_list>
@@ -609,34 +612,79 @@ Skeleton typed_skeleton() {
   return s;
 }
 
-TEST(ApplyAnimation, ChannelsGoToTheRootOffsetAndThePoseValuesOfEachType) {
-  Skeleton s = typed_skeleton();
+// Every channel of `typed_skeleton`: value 10 + c at t = 0, rising 1 per second.
+Animation rising_channels() {
   Animation a;
   a.channels.resize(3 + 3 * 5);
-  for (size_t c = 0; c < a.channels.size(); ++c) {
-    // Value 10 + c at t = 0, rising 1 per second.
-    a.channels[c] = make_channel({{0, 10.0 + c, kLinear, kLinear}, {1, 11.0 + c, kLinear, kLinear}});
-  }
+  for (size_t c = 0; c < a.channels.size(); ++c)
+    a.channels[c] = make_channel({{0, 10.0 + double(c), kLinear, kLinear}, {1, 11.0 + double(c), kLinear, kLinear}});
+  return a;
+}
+
+TEST(SampleAnimation, ChannelsGoToTheRootOffsetAndThePoseValuesOfEachType) {
+  const Skeleton s = typed_skeleton();
+  const Animation a = rising_channels();
   ASSERT_EQ(check_animation(a, s), "");
-  apply_animation(a, 0.5, s);
-  EXPECT_EQ(s.joints[0].offset, glm::dvec3(10.5, 11.5, 12.5));
-  EXPECT_EQ(s.joints[1].offset, glm::dvec3(1, 2, 3));  // only the root's offset is replaced
-  EXPECT_EQ(s.joints[0].dofs[kRotX].value, 13.5);
-  EXPECT_EQ(s.joints[0].dofs[kRotZ].value, 15.5);
-  EXPECT_EQ(s.joints[0].dofs[kTransX].value, 0);
+  Pose p = rest_pose(s);
+  sample_animation(a, 0.5, s, p);
+  EXPECT_EQ(p.root_offset, glm::dvec3(10.5, 11.5, 12.5));
+  EXPECT_EQ(s.joints[0].offset, glm::dvec3(1, 2, 3));  // the skeleton keeps its own
+  using Dofs = std::array<double, kDofCount>;
+  EXPECT_EQ(p.dofs[0], (Dofs{13.5, 14.5, 15.5, 0, 0, 0}));
   // Hinge about z: channel 3 + 3 + 2 = 8, clamped to 0.5; x and y locked.
-  EXPECT_EQ(s.joints[1].dofs[kRotX].value, 0);
-  EXPECT_EQ(s.joints[1].dofs[kRotZ].value, 0.5);
-  EXPECT_EQ(s.joints[1].dofs[kRotZ].written, 18.5);
+  EXPECT_EQ(p.dofs[1], (Dofs{0, 0, 0.5, 0, 0, 0}));
   // Prismatic along y: channel 9 + 1 = 10 as a translation.
-  EXPECT_EQ(s.joints[2].dofs[kTransY].value, 20.5);
-  EXPECT_EQ(s.joints[2].dofs[kRotY].value, 0);
-  for (const DofState& d : s.joints[3].dofs) EXPECT_EQ(d.value, 0);  // fixed
+  EXPECT_EQ(p.dofs[2], (Dofs{0, 0, 0, 0, 20.5, 0}));
+  EXPECT_EQ(p.dofs[3], (Dofs{}));  // fixed
   // Free: rotations from channels 15..17, translations untouched.
-  EXPECT_EQ(s.joints[4].dofs[kRotX].value, 25.5);
-  EXPECT_EQ(s.joints[4].dofs[kRotZ].value, 27.5);
-  EXPECT_EQ(s.joints[4].dofs[kTransX].value, 0);
-  EXPECT_EQ(validate(s), "");
+  EXPECT_EQ(p.dofs[4], (Dofs{25.5, 26.5, 27.5, 0, 0, 0}));
+  EXPECT_EQ(validate(s, p), "");
+}
+
+TEST(SampleAnimation, UnclampedKeepsWhatTheChannelsAsk) {
+  const Skeleton s = typed_skeleton();
+  Pose p = written_pose(s);
+  sample_animation_unclamped(rising_channels(), 0.5, s, p);
+  EXPECT_EQ(p.root_offset, glm::dvec3(10.5, 11.5, 12.5));
+  EXPECT_EQ(p.dofs[1][kRotX], 16.5);  // locked, but asked for
+  EXPECT_EQ(p.dofs[1][kRotZ], 18.5);  // beyond the limit 0.5
+  EXPECT_EQ(p.dofs[2][kTransY], 20.5);
+  EXPECT_EQ(p.dofs[4][kTransX], 0);  // no channel drives it
+  clamp_pose(s, p);
+  Pose clamped = rest_pose(s);
+  sample_animation(rising_channels(), 0.5, s, clamped);
+  EXPECT_EQ(p, clamped);
+}
+
+TEST(SampleAnimation, LeavesTheDofsNoChannelDrives) {
+  const Skeleton s = typed_skeleton();
+  Pose p = rest_pose(s);
+  set_dof(p, s, 4, kTransY, 0.75);  // a free joint's translation: no channel
+  set_dof(p, s, 0, kRotX, -0.25);   // the root's x: channel 3
+  sample_animation(rising_channels(), 0, s, p);
+  EXPECT_EQ(p.dofs[4][kTransY], 0.75);
+  EXPECT_EQ(p.dofs[0][kRotX], 13.0);
+}
+
+// A skeleton compared field by field with the one it was copied from.
+void expect_same_skeleton(const Skeleton& a, const Skeleton& b) {
+  EXPECT_EQ(a.source, b.source);
+  EXPECT_EQ(a.source_hash, b.source_hash);
+  ASSERT_EQ(a.joints.size(), b.joints.size());
+  for (size_t i = 0; i < a.joints.size(); ++i) {
+    const Joint &x = a.joints[i], &y = b.joints[i];
+    EXPECT_EQ(x.name, y.name) << i;
+    EXPECT_EQ(x.parent, y.parent) << i;
+    EXPECT_EQ(x.offset, y.offset) << i;
+    EXPECT_EQ(x.box_min, y.box_min) << i;
+    EXPECT_EQ(x.box_max, y.box_max) << i;
+    for (int d = 0; d < kDofCount; ++d) {
+      EXPECT_EQ(x.dofs[d].active, y.dofs[d].active) << i << " " << d;
+      EXPECT_EQ(x.dofs[d].min, y.dofs[d].min) << i << " " << d;
+      EXPECT_EQ(x.dofs[d].max, y.dofs[d].max) << i << " " << d;
+      EXPECT_EQ(x.dofs[d].written, y.dofs[d].written) << i << " " << d;
+    }
+  }
 }
 
 // ---------------------------------------------------------------- the sample walk
@@ -733,7 +781,7 @@ M3 rot_zyx(double x, double y, double z) { return mul(rot_z(z), mul(rot_y(y), ro
 
 TEST(WaspWalk, JointPositionsMatchFkComposedByHand) {
   const Animation a = load_walk();
-  Skeleton wasp = load_skel("wasp.skel");
+  const Skeleton wasp = load_skel("wasp.skel");
   ASSERT_EQ(check_animation(a, wasp), "");
   ASSERT_EQ(wasp.joints[7].name, "hip_01_r");
   ASSERT_EQ(wasp.joints[8].name, "knee_01_r");
@@ -741,8 +789,9 @@ TEST(WaspWalk, JointPositionsMatchFkComposedByHand) {
   // knee_01_r offset (0, -0.5, 0) under the hip; no limits.
   const glm::dvec3 hip_offset(0.25, -0.35, 0.3), knee_offset(0, -0.5, 0), shin_tip(0, -1.2, 0);
   for (double t : {0.1, 0.5, 1.1, 1.7, 2.7, 5.3, -0.6, 13.9}) {
-    apply_animation(a, t, wasp);
-    const std::vector<glm::dmat4> world = world_from_joints(wasp);
+    Pose pose = rest_pose(wasp);
+    sample_animation(a, t, wasp, pose);
+    const std::vector<glm::dmat4> world = world_from_joints(wasp, pose);
     // Root: x 0, y 0.95 (constant), z the line 0.45 - 0.45·t (a straight
     // cycle_offset span); no rotation (its channels are constant 0).
     const glm::dvec3 root(0, 0.95, 0.45 - 0.45 * t);
@@ -783,12 +832,41 @@ TEST(WaspWalk, CyclesRepeatWithTheirPeriodAndTheRootWalksForward) {
   const double step = z.keys.back().value - z.keys.front().value;  // -0.9 per 2 s
   EXPECT_NEAR(step, -0.9, 1e-12);
   for (double t : {0.3, 1.0, 2.5, 7.75}) EXPECT_NEAR(evaluate_channel(z, t + 2) - evaluate_channel(z, t), step, 1e-9);
-  Skeleton wasp = load_skel("wasp.skel");
-  apply_animation(a, 0, wasp);
-  const double z0 = world_from_joints(wasp)[0][3].z;
-  apply_animation(a, 4, wasp);
-  const double z4 = world_from_joints(wasp)[0][3].z;
+  const Skeleton wasp = load_skel("wasp.skel");
+  Pose pose = rest_pose(wasp);
+  sample_animation(a, 0, wasp, pose);
+  const double z0 = world_from_joints(wasp, pose)[0][3].z;
+  sample_animation(a, 4, wasp, pose);
+  const double z4 = world_from_joints(wasp, pose)[0][3].z;
   EXPECT_NEAR(z4 - z0, 2 * step, 1e-9);  // two periods in the range 0..4: 1.8 towards the head (-z)
+}
+
+TEST(WaspWalk, SamplingLeavesTheSkeletonAsLoaded) {
+  const Animation a = load_walk();
+  const Skeleton wasp = load_skel("wasp.skel");
+  const Skeleton before = wasp;
+  const Pose rest = rest_pose(wasp);
+  Pose pose = rest;
+  for (double t : {0.0, 1.3, 3.9, -2.5}) sample_animation(a, t, wasp, pose);
+  EXPECT_NE(pose, rest);  // the walk moved it
+  expect_same_skeleton(wasp, before);
+  EXPECT_EQ(rest_pose(wasp), rest);
+}
+
+TEST(WaspWalk, SamplingTwiceAtOneTimeGivesOnePoseWhateverCameBetween) {
+  const Animation a = load_walk();
+  const Skeleton wasp = load_skel("wasp.skel");
+  Pose first = rest_pose(wasp);
+  sample_animation(a, 1.7, wasp, first);
+  EXPECT_EQ(validate(wasp, first), "");
+  Pose again = rest_pose(wasp);
+  for (double t : {0.2, 3.1, -7.0, 100.5}) sample_animation(a, t, wasp, again);
+  EXPECT_NE(again, first);  // the times between moved it away
+  sample_animation(a, 1.7, wasp, again);
+  EXPECT_EQ(again, first);
+  Pose fresh = rest_pose(wasp);
+  sample_animation(a, 1.7, wasp, fresh);
+  EXPECT_EQ(fresh, first);
 }
 
 }  // namespace

@@ -81,7 +81,7 @@ TEST(Orient, TurnsTheBoxAboutThePivotByHandWorkedCorners) {
   Diagnostics diag;
   const std::optional<Skeleton> s = build_text(kOrientRig, diag);
   ASSERT_TRUE(s) << all_messages(diag);
-  const std::vector<glm::dmat4> w = world_from_joints(*s);
+  const std::vector<glm::dmat4> w = world_from_joints(*s, rest_pose(*s));
   // Local p = (x, y, z): orient gives (-y, x, z); the offset (-y, x + 0.5, z);
   // the root's quarter turn (-(x + 0.5), -y, z); its offset (0.5 - x, 2 - y, 3 + z).
   const std::array<glm::dvec3, 8> c = box_corners_world(s->joints[1], w[1]);
@@ -156,7 +156,7 @@ TEST(Bones, AFileWithoutBoxesDrawsBonesAlongEachChildOffset) {
   const std::optional<Skeleton> s = build_text(kBoxless, diag);
   ASSERT_TRUE(s) << all_messages(diag);
   EXPECT_EQ(s->shape, JointShape::kBones);
-  const std::vector<glm::dmat4> w = world_from_joints(*s);
+  const std::vector<glm::dmat4> w = world_from_joints(*s, rest_pose(*s));
   const DrawnShape shape(*s);
   // root: bones to a and b; a: its bone to c; c, b, z: one tip each.
   ASSERT_EQ(shape.piece_count(), 6u);
@@ -198,7 +198,7 @@ TEST(Bones, AVeryLongBoneIsSizedAsTwoMeanBones) {
       diag);
   ASSERT_TRUE(s) << all_messages(diag);
   ASSERT_EQ(s->shape, JointShape::kBones);
-  const std::vector<glm::dmat4> w = world_from_joints(*s);
+  const std::vector<glm::dmat4> w = world_from_joints(*s, rest_pose(*s));
   const DrawnShape shape(*s);
   // r's five bones (pieces 0..4), then the tips of a, b, c, d, wing.
   ASSERT_EQ(shape.piece_count(), 10u);
@@ -253,7 +253,7 @@ TEST(Bones, ABonesRigOfBoxesIgnoresOrient) {
   std::optional<Skeleton> s = build_text(kOrientRig, diag);
   ASSERT_TRUE(s);
   s->shape = JointShape::kBones;
-  const std::vector<glm::dmat4> w = world_from_joints(*s);
+  const std::vector<glm::dmat4> w = world_from_joints(*s, rest_pose(*s));
   const DrawnShape shape(*s);
   ASSERT_EQ(shape.piece_count(), 3u);  // root to arm, arm to hand, the hand's tip
   // arm to hand: 0.4 along the arm's y, which the root's quarter turn puts

@@ -5,8 +5,10 @@
 // matrices against closed forms derived by hand; dragon.skel's deepest chains
 // against rigid transforms composed with quaternions from the offsets and
 // poses read off the file; a 100,000-deep chain against the sum of its
-// offsets and against the closed form of a regular polygon. Box corners,
-// all_box_corners, skeleton_bounds and Bounds are covered too.
+// offsets and against the closed form of a regular polygon; a pose with
+// DOF edits and a moved root against hand-worked matrices, the skeleton
+// left as it was. Box corners, all_box_corners, skeleton_bounds and Bounds
+// are covered too.
 #include "skel/forward_kinematics.h"
 
 #include <gtest/gtest.h>
@@ -121,16 +123,17 @@ glm::dvec3 apply(const M4& a, double x, double y, double z) {
   return ::testing::AssertionSuccess();
 }
 
-// A joint with all six DOFs active at the given values (no clamping).
-Joint joint_at(glm::dvec3 offset, double rx, double ry, double rz, glm::dvec3 t = {0, 0, 0}) {
-  Joint j;
-  j.offset = offset;
-  const double v[kDofCount] = {rx, ry, rz, t.x, t.y, t.z};
-  for (int d = 0; d < kDofCount; ++d) {
-    j.dofs[d].active = true;
-    j.dofs[d].value = v[d];
-  }
-  return j;
+// The local matrix of a joint with all six DOFs active at the given values
+// (no clamping): the child of a root, so its offset is the skeleton's.
+glm::dmat4 local_at(glm::dvec3 offset, double rx, double ry, double rz, glm::dvec3 t = {0, 0, 0}) {
+  Skeleton s;
+  s.joints.resize(2);
+  s.joints[1].parent = 0;
+  s.joints[1].offset = offset;
+  for (DofState& d : s.joints[1].dofs) d.active = true;
+  Pose p = rest_pose(s);
+  p.dofs[1] = {rx, ry, rz, t.x, t.y, t.z};
+  return local_from_joint(s, p, 1);
 }
 
 glm::dvec3 rotate_dir(const glm::dmat4& m, glm::dvec3 v) { return glm::dvec3(m * glm::dvec4(v, 0.0)); }
@@ -138,7 +141,7 @@ glm::dvec3 rotate_dir(const glm::dmat4& m, glm::dvec3 v) { return glm::dvec3(m *
 // --------------------------------------------------------- local_from_joint
 
 TEST(LocalFromJoint, ZeroPoseAndOffsetIsTheIdentity) {
-  EXPECT_TRUE(MatNear(local_from_joint(Joint{}), M4{}, 0.0));
+  EXPECT_TRUE(MatNear(local_at({}, 0, 0, 0), M4{}, 0.0));
 }
 
 TEST(LocalFromJoint, EqualsTranslationTimesRzRyRxBuiltIndependently) {
@@ -150,7 +153,7 @@ TEST(LocalFromJoint, EqualsTranslationTimesRzRyRxBuiltIndependently) {
                 {{0, 0.3, 0}, -0.41, 0.5, -0.87}};
   for (const auto& c : kCases) {
     SCOPED_TRACE(testing::Message() << "pose " << c.x << " " << c.y << " " << c.z);
-    EXPECT_TRUE(MatNear(local_from_joint(joint_at(c.offset, c.x, c.y, c.z)),
+    EXPECT_TRUE(MatNear(local_at(c.offset, c.x, c.y, c.z),
                         expected_local(c.offset, c.x, c.y, c.z), 1e-12));
   }
 }
@@ -158,26 +161,25 @@ TEST(LocalFromJoint, EqualsTranslationTimesRzRyRxBuiltIndependently) {
 TEST(LocalFromJoint, EachAxisTurnsRightHanded) {
   const double q = kPi / 2;
   // Rx(90°) takes y to z, Ry(90°) takes z to x, Rz(90°) takes x to y.
-  EXPECT_TRUE(VecNear(rotate_dir(local_from_joint(joint_at({}, q, 0, 0)), {0, 1, 0}), {0, 0, 1}, 1e-12));
-  EXPECT_TRUE(VecNear(rotate_dir(local_from_joint(joint_at({}, 0, q, 0)), {0, 0, 1}), {1, 0, 0}, 1e-12));
-  EXPECT_TRUE(VecNear(rotate_dir(local_from_joint(joint_at({}, 0, 0, q)), {1, 0, 0}), {0, 1, 0}, 1e-12));
+  EXPECT_TRUE(VecNear(rotate_dir(local_at({}, q, 0, 0), {0, 1, 0}), {0, 0, 1}, 1e-12));
+  EXPECT_TRUE(VecNear(rotate_dir(local_at({}, 0, q, 0), {0, 0, 1}), {1, 0, 0}, 1e-12));
+  EXPECT_TRUE(VecNear(rotate_dir(local_at({}, 0, 0, q), {1, 0, 0}), {0, 1, 0}, 1e-12));
 }
 
 TEST(LocalFromJoint, RotatesAboutXFirstThenYThenZ) {
   const double q = kPi / 2;
   // y --Rx--> z --Ry--> x. (With y applied first, y would stay y, then go to z.)
-  EXPECT_TRUE(VecNear(rotate_dir(local_from_joint(joint_at({}, q, q, 0)), {0, 1, 0}), {1, 0, 0}, 1e-12));
+  EXPECT_TRUE(VecNear(rotate_dir(local_at({}, q, q, 0), {0, 1, 0}), {1, 0, 0}, 1e-12));
   // z --Ry--> x --Rz--> y. (With z applied first: z stays z, then goes to x.)
-  EXPECT_TRUE(VecNear(rotate_dir(local_from_joint(joint_at({}, 0, q, q)), {0, 0, 1}), {0, 1, 0}, 1e-12));
+  EXPECT_TRUE(VecNear(rotate_dir(local_at({}, 0, q, q), {0, 0, 1}), {0, 1, 0}, 1e-12));
   // y --Rx--> z --Ry--> x --Rz--> y.
-  EXPECT_TRUE(VecNear(rotate_dir(local_from_joint(joint_at({}, q, q, q)), {0, 1, 0}), {0, 1, 0}, 1e-12));
+  EXPECT_TRUE(VecNear(rotate_dir(local_at({}, q, q, q), {0, 1, 0}), {0, 1, 0}, 1e-12));
   // x --Rx--> x --Ry--> -z --Rz--> -z.
-  EXPECT_TRUE(VecNear(rotate_dir(local_from_joint(joint_at({}, q, q, q)), {1, 0, 0}), {0, 0, -1}, 1e-12));
+  EXPECT_TRUE(VecNear(rotate_dir(local_at({}, q, q, q), {1, 0, 0}), {0, 0, -1}, 1e-12));
 }
 
 TEST(LocalFromJoint, OffsetIsATranslationAfterTheRotation) {
-  const Joint j = joint_at({1, 2, 3}, 0.4, -1.2, 2.0);
-  const glm::dmat4 m = local_from_joint(j);
+  const glm::dmat4 m = local_at({1, 2, 3}, 0.4, -1.2, 2.0);
   // The pivot (the joint's origin) lands on the offset whatever the pose.
   EXPECT_TRUE(VecNear(glm::dvec3(m * glm::dvec4(0, 0, 0, 1)), {1, 2, 3}, 1e-12));
   EXPECT_EQ(m[0][3], 0.0);
@@ -190,17 +192,28 @@ TEST(LocalFromJoint, TranslationDofsAddToTheOffset) {
   {  // A prismatic joint built from text: T(offset + t), no rotation.
     const Skeleton s = build_text("prismaticjoint p { offset 1 0 0 activateDOF TransY pose 0 0.25 0 }");
     ASSERT_EQ(s.joints.size(), 1u);
-    EXPECT_TRUE(MatNear(local_from_joint(s.joints[0]), translation(1, 0.25, 0), 1e-15));
+    EXPECT_TRUE(MatNear(local_from_joint(s, rest_pose(s), 0), translation(1, 0.25, 0), 1e-15));
   }
   {  // A free joint: T(offset + t) · Rz · Ry · Rx.
-    const Joint j = joint_at({1, 2, 3}, 0.2, 0.3, 0.4, {0.5, -1, 2});
-    EXPECT_TRUE(MatNear(local_from_joint(j), expected_local({1, 2, 3}, 0.2, 0.3, 0.4, {0.5, -1, 2}), 1e-12));
+    EXPECT_TRUE(MatNear(local_at({1, 2, 3}, 0.2, 0.3, 0.4, {0.5, -1, 2}),
+                        expected_local({1, 2, 3}, 0.2, 0.3, 0.4, {0.5, -1, 2}), 1e-12));
   }
   {  // A fixed joint: T(offset) whatever pose was written.
     const Skeleton s = build_text("fixedjoint f { offset 0 2 0 pose 1 1 1 }");
     ASSERT_EQ(s.joints.size(), 1u);
-    EXPECT_TRUE(MatNear(local_from_joint(s.joints[0]), translation(0, 2, 0), 0.0));
+    EXPECT_TRUE(MatNear(local_from_joint(s, rest_pose(s), 0), translation(0, 2, 0), 0.0));
   }
+}
+
+TEST(LocalFromJoint, TheFirstRootTakesItsOffsetFromThePose) {
+  const Skeleton s = build_text("balljoint r { offset 1 2 3 balljoint c { offset 0 1 0 } }");
+  ASSERT_EQ(s.joints.size(), 2u);
+  Pose p = rest_pose(s);
+  EXPECT_TRUE(VecNear(p.root_offset, {1, 2, 3}, 0.0));  // the rest pose has the file's
+  p.root_offset = {-4, 5, 0.5};
+  EXPECT_TRUE(MatNear(local_from_joint(s, p, 0), translation(-4, 5, 0.5), 0.0));
+  // A child keeps its own offset: only the root moves.
+  EXPECT_TRUE(MatNear(local_from_joint(s, p, 1), translation(0, 1, 0), 0.0));
 }
 
 // -------------------------------------------------------- test.skel by hand
@@ -239,7 +252,7 @@ struct TestSkelByHand {
 TEST(WorldFromJoints, TestSkelMatchesHandWorkedMatrices) {
   const Skeleton s = load_sample("test.skel");
   ASSERT_EQ(s.joints.size(), 6u);
-  const std::vector<glm::dmat4> w = world_from_joints(s);
+  const std::vector<glm::dmat4> w = world_from_joints(s, rest_pose(s));
   ASSERT_EQ(w.size(), 6u);
   const std::vector<M4> want = TestSkelByHand{}.all();
   for (int i = 0; i < 6; ++i) EXPECT_TRUE(MatNear(w[i], want[i], 1e-12)) << s.joints[i].name;
@@ -248,7 +261,7 @@ TEST(WorldFromJoints, TestSkelMatchesHandWorkedMatrices) {
 TEST(WorldFromJoints, TestSkelHipPivotsTurnWithTheRoot) {
   const Skeleton s = load_sample("test.skel");
   ASSERT_EQ(s.joints.size(), 6u);
-  const std::vector<glm::dmat4> w = world_from_joints(s);
+  const std::vector<glm::dmat4> w = world_from_joints(s, rest_pose(s));
   const double c = std::cos(0.1), sn = std::sin(0.1);
   EXPECT_TRUE(VecNear(glm::dvec3(w[2][3]), {-0.1 * c, -0.3, 0.1 * sn}, 1e-12));  // hip_l
   EXPECT_TRUE(VecNear(glm::dvec3(w[4][3]), {0.1 * c, -0.3, -0.1 * sn}, 1e-12));  // hip_r
@@ -259,7 +272,7 @@ TEST(WorldFromJoints, TestSkelHipPivotsTurnWithTheRoot) {
 TEST(WorldFromJoints, TestSkelRightShinPointsWhereTheClampedKneeSendsIt) {
   const Skeleton s = load_sample("test.skel");
   ASSERT_EQ(s.joints.size(), 6u);
-  const std::vector<glm::dmat4> w = world_from_joints(s);
+  const std::vector<glm::dmat4> w = world_from_joints(s, rest_pose(s));
   // The shin runs along the knee's local -y. Bent by x = -2 (not the written -3):
   // Rx(-2)·(0,-1,0) = (0, -cos 2, sin 2), then turned by the root's Ry(0.1).
   const double c = std::cos(0.1), sn = std::sin(0.1);
@@ -268,10 +281,64 @@ TEST(WorldFromJoints, TestSkelRightShinPointsWhereTheClampedKneeSendsIt) {
   EXPECT_TRUE(VecNear(rotate_dir(w[5], {0, -1, 0}), shin, 1e-12));
 }
 
+// Skeletons are compared field by field: the pose must leave them alone.
+void expect_same_skeleton(const Skeleton& a, const Skeleton& b) {
+  ASSERT_EQ(a.joints.size(), b.joints.size());
+  for (size_t i = 0; i < a.joints.size(); ++i) {
+    const Joint &x = a.joints[i], &y = b.joints[i];
+    EXPECT_EQ(x.offset, y.offset) << i;
+    EXPECT_EQ(x.parent, y.parent) << i;
+    for (int d = 0; d < kDofCount; ++d) {
+      EXPECT_EQ(x.dofs[d].written, y.dofs[d].written) << i << " " << d;
+      EXPECT_EQ(x.dofs[d].active, y.dofs[d].active) << i << " " << d;
+      EXPECT_EQ(x.dofs[d].min, y.dofs[d].min) << i << " " << d;
+      EXPECT_EQ(x.dofs[d].max, y.dofs[d].max) << i << " " << d;
+    }
+  }
+}
+
+TEST(WorldFromJoints, TestSkelWithEditedDofsMatchesHandWorkedMatrices) {
+  const Skeleton s = load_sample("test.skel");
+  ASSERT_EQ(s.joints.size(), 6u);
+  const Skeleton before = s;
+  // knee_l bent by a = 0.8 about x: W = Ry(θ) · T(-0.1, -0.6, 0) · Rx(a), and
+  // Ry(θ)·Rx(a) = [[c, s·sin a, s·cos a], [0, cos a, -sin a], [-s, c·sin a, c·cos a]].
+  // knee_r asked for x = 5 is clamped to its limit 0 and no longer bends.
+  Pose p = rest_pose(s);
+  set_dof(p, s, 3, kRotX, 0.8);
+  set_dof(p, s, 5, kRotX, 5.0);
+  const std::vector<glm::dmat4> w = world_from_joints(s, p);
+  const TestSkelByHand h;
+  const double ca = std::cos(0.8), sa = std::sin(0.8);
+  M4 knee_l = h.knee_l();
+  knee_l.m[0][0] = h.c;  knee_l.m[0][1] = h.s * sa; knee_l.m[0][2] = h.s * ca;
+  knee_l.m[1][0] = 0;    knee_l.m[1][1] = ca;       knee_l.m[1][2] = -sa;
+  knee_l.m[2][0] = -h.s; knee_l.m[2][1] = h.c * sa; knee_l.m[2][2] = h.c * ca;
+  const M4 knee_r = h.ry_at({0.1 * h.c, -0.6, -0.1 * h.s});
+  const std::vector<M4> want = {h.root(), h.head(), h.hip_l(), knee_l, h.hip_r(), knee_r};
+  for (int i = 0; i < 6; ++i) EXPECT_TRUE(MatNear(w[i], want[i], 1e-12)) << s.joints[i].name;
+  expect_same_skeleton(s, before);
+  // The rest pose is still what the file gives.
+  EXPECT_TRUE(MatNear(world_from_joints(s, rest_pose(s))[3], h.knee_l(), 1e-12));
+}
+
+TEST(WorldFromJoints, AMovedRootMovesEveryPivotByTheSameAmount) {
+  const Skeleton s = load_sample("test.skel");
+  const Pose rest = rest_pose(s);
+  Pose p = rest;
+  p.root_offset = {1, 2, 3};
+  const std::vector<glm::dmat4> w0 = world_from_joints(s, rest), w1 = world_from_joints(s, p);
+  ASSERT_EQ(w1.size(), 6u);
+  for (size_t i = 0; i < 6; ++i) {
+    EXPECT_TRUE(VecNear(glm::dvec3(w1[i][3]), glm::dvec3(w0[i][3]) + glm::dvec3(1, 2, 3), 1e-12)) << i;
+    EXPECT_TRUE(VecNear(rotate_dir(w1[i], {0, 1, 0}), rotate_dir(w0[i], {0, 1, 0}), 1e-15)) << i;
+  }
+}
+
 TEST(BoxCornersWorld, AreTheWorldMatrixTimesEachCornerInBitOrder) {
   const Skeleton s = load_sample("test.skel");
   ASSERT_EQ(s.joints.size(), 6u);
-  const std::vector<glm::dmat4> w = world_from_joints(s);
+  const std::vector<glm::dmat4> w = world_from_joints(s, rest_pose(s));
   const M4 knee = TestSkelByHand{}.knee_r();
   const std::array<glm::dvec3, 8> corners = box_corners_world(s.joints[5], w[5]);
   // knee_r's box: [-0.05, 0.05] × [-0.3, 0] × [-0.05, 0.05].
@@ -300,7 +367,7 @@ TEST(BoxCornersWorld, OfAnUnturnedJointAreTheBoxMovedByItsPivot) {
 TEST(AllBoxCorners, ListsEightCornersPerJointInJointOrder) {
   const Skeleton s = load_sample("test.skel");
   ASSERT_EQ(s.joints.size(), 6u);
-  const std::vector<glm::dmat4> w = world_from_joints(s);
+  const std::vector<glm::dmat4> w = world_from_joints(s, rest_pose(s));
   const std::vector<glm::dvec3> all = all_box_corners(s, w);
   ASSERT_EQ(all.size(), 48u);
   const std::vector<M4> hand = TestSkelByHand{}.all();
@@ -317,7 +384,7 @@ TEST(AllBoxCorners, ListsEightCornersPerJointInJointOrder) {
 TEST(SkeletonBounds, TestSkelIsTheTightBoxAroundEveryCorner) {
   const Skeleton s = load_sample("test.skel");
   ASSERT_EQ(s.joints.size(), 6u);
-  const std::vector<glm::dmat4> w = world_from_joints(s);
+  const std::vector<glm::dmat4> w = world_from_joints(s, rest_pose(s));
   const Bounds b = skeleton_bounds(s, w);
   ASSERT_FALSE(b.empty());
   // The tight box around the hand-computed corners.
@@ -346,7 +413,7 @@ TEST(SkeletonBounds, TestSkelIsTheTightBoxAroundEveryCorner) {
 TEST(SkeletonBounds, ContainsEveryCornerOfDragon) {
   const Skeleton s = load_sample("dragon.skel");
   ASSERT_EQ(s.joints.size(), 81u);
-  const std::vector<glm::dmat4> w = world_from_joints(s);
+  const std::vector<glm::dmat4> w = world_from_joints(s, rest_pose(s));
   const Bounds b = skeleton_bounds(s, w);
   const std::vector<glm::dvec3> corners = all_box_corners(s, w);
   ASSERT_EQ(corners.size(), 81u * 8u);
@@ -421,7 +488,7 @@ void check_chain(const Skeleton& s, const std::vector<glm::dmat4>& w, const std:
 TEST(WorldFromJoints, DragonTailTwelveLevelsDownMatchesQuaternionChain) {
   const Skeleton s = load_sample("dragon.skel");
   ASSERT_EQ(s.joints.size(), 81u);
-  const std::vector<glm::dmat4> w = world_from_joints(s);
+  const std::vector<glm::dmat4> w = world_from_joints(s, rest_pose(s));
   // From dragon.skel: body_1 and its tail chain, the deepest path (depth 12).
   const std::vector<ChainLink> chain = {
       {0, "body_1", {0, 0, 0}, {-0.11, 0, 0}},     {25, "tail_1", {0, 0, 0}, {-0.09, -0.19, 0}},
@@ -439,7 +506,7 @@ TEST(WorldFromJoints, DragonTailTwelveLevelsDownMatchesQuaternionChain) {
 TEST(WorldFromJoints, DragonRightHandFingerMatchesQuaternionChain) {
   const Skeleton s = load_sample("dragon.skel");
   ASSERT_EQ(s.joints.size(), 81u);
-  const std::vector<glm::dmat4> w = world_from_joints(s);
+  const std::vector<glm::dmat4> w = world_from_joints(s, rest_pose(s));
   // The wrist turns about all three axes, so the x-y-z order matters here.
   const std::vector<ChainLink> chain = {
       {0, "body_1", {0, 0, 0}, {-0.11, 0, 0}},
@@ -456,7 +523,7 @@ TEST(WorldFromJoints, DragonRightHandFingerMatchesQuaternionChain) {
 TEST(BoxCornersWorld, DragonTailTipCornersMatchQuaternionChain) {
   const Skeleton s = load_sample("dragon.skel");
   ASSERT_EQ(s.joints.size(), 81u);
-  const std::vector<glm::dmat4> w = world_from_joints(s);
+  const std::vector<glm::dmat4> w = world_from_joints(s, rest_pose(s));
   Rigid world = compose(local_rigid({0, 0, 0}, {-0.11, 0, 0}), local_rigid({0, 0, 0}, {-0.09, -0.19, 0}));
   const double kTailPoseX[] = {0.04, -0.08, 0.01, -0.03, 0.02, -0.16, -0.05, 0, 0, 0, 0};
   const double kTailPoseY[] = {-0.35, -0.42, -0.48, -0.28, -0.23, -0.45, -0.35, -0.25, -0.29, -0.3, -0.29};
@@ -476,7 +543,7 @@ TEST(WorldFromJoints, EachRootOfAForestStartsFromTheIdentity) {
       "balljoint a { offset 1 0 0 pose 0 0 1.5 balljoint a1 { offset 0 1 0 } }\n"
       "balljoint b { offset 0 0 5 pose 0.5 0 0 }");
   ASSERT_EQ(s.joints.size(), 3u);
-  const std::vector<glm::dmat4> w = world_from_joints(s);
+  const std::vector<glm::dmat4> w = world_from_joints(s, rest_pose(s));
   EXPECT_TRUE(MatNear(w[2], expected_local({0, 0, 5}, 0.5, 0, 0), 1e-12));
   EXPECT_TRUE(MatNear(w[1], mul(expected_local({1, 0, 0}, 0, 0, 1.5), translation(0, 1, 0)), 1e-12));
 }
@@ -488,7 +555,7 @@ TEST(WorldFromJoints, HundredThousandDeepChainPivotsAreTheSumsOfOffsets) {
   text.append(kDepth, '}');
   const Skeleton s = build_text(text);
   ASSERT_EQ(s.joints.size(), size_t{kDepth});
-  const std::vector<glm::dmat4> w = world_from_joints(s);
+  const std::vector<glm::dmat4> w = world_from_joints(s, rest_pose(s));
   ASSERT_EQ(w.size(), size_t{kDepth});
   int wrong = 0;
   for (int i = 0; i < kDepth; ++i) wrong += w[i][3] != glm::dvec4(0, i + 1, 0, 1);  // exact: sums of 1.0
@@ -509,7 +576,7 @@ TEST(WorldFromJoints, HundredThousandDeepTurningChainClosesARegularPolygon) {
   text.append(kDepth, '}');
   const Skeleton s = build_text(text);
   ASSERT_EQ(s.joints.size(), size_t{kDepth});
-  const std::vector<glm::dmat4> w = world_from_joints(s);
+  const std::vector<glm::dmat4> w = world_from_joints(s, rest_pose(s));
   const std::complex<double> step = std::polar(1.0, theta);
   for (int k : {0, 1, 999, kDepth / 4 - 1, kDepth / 2 - 1, kDepth - 2, kDepth - 1}) {
     SCOPED_TRACE(k);

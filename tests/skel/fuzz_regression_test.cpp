@@ -50,7 +50,7 @@ TEST(FuzzRegressions, SkelFilesLoadOrFailCleanly) {
     EXPECT_EQ(s.has_value(), diag.ok()) << f.filename();
     if (!s) continue;
     EXPECT_EQ(skel::validate(*s), "") << f.filename();
-    for (const glm::dmat4& w : skel::world_from_joints(*s))
+    for (const glm::dmat4& w : skel::world_from_joints(*s, skel::rest_pose(*s)))
       for (int c = 0; c < 4; ++c)
         for (int r = 0; r < 4; ++r) EXPECT_TRUE(std::isfinite(w[c][r])) << f.filename();
   }

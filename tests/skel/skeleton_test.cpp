@@ -2,8 +2,8 @@
 // sample files test.skel, dragon.skel, wasp.skel and tube.skel; every default;
 // names generated for unnamed joints; boxes and limits written max first,
 // swapped with a located warning; pose clamping; the DOFs each joint type
-// activates), load_skeleton (strict mode, missing files), set_dof, and
-// validate() with one block per broken invariant.
+// activates; the pose read through rest_pose), load_skeleton (strict mode,
+// missing files), and validate() with one block per broken invariant.
 #include "skel/skeleton.h"
 
 #include <gtest/gtest.h>
@@ -17,6 +17,7 @@
 #include <string>
 #include <string_view>
 
+#include "skel/pose.h"
 #include "skel/skel_parser.h"
 #include "tests/test_support.h"
 
@@ -58,6 +59,12 @@ std::string write_temp(const std::string& name, std::string_view text) {
   out << text;
   return path;
 }
+
+// The value DOF `d` of joint `j` takes in the skeleton's rest pose.
+double rest(const Skeleton& s, size_t j, int d) { return rest_pose(s).dofs.at(j)[size_t(d)]; }
+
+// Whether the rest pose clamps what the file writes for that DOF.
+bool clamped(const Skeleton& s, size_t j, int d) { return rest(s, j, d) != s.joints[j].dofs[size_t(d)].written; }
 
 // Which of the six DOFs are active, as a string like "100000" (RotX only).
 std::string active_mask(const Joint& j) {
@@ -124,8 +131,8 @@ TEST(BuildSkeleton, TestSkelRightKneePoseIsClampedIntoItsLimits) {
     EXPECT_EQ(knee.dofs[d].min, kMin[d]);
     EXPECT_EQ(knee.dofs[d].max, kMax[d]);
     EXPECT_EQ(knee.dofs[d].written, kWritten[d]);
-    EXPECT_EQ(knee.dofs[d].value, kValue[d]);
-    EXPECT_TRUE(knee.dofs[d].clamped());
+    EXPECT_EQ(rest(s, 5, d), kValue[d]);
+    EXPECT_TRUE(clamped(s, 5, d));
   }
 }
 
@@ -133,11 +140,10 @@ TEST(BuildSkeleton, TestSkelPoseWithinLimitsIsNotClamped) {
   const Skeleton s = load_sample("test.skel");
   ASSERT_EQ(s.joints.size(), 6u);
   const DofState& y = s.joints[0].dofs[kRotY];  // root: pose 0 0.1 0, no limits
-  EXPECT_EQ(y.value, 0.1);
+  EXPECT_EQ(rest(s, 0, kRotY), 0.1);
   EXPECT_EQ(y.written, 0.1);
-  EXPECT_FALSE(y.clamped());
-  for (int i = 0; i < 5; ++i) {
-    for (int d = 0; d < kDofCount; ++d) EXPECT_FALSE(s.joints[i].dofs[d].clamped()) << i << " " << d;
+  for (size_t i = 0; i < 5; ++i) {
+    for (int d = 0; d < kDofCount; ++d) EXPECT_FALSE(clamped(s, i, d)) << i << " " << d;
   }
 }
 
@@ -174,12 +180,12 @@ TEST(BuildSkeleton, DragonLockedDofsHoldTheirWrittenValue) {
   // body_1: rotxlimit -0.11 -0.11, pose -0.11 0 0.
   EXPECT_EQ(s.joints[0].dofs[kRotX].min, -0.11);
   EXPECT_EQ(s.joints[0].dofs[kRotX].max, -0.11);
-  EXPECT_EQ(s.joints[0].dofs[kRotX].value, -0.11);
-  EXPECT_FALSE(s.joints[0].dofs[kRotX].clamped());
+  EXPECT_EQ(rest(s, 0, kRotX), -0.11);
+  EXPECT_FALSE(clamped(s, 0, kRotX));
   // elbow_right_1: rotylimit -0.66 -0.66, rotzlimit 0 2.66, pose 0 -0.66 0.66.
   ASSERT_EQ(s.joints[2].name, "elbow_right_1");
-  EXPECT_EQ(s.joints[2].dofs[kRotY].value, -0.66);
-  EXPECT_EQ(s.joints[2].dofs[kRotZ].value, 0.66);
+  EXPECT_EQ(rest(s, 2, kRotY), -0.66);
+  EXPECT_EQ(rest(s, 2, kRotZ), 0.66);
   EXPECT_EQ(s.joints[2].dofs[kRotZ].max, 2.66);
 }
 
@@ -200,7 +206,7 @@ TEST(BuildSkeleton, TubeLoads) {
   EXPECT_EQ(s.joints[1].name, "elbow");
   EXPECT_EQ(s.joints[1].parent, 0);
   EXPECT_TRUE(IsVec(s.joints[1].offset, 0, -0.5, 0));
-  EXPECT_EQ(s.joints[1].dofs[kRotZ].value, 1.0);
+  EXPECT_EQ(rest(s, 1, kRotZ), 1.0);
   EXPECT_EQ(validate(s), "");
 }
 
@@ -221,8 +227,8 @@ TEST(BuildSkeleton, EveryPropertyNotWrittenTakesItsDefault) {
     SCOPED_TRACE(d);
     EXPECT_EQ(j.dofs[d].min, -100000.0);
     EXPECT_EQ(j.dofs[d].max, 100000.0);
-    EXPECT_EQ(j.dofs[d].value, 0.0);
-    EXPECT_FALSE(j.dofs[d].clamped());
+    EXPECT_EQ(rest(s, 0, d), 0.0);
+    EXPECT_FALSE(clamped(s, 0, d));
   }
   EXPECT_EQ(active_mask(j), "111000");  // a ball joint: three rotations
 }
@@ -300,7 +306,7 @@ TEST(BuildSkeleton, LimitWrittenMaxFirstIsTheIntervalBetweenWithAWarning) {
   const DofState& z = s->joints[0].dofs[kRotZ];
   EXPECT_EQ(z.min, -0.5);
   EXPECT_EQ(z.max, -0.4);
-  EXPECT_EQ(z.value, -0.45);  // inside the interval: kept
+  EXPECT_EQ(rest(*s, 0, kRotZ), -0.45);  // inside the interval: kept
   ASSERT_EQ(diag.warnings.size(), 1u) << all_messages(diag);
   EXPECT_EQ(diag.warnings[0].loc.line, 2);
   EXPECT_EQ(diag.warnings[0].loc.column, 3);
@@ -311,8 +317,8 @@ TEST(BuildSkeleton, PoseOutsideASwappedLimitIsClampedIntoIt) {
   Diagnostics diag;
   const auto s = build_text("balljoint a { rotzlimit -0.4 -0.5 }", diag);  // pose z 0
   ASSERT_TRUE(s.has_value()) << all_messages(diag);
-  EXPECT_EQ(s->joints[0].dofs[kRotZ].value, -0.4);
-  EXPECT_TRUE(s->joints[0].dofs[kRotZ].clamped());
+  EXPECT_EQ(rest(*s, 0, kRotZ), -0.4);
+  EXPECT_TRUE(clamped(*s, 0, kRotZ));
 }
 
 // ------------------------------------------------------------ joint types
@@ -323,10 +329,11 @@ TEST(BuildSkeleton, HingeTurnsAboutXByDefaultAndLocksTheOtherRotationsAtZero) {
   const Joint& j = s.joints[0];
   EXPECT_EQ(j.type, JointType::kHinge);
   EXPECT_EQ(active_mask(j), "100000");
-  EXPECT_EQ(j.dofs[kRotX].value, 0.3);
-  EXPECT_EQ(j.dofs[kRotY].value, 0.0);
-  EXPECT_EQ(j.dofs[kRotZ].value, 0.0);
-  for (int d = kTransX; d <= kTransZ; ++d) EXPECT_EQ(j.dofs[d].value, 0.0);
+  EXPECT_EQ(rest(s, 0, kRotX), 0.3);
+  EXPECT_EQ(rest(s, 0, kRotY), 0.0);
+  EXPECT_EQ(rest(s, 0, kRotZ), 0.0);
+  EXPECT_EQ(j.dofs[kRotY].written, 0.4);  // kept as written, locked by the type
+  for (int d = kTransX; d <= kTransZ; ++d) EXPECT_EQ(rest(s, 0, d), 0.0);
   EXPECT_EQ(validate(s), "");
 }
 
@@ -335,26 +342,26 @@ TEST(BuildSkeleton, HingeWithActivateDofRotZTurnsAboutZOnly) {
   ASSERT_EQ(s.joints.size(), 1u);
   const Joint& j = s.joints[0];
   EXPECT_EQ(active_mask(j), "001000");
-  EXPECT_EQ(j.dofs[kRotX].value, 0.0);
-  EXPECT_EQ(j.dofs[kRotY].value, 0.0);
-  EXPECT_EQ(j.dofs[kRotZ].value, 0.4);
+  EXPECT_EQ(rest(s, 0, kRotX), 0.0);
+  EXPECT_EQ(rest(s, 0, kRotY), 0.0);
+  EXPECT_EQ(rest(s, 0, kRotZ), 0.4);
 }
 
 TEST(BuildSkeleton, HingeWithTwoActivateDofLinesHasBothAxes) {
   const Skeleton s = build_clean("hingejoint h { activateDOF RotY activateDOF RotX pose 0.1 0.2 0.4 }");
   ASSERT_EQ(s.joints.size(), 1u);
   EXPECT_EQ(active_mask(s.joints[0]), "110000");
-  EXPECT_EQ(s.joints[0].dofs[kRotX].value, 0.1);
-  EXPECT_EQ(s.joints[0].dofs[kRotY].value, 0.2);
-  EXPECT_EQ(s.joints[0].dofs[kRotZ].value, 0.0);
+  EXPECT_EQ(rest(s, 0, kRotX), 0.1);
+  EXPECT_EQ(rest(s, 0, kRotY), 0.2);
+  EXPECT_EQ(rest(s, 0, kRotZ), 0.0);
 }
 
 TEST(BuildSkeleton, HingePoseIsClampedToItsLimit) {
   const Skeleton s = build_clean("hingejoint h { activateDOF RotZ rotzlimit 0 0.3 pose 0 0 0.4 }");
   ASSERT_EQ(s.joints.size(), 1u);
-  EXPECT_EQ(s.joints[0].dofs[kRotZ].value, 0.3);
+  EXPECT_EQ(rest(s, 0, kRotZ), 0.3);
   EXPECT_EQ(s.joints[0].dofs[kRotZ].written, 0.4);
-  EXPECT_TRUE(s.joints[0].dofs[kRotZ].clamped());
+  EXPECT_TRUE(clamped(s, 0, kRotZ));
 }
 
 TEST(BuildSkeleton, PrismaticPoseIsATranslationClampedToItsLimit) {
@@ -364,19 +371,19 @@ TEST(BuildSkeleton, PrismaticPoseIsATranslationClampedToItsLimit) {
     const Joint& j = s.joints[0];
     EXPECT_EQ(j.type, JointType::kPrismatic);
     EXPECT_EQ(active_mask(j), "000100");
-    EXPECT_EQ(j.dofs[kTransX].value, 0.3);
+    EXPECT_EQ(rest(s, 0, kTransX), 0.3);
     EXPECT_EQ(j.dofs[kTransX].written, 0.7);
-    EXPECT_EQ(j.dofs[kTransY].value, 0.0);
-    EXPECT_EQ(j.dofs[kTransZ].value, 0.0);
-    for (int d = kRotX; d <= kRotZ; ++d) EXPECT_EQ(j.dofs[d].value, 0.0) << d;
+    EXPECT_EQ(rest(s, 0, kTransY), 0.0);
+    EXPECT_EQ(rest(s, 0, kTransZ), 0.0);
+    for (int d = kRotX; d <= kRotZ; ++d) EXPECT_EQ(rest(s, 0, d), 0.0) << d;
     EXPECT_EQ(validate(s), "");
   }
   {
     const Skeleton s = build_clean("prismaticjoint p { activateDOF TransY transylimit 0 1 pose 0.5 0.25 0.5 }");
     ASSERT_EQ(s.joints.size(), 1u);
     EXPECT_EQ(active_mask(s.joints[0]), "000010");
-    EXPECT_EQ(s.joints[0].dofs[kTransY].value, 0.25);
-    EXPECT_FALSE(s.joints[0].dofs[kTransY].clamped());
+    EXPECT_EQ(rest(s, 0, kTransY), 0.25);
+    EXPECT_FALSE(clamped(s, 0, kTransY));
   }
 }
 
@@ -386,7 +393,7 @@ TEST(BuildSkeleton, FixedJointHasNoActiveDofs) {
   const Joint& j = s.joints[0];
   EXPECT_EQ(j.type, JointType::kFixed);
   EXPECT_EQ(active_mask(j), "000000");
-  for (int d = 0; d < kDofCount; ++d) EXPECT_EQ(j.dofs[d].value, 0.0) << d;
+  for (int d = 0; d < kDofCount; ++d) EXPECT_EQ(rest(s, 0, d), 0.0) << d;
   EXPECT_TRUE(IsVec(j.offset, 1, 2, 3));
   EXPECT_EQ(validate(s), "");
 }
@@ -397,10 +404,10 @@ TEST(BuildSkeleton, FreeJointHasSixActiveDofsWithTranslationsAtZero) {
   const Joint& j = s.joints[0];
   EXPECT_EQ(j.type, JointType::kFree);
   EXPECT_EQ(active_mask(j), "111111");
-  EXPECT_EQ(j.dofs[kRotX].value, 0.1);
-  EXPECT_EQ(j.dofs[kRotY].value, 0.2);
-  EXPECT_EQ(j.dofs[kRotZ].value, 0.3);
-  for (int d = kTransX; d <= kTransZ; ++d) EXPECT_EQ(j.dofs[d].value, 0.0) << d;
+  EXPECT_EQ(rest(s, 0, kRotX), 0.1);
+  EXPECT_EQ(rest(s, 0, kRotY), 0.2);
+  EXPECT_EQ(rest(s, 0, kRotZ), 0.3);
+  for (int d = kTransX; d <= kTransZ; ++d) EXPECT_EQ(rest(s, 0, d), 0.0) << d;
 }
 
 TEST(BuildSkeleton, ActivateDofOnABallJointChangesNothing) {
@@ -408,8 +415,8 @@ TEST(BuildSkeleton, ActivateDofOnABallJointChangesNothing) {
   const auto s = build_text("balljoint b { activateDOF RotX pose 0.1 0.2 0.3 }", diag);
   ASSERT_TRUE(s.has_value()) << all_messages(diag);
   EXPECT_EQ(active_mask(s->joints[0]), "111000");
-  EXPECT_EQ(s->joints[0].dofs[kRotY].value, 0.2);
-  EXPECT_EQ(s->joints[0].dofs[kRotZ].value, 0.3);
+  EXPECT_EQ(rest(*s, 0, kRotY), 0.2);
+  EXPECT_EQ(rest(*s, 0, kRotZ), 0.3);
 }
 
 TEST(BuildSkeleton, HundredThousandDeepChainBuilds) {
@@ -495,28 +502,6 @@ TEST(LoadSkeleton, DirectoryIsAnErrorNotACrash) {
   EXPECT_FALSE(diag.errors.empty());
 }
 
-// ------------------------------------------------------------------ set_dof
-
-TEST(SetDof, ClampsIntoTheLimitsAndKeepsTheWrittenValue) {
-  Joint j;
-  j.dofs[kRotX] = DofState{.active = true, .min = -1, .max = 0.5};
-  set_dof(j, kRotX, 2.0);
-  EXPECT_EQ(j.dofs[kRotX].value, 0.5);
-  EXPECT_EQ(j.dofs[kRotX].written, 2.0);
-  set_dof(j, kRotX, -3.0);
-  EXPECT_EQ(j.dofs[kRotX].value, -1.0);
-  set_dof(j, kRotX, 0.25);
-  EXPECT_EQ(j.dofs[kRotX].value, 0.25);
-  EXPECT_FALSE(j.dofs[kRotX].clamped());
-}
-
-TEST(SetDof, InactiveDofStaysLockedAtZero) {
-  Joint j;
-  j.dofs[kTransY].active = false;
-  set_dof(j, kTransY, 0.7);
-  EXPECT_EQ(j.dofs[kTransY].value, 0.0);
-}
-
 // ----------------------------------------------------------------- validate
 
 // A small valid skeleton: a root and one child.
@@ -570,23 +555,11 @@ TEST(Validate, ReportsEachBrokenInvariant) {
     Skeleton s = two_joints();
     s.joints[1].dofs[kRotY].min = 1;
     s.joints[1].dofs[kRotY].max = 0;
-    s.joints[1].dofs[kRotY].value = 0.5;
     EXPECT_NE(validate(s), "");
   }
-  {  // NaN DOF value.
+  {  // NaN written pose (the parser refuses one; the builder's check must too).
     Skeleton s = two_joints();
-    s.joints[0].dofs[kRotZ].value = kNaN;
-    EXPECT_NE(validate(s), "");
-  }
-  {  // Inactive DOF off zero.
-    Skeleton s = two_joints();
-    s.joints[0].dofs[kTransX].value = 0.1;
-    EXPECT_NE(validate(s), "");
-  }
-  {  // Active DOF outside its limits.
-    Skeleton s = two_joints();
-    s.joints[1].dofs[kRotX].max = 0.2;
-    s.joints[1].dofs[kRotX].value = 0.3;
+    s.joints[0].dofs[kRotZ].written = kNaN;
     EXPECT_NE(validate(s), "");
   }
 }

@@ -651,7 +651,7 @@ TEST(Samples, WaspInItsSkelPoseCoversItsSkeleton) {
   const auto wasp = load_pair("wasp.skin", "wasp.skel");
   ASSERT_TRUE(wasp.has_value());
   const SkinMesh& m = wasp->mesh;
-  const std::vector<glm::dmat4> world = world_from_joints(wasp->skeleton);
+  const std::vector<glm::dmat4> world = world_from_joints(wasp->skeleton, rest_pose(wasp->skeleton));
   std::vector<glm::vec3> p, n;
   skin_vertices(m, world, p, n);
 

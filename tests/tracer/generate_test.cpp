@@ -130,7 +130,7 @@ TEST(Generate, SameSeedSameTextOtherSeedOtherPoses) {
     int differing = 0;
     for (size_t i = 0; i < s.joints.size(); ++i) {
       EXPECT_EQ(s.joints[i].parent, t.joints[i].parent) << "the structure does not depend on the seed";
-      for (int d = skel::kRotX; d <= skel::kRotZ; ++d) differing += s.joints[i].dofs[d].value != t.joints[i].dofs[d].value;
+      for (int d = skel::kRotX; d <= skel::kRotZ; ++d) differing += s.joints[i].dofs[d].written != t.joints[i].dofs[d].written;
     }
     EXPECT_GT(differing, 3 * 500 * 9 / 10);
   }
@@ -145,12 +145,12 @@ TEST(Generate, EveryPoseLiesInsideItsLimits) {
       for (int d = skel::kRotX; d <= skel::kRotZ; ++d) {
         const skel::DofState& dof = j.dofs[d];
         EXPECT_TRUE(dof.active);
-        EXPECT_FALSE(dof.clamped()) << j.name << " dof " << d << ": " << dof.written << " in [" << dof.min << ", "
+        EXPECT_TRUE(dof.min <= dof.written && dof.written <= dof.max) << j.name << " dof " << d << ": " << dof.written << " in [" << dof.min << ", "
                                     << dof.max << "]";
         EXPECT_LT(dof.min, dof.max) << "limits are given, and not locked";
         EXPECT_GT(dof.min, -10.0) << "limits are given, not the unlimited default";
         EXPECT_LT(dof.max, 10.0);
-        nonzero += dof.value != 0;
+        nonzero += dof.written != 0;
       }
     }
     EXPECT_GT(nonzero, 2000) << "poses are not all zero";

@@ -289,7 +289,7 @@ double max_ndc(const scene::Camera& c, const std::vector<glm::dvec3>& points, in
 TEST(Turntable, FittedDistanceKeepsEveryCornerInFrameAtEveryAngle) {
   std::optional<skel::Skeleton> s = test_support::load_sample("test.skel");
   ASSERT_TRUE(s);
-  const std::vector<glm::dvec3> corners = skel::all_box_corners(*s, skel::world_from_joints(*s));
+  const std::vector<glm::dvec3> corners = skel::all_box_corners(*s, skel::world_from_joints(*s, skel::rest_pose(*s)));
   skel::Bounds b;
   for (const auto& c : corners) b.extend(c);
   const glm::dvec3 centre = b.center();

@@ -59,7 +59,7 @@ std::unique_ptr<Skinned> make_skinned(const std::string& skel_name, const std::s
   if (!s || !m) return nullptr;
   out->skeleton = std::move(*s);
   out->mesh = std::move(*m);
-  out->world = skel::world_from_joints(out->skeleton);
+  out->world = skel::world_from_joints(out->skeleton, skel::rest_pose(out->skeleton));
   skel::skin_vertices(out->mesh, out->world, out->p, out->n);
   scene::SceneOptions o;
   o.ground = ground;

@@ -177,7 +177,7 @@ TEST(SkySampling, NoGroundLeavesTheSkyOpen) {
   s.skeleton = std::move(*sk);
   scene::SceneOptions options;
   options.ground = false;
-  ASSERT_EQ(scene::build_scene(s.device, s.skeleton, skel::world_from_joints(s.skeleton), options, s.scene), "");
+  ASSERT_EQ(scene::build_scene(s.device, s.skeleton, skel::world_from_joints(s.skeleton, skel::rest_pose(s.skeleton)), options, s.scene), "");
   s.view.scene = &s.scene;
   s.view.joint_albedo = {glm::vec3(0.5f)};
   s.view.lighting.sun.irradiance = glm::vec3(0);

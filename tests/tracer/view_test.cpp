@@ -119,7 +119,7 @@ TEST(View, TheScreenshotShowsTheSkeletonAsRenderDrawsIt) {
   // Every joint's box centre is inside the frame and shows a joint colour,
   // not the sky's (the top row's).
   auto skeleton = test_support::load_sample("test.skel");
-  const auto world = skel::world_from_joints(*skeleton);
+  const auto world = skel::world_from_joints(*skeleton, skel::rest_pose(*skeleton));
   const glm::ivec3 sky = rgb8(img, 160, 1);
   for (size_t j = 0; j < skeleton->joints.size(); ++j) {
     const glm::dvec2 px = project(cam, 320, 240, box_centre(skeleton->joints[j], world[j]));
@@ -186,9 +186,10 @@ TEST(View, ADofSetInTheViewMovesThatJointAndNoOther) {
   auto skeleton = test_support::load_sample("test.skel");
   const int knee = 3;
   ASSERT_EQ(skeleton->joints[knee].name, "knee_l");
-  const glm::dvec2 was = project(cam, 320, 240, box_centre(skeleton->joints[knee], skel::world_from_joints(*skeleton)[knee]));
-  skel::set_dof(skeleton->joints[knee], skel::kRotX, -1.0);
-  const glm::dvec2 now = project(cam, 320, 240, box_centre(skeleton->joints[knee], skel::world_from_joints(*skeleton)[knee]));
+  skel::Pose pose = skel::rest_pose(*skeleton);
+  const glm::dvec2 was = project(cam, 320, 240, box_centre(skeleton->joints[knee], skel::world_from_joints(*skeleton, pose)[knee]));
+  skel::set_dof(pose, *skeleton, knee, skel::kRotX, -1.0);
+  const glm::dvec2 now = project(cam, 320, 240, box_centre(skeleton->joints[knee], skel::world_from_joints(*skeleton, pose)[knee]));
   ASSERT_GT(glm::length(now - was), 8.0) << "the test needs a visible move";
 
   const Coverage a = coverage(before, knee), b = coverage(after, knee);
@@ -235,7 +236,7 @@ TEST(View, ClickingSelectsTheJointUnderThePointer) {
   ASSERT_EQ(first.exit_code, 0) << first.err;
   const Camera cam = printed_camera(first.out);
   auto skeleton = test_support::load_sample("test.skel");
-  const auto world = skel::world_from_joints(*skeleton);
+  const auto world = skel::world_from_joints(*skeleton, skel::rest_pose(*skeleton));
   const glm::dvec2 head = project(cam, 320, 240, box_centre(skeleton->joints[1], world[1]));
   char script[128];
   std::snprintf(script, sizeof script, "click %.3f %.3f\nclick 2 2\nquit\n", head.x, head.y);
@@ -314,7 +315,7 @@ TEST(View, LabelsDrawJointNamesAtTheirPivots) {
   const Camera& cam = shots.cam;
   const test_support::Image &plain = shots.before, &labels = shots.after;
   auto skeleton = test_support::load_sample("test.skel");
-  const auto world = skel::world_from_joints(*skeleton);
+  const auto world = skel::world_from_joints(*skeleton, skel::rest_pose(*skeleton));
   std::vector<glm::dvec2> pivots;
   for (const auto& m : world) pivots.push_back(project(cam, 320, 240, glm::dvec3(m[3])));
   int changed = 0, stray = 0;
@@ -344,7 +345,7 @@ TEST(View, TheSelectedJointIsMarkedInTheImageAndNothingElse) {
   const int knee = 3;
   ASSERT_EQ(skeleton->joints[knee].name, "knee_l");
   const skel::Joint& j = skeleton->joints[knee];
-  const glm::dmat4 world = skel::world_from_joints(*skeleton)[knee];
+  const glm::dmat4 world = skel::world_from_joints(*skeleton, skel::rest_pose(*skeleton))[knee];
   // The shin's box on screen: the rectangle round its eight corners.
   glm::dvec2 lo(1e9), hi(-1e9);
   for (int c = 0; c < 8; ++c) {

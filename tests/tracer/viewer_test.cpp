@@ -153,7 +153,7 @@ constexpr const char* kThreeBoxes =
 TEST(ViewSession, StandardViewsFrameTheSkeletonAsRenderDoes) {
   tracer::ViewSession s(small());
   ASSERT_TRUE(s.load(data_file("test.skel"))) << s.error();
-  const auto corners = skel::all_box_corners(s.skeleton(), skel::world_from_joints(s.skeleton()));
+  const auto corners = skel::all_box_corners(s.skeleton(), skel::world_from_joints(s.skeleton(), s.pose()));
   for (scene::View v : {scene::View::kFront, scene::View::kTop, scene::View::kThreeQuarter}) {
     s.set_view(v);
     const scene::Camera want = scene::frame_points(corners, v, 96, 64, 35.0);
@@ -168,7 +168,7 @@ TEST(ViewSession, TheViewSettingOpensInThatStandardViewAsRenderTakesIt) {
   tracer::ViewSession s(settings);
   ASSERT_EQ(s.check_settings(), "");
   ASSERT_TRUE(s.load(data_file("test.skel"))) << s.error();
-  const auto corners = skel::all_box_corners(s.skeleton(), skel::world_from_joints(s.skeleton()));
+  const auto corners = skel::all_box_corners(s.skeleton(), skel::world_from_joints(s.skeleton(), s.pose()));
   const scene::Camera want = scene::frame_points(corners, scene::View::kLeft, 96, 64, 35.0);
   EXPECT_EQ(s.camera().position, want.position);
   EXPECT_EQ(s.camera().look_at, want.look_at);
@@ -195,7 +195,7 @@ TEST(ViewSession, FrameKeepsTheDirectionAndFitsEveryCorner) {
   EXPECT_NEAR(glm::dot(glm::normalize(s.camera().position - s.camera().look_at), dir), 1.0, 1e-9);
   scene::CameraFrame f;
   ASSERT_EQ(scene::make_camera_frame(s.camera(), 96, 64, f), "");
-  for (const glm::dvec3& p : skel::all_box_corners(s.skeleton(), skel::world_from_joints(s.skeleton()))) {
+  for (const glm::dvec3& p : skel::all_box_corners(s.skeleton(), skel::world_from_joints(s.skeleton(), s.pose()))) {
     const glm::dvec3 d = p - glm::dvec3(f.origin);
     const double z = glm::dot(d, glm::dvec3(f.forward));
     ASSERT_GT(z, 0);
@@ -223,7 +223,7 @@ TEST(ViewSession, ClickingABoxCentreSelectsItsJoint) {
   write_bytes(path, kThreeBoxes);
   tracer::ViewSession s(small());
   ASSERT_TRUE(s.load(path)) << s.error();
-  const auto world = skel::world_from_joints(s.skeleton());
+  const auto world = skel::world_from_joints(s.skeleton(), s.pose());
   for (int j = 0; j < 3; ++j) {
     const glm::dvec2 px = project(s.camera(), 96, 64, glm::dvec3(world[size_t(j)][3]));
     EXPECT_EQ(s.pick(px.x, px.y), j) << s.skeleton().joints[size_t(j)].name;
@@ -242,15 +242,50 @@ TEST(ViewSession, DofEditsAreClampedToTheLimits) {
   ASSERT_TRUE(s.load(path));
   const int right = s.find_joint("right");
   ASSERT_EQ(right, 2);
+  const skel::Skeleton loaded = s.skeleton();
   s.set_dof(right, skel::kRotZ, 2.0);
-  EXPECT_EQ(s.skeleton().joints[2].dofs[skel::kRotZ].value, 0.5);
+  EXPECT_EQ(s.pose().dofs[2][skel::kRotZ], 0.5);
   s.set_dof(right, skel::kRotZ, -0.25);
-  EXPECT_EQ(s.skeleton().joints[2].dofs[skel::kRotZ].value, -0.25);
+  EXPECT_EQ(s.pose().dofs[2][skel::kRotZ], -0.25);
   s.set_dof(right, skel::kTransX, 3.0);  // a ball joint does not slide
-  EXPECT_EQ(s.skeleton().joints[2].dofs[skel::kTransX].value, 0.0);
+  EXPECT_EQ(s.pose().dofs[2][skel::kTransX], 0.0);
+  // The edits are the pose's: the skeleton is still the file's.
+  EXPECT_EQ(skel::rest_pose(s.skeleton()), skel::rest_pose(loaded));
+  EXPECT_EQ(skel::rest_pose(s.skeleton()).dofs[2][skel::kRotZ], 0.0);
   EXPECT_EQ(s.find_joint("#1"), 1);
   EXPECT_EQ(s.find_joint("#3"), -1);
   EXPECT_EQ(s.find_joint("nobody"), -1);
+}
+
+TEST(ViewSession, TimeMovesWhatTheAnimationDrivesAndKeepsTheOtherEdits) {
+  TempDir dir("viewer_time");
+  const std::string skel_path = dir.file("arm.skel"), anim_path = dir.file("arm.anim");
+  // A free root (its slides are not animated) and a ball joint arm.
+  write_bytes(skel_path, "freejoint root { balljoint arm { offset 1 0 0 } }\n");
+  // Nine channels, channel c rising in a straight line from 0 at t = 0 to
+  // 0.1·(c + 1) at t = 1: the arm's z (channel 3 + 3 + 2 = 8) reaches 0.9.
+  std::string anim = "animation {\n  range 0 1\n  numchannels 9\n";
+  for (int c = 0; c < 9; ++c)
+    anim += "  channel " + std::to_string(c) + " {\n    extrapolate constant constant\n    keys 2 {\n" +
+            "      0 0 linear linear\n      1 " + std::to_string(0.1 * (c + 1)) + " linear linear\n    }\n  }\n";
+  write_bytes(anim_path, anim + "}\n");
+  tracer::ViewSettings st = small();
+  st.anim = anim_path;
+  tracer::ViewSession s(st);
+  ASSERT_TRUE(s.load(skel_path)) << s.error();
+  ASSERT_TRUE(s.has_animation());
+  s.set_dof(0, skel::kTransY, 0.5);  // no channel drives it
+  s.set_dof(1, skel::kRotZ, 0.25);   // channel 8 does
+  EXPECT_EQ(s.pose_settings(), (std::vector<std::string>{"root.transy=0.5", "arm.rotz=0.25"}));
+  s.set_time(1.0);
+  EXPECT_NEAR(s.pose().dofs[1][skel::kRotZ], 0.9, 1e-12) << "the animation's value replaces the edit";
+  EXPECT_EQ(s.pose().dofs[0][skel::kTransY], 0.5) << "an edit the animation does not touch stays";
+  EXPECT_NEAR(s.pose().root_offset.y, 0.2, 1e-12);  // channel 1
+  EXPECT_EQ(s.pose_settings(), (std::vector<std::string>{"root.transy=0.5"}));
+  // The skeleton is the file's throughout.
+  EXPECT_EQ(s.skeleton().joints[0].offset, glm::dvec3(0));
+  EXPECT_EQ(skel::rest_pose(s.skeleton()).dofs[0][skel::kTransY], 0.0);
+  EXPECT_EQ(skel::rest_pose(s.skeleton()).dofs[1][skel::kRotZ], 0.0);
 }
 
 TEST(ViewSession, LabelsSitOnTheProjectedPivots) {
@@ -261,7 +296,7 @@ TEST(ViewSession, LabelsSitOnTheProjectedPivots) {
   ASSERT_TRUE(s.load(path));
   const auto labels = s.labels();
   ASSERT_EQ(labels.size(), 3u);
-  const auto world = skel::world_from_joints(s.skeleton());
+  const auto world = skel::world_from_joints(s.skeleton(), s.pose());
   for (const tracer::JointLabel& l : labels) {
     const glm::dvec2 px = project(s.camera(), 96, 64, glm::dvec3(world[size_t(l.joint)][3]));
     EXPECT_NEAR(l.pixel.x, px.x, 1e-3);
@@ -293,7 +328,7 @@ TEST(ViewLabels, CrowdedLabelsAreThinnedSoThatNoneOverlaps) {
   const std::vector<tracer::LabelBox> boxes = label_boxes(s);
   ASSERT_EQ(boxes.size(), 81u);
   // The label depth is the pivot's distance along the view axis.
-  const auto world = skel::world_from_joints(s.skeleton());
+  const auto world = skel::world_from_joints(s.skeleton(), s.pose());
   const glm::dvec3 fwd = glm::normalize(s.camera().look_at - s.camera().position);
   for (const tracer::LabelBox& b : boxes)
     EXPECT_NEAR(b.depth, glm::dot(glm::dvec3(world[size_t(b.joint)][3]) - s.camera().position, fwd), 1e-3);
@@ -430,7 +465,7 @@ TEST(ViewSession, AResizeRestartsAtTheNewSizeWithTheSameVerticalView) {
   EXPECT_EQ(s.camera().position, camera.position);
   EXPECT_EQ(s.camera().fov_y_deg, camera.fov_y_deg);
   // Labels are placed in the new frame.
-  const auto world = skel::world_from_joints(s.skeleton());
+  const auto world = skel::world_from_joints(s.skeleton(), s.pose());
   for (const tracer::JointLabel& l : s.labels()) {
     const glm::dvec2 px = project(s.camera(), 128, 48, glm::dvec3(world[size_t(l.joint)][3]));
     EXPECT_NEAR(l.pixel.x, px.x, 1e-3);
@@ -638,28 +673,29 @@ TEST(ViewRender, BadLookSettingsAreRefused) {
 // ---- the pose, as render options ----------------------------------------------------
 
 TEST(PoseSettings, ReadBackExactlyAndNameDuplicatesByIndex) {
-  auto original = test_support::load_sample("dragon.skel");
-  ASSERT_TRUE(original);
-  skel::Skeleton posed = *original;
+  auto sk = test_support::load_sample("dragon.skel");
+  ASSERT_TRUE(sk);
+  const skel::Pose rest = skel::rest_pose(*sk);
+  skel::Pose posed = rest;
   // dragon.skel repeats names: find a joint whose name another one shares.
   int dup = -1;
-  for (size_t i = 0; i < posed.joints.size() && dup < 0; ++i)
+  for (size_t i = 0; i < sk->joints.size() && dup < 0; ++i)
     for (size_t k = 0; k < i; ++k)
-      if (posed.joints[k].name == posed.joints[i].name) dup = int(i);
+      if (sk->joints[k].name == sk->joints[i].name) dup = int(i);
   ASSERT_GE(dup, 0);
-  skel::set_dof(posed.joints[0], skel::kRotX, 0.1 + posed.joints[0].dofs[0].value * 0.5);
-  skel::set_dof(posed.joints[size_t(dup)], skel::kRotY, posed.joints[size_t(dup)].dofs[1].min * 0.3 + posed.joints[size_t(dup)].dofs[1].max * 0.7);
-  const std::vector<std::string> settings = tracer::pose_settings_between(*original, posed);
+  const skel::DofState& y = sk->joints[size_t(dup)].dofs[1];
+  skel::set_dof(posed, *sk, 0, skel::kRotX, 0.1 + rest.dofs[0][0] * 0.5);
+  skel::set_dof(posed, *sk, dup, skel::kRotY, y.min * 0.3 + y.max * 0.7);
+  const std::vector<std::string> settings = tracer::pose_settings_between(*sk, rest, posed);
   ASSERT_FALSE(settings.empty());
-  skel::Skeleton again = *original;
+  skel::Pose again = rest;
   for (const std::string& text : settings) {
     tracer::PoseSetting p;
-    ASSERT_EQ(tracer::parse_pose_setting(text, again, p), "") << text;
-    skel::set_dof(again.joints[size_t(p.joint)], p.dof, p.value);
+    ASSERT_EQ(tracer::parse_pose_setting(text, *sk, p), "") << text;
+    skel::set_dof(again, *sk, p.joint, p.dof, p.value);
   }
-  for (size_t j = 0; j < posed.joints.size(); ++j)
-    for (int d = 0; d < skel::kDofCount; ++d)
-      EXPECT_EQ(again.joints[j].dofs[size_t(d)].value, posed.joints[j].dofs[size_t(d)].value) << j << " " << d;
+  EXPECT_EQ(again, posed);
+  EXPECT_TRUE(tracer::pose_settings_between(*sk, rest, rest).empty());
   bool by_index = false;
   for (const std::string& t : settings) by_index |= t.rfind("#" + std::to_string(dup) + ".", 0) == 0;
   EXPECT_TRUE(by_index) << "a shared name is ambiguous: the index is written";
