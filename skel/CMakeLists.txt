@@ -5,6 +5,7 @@ add_library(skel STATIC
   parser_support.cpp
   skel_parser.cpp
   skeleton.cpp
+  pose.cpp
   forward_kinematics.cpp
   drawn_shape.cpp
   animation.cpp

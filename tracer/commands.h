@@ -14,6 +14,7 @@
 #include "tracer/image_output.h"
 #include "tracer/look.h"
 #include "skel/animation.h"
+#include "skel/pose.h"
 #include "skel/skeleton.h"
 #include "skel/skin.h"
 
@@ -103,10 +104,11 @@ int find_joint(const skel::Skeleton& skeleton, const std::string& name);
 std::string parse_pose_setting(const std::string& text, const skel::Skeleton& skeleton, PoseSetting& out);
 
 // The "JOINT.DOF=VALUE" settings (values printed to round-trip exactly)
-// that turn `original`'s pose into `posed`'s: one per active DOF whose value
-// differs, naming the joint by #index where its name is not unique. Both
-// must be the same skeleton.
-std::vector<std::string> pose_settings_between(const skel::Skeleton& original, const skel::Skeleton& posed);
+// that turn pose `from` of `skeleton` into `to`: one per active DOF whose
+// value differs, naming the joint by #index where its name is not unique.
+// Both poses must fit `skeleton`.
+std::vector<std::string> pose_settings_between(const skel::Skeleton& skeleton, const skel::Pose& from,
+                                               const skel::Pose& to);
 
 struct InfoOptions {
   std::string file = {};

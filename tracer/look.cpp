@@ -128,10 +128,10 @@ std::string make_look(const LookOptions& o, Look& out) {
   return {};
 }
 
-void apply_look(const Look& look, const skel::Skeleton& skeleton, SceneView& view) {
+void apply_look(const Look& look, const skel::Skeleton& skeleton, const skel::Pose& pose, SceneView& view) {
   // The colour single mode paints when --color is not given.
   const glm::vec3 single = look.color.value_or(glm::vec3(glm::dvec3(0.70, 0.66, 0.60)));
-  view.joint_albedo = scene::material_albedos(skeleton, look.material, look.colors, single);
+  view.joint_albedo = scene::material_albedos(skeleton, pose, look.material, look.colors, single);
   view.ground_albedo = scene::kGroundAlbedo;
   view.normals_only = look.material == scene::Material::kNormals;
   view.env_strength = look.env_strength;

@@ -10,6 +10,7 @@
 
 #include "scene/lights.h"
 #include "scene/materials.h"
+#include "skel/pose.h"
 #include "skel/skeleton.h"
 #include "tracer/image_output.h"
 #include "tracer/sampler.h"
@@ -90,10 +91,10 @@ struct Look {
 // first wrong one, in a fixed order). Files are not opened here.
 std::string make_look(const LookOptions& options, Look& out);
 
-// Sets what a look decides of the surfaces in `view`: the joints' albedos,
-// the ground's and the skin's, the normals material and the environment's
-// strength.
-void apply_look(const Look& look, const skel::Skeleton& skeleton, SceneView& view);
+// Sets what a look decides of the surfaces in `view`: the joints' albedos
+// (the limits material reads `pose`), the ground's and the skin's, the
+// normals material and the environment's strength.
+void apply_look(const Look& look, const skel::Skeleton& skeleton, const skel::Pose& pose, SceneView& view);
 // Sets what a look decides of the render: the pixel filter and the bounces.
 void apply_look(const Look& look, RenderSettings& settings);
 // The lighting for a camera looking along `forward`: the look's sun, or

@@ -260,7 +260,7 @@ TEST(ViewScriptRun, ViewAndFrameTurnToTheStandardViewAndRefit) {
   EXPECT_GT(glm::length(c.position - c.look_at), 0.5 * fitted);
   scene::CameraFrame fr;
   ASSERT_EQ(scene::make_camera_frame(c, 96, 64, fr), "");
-  for (const glm::dvec3& p : skel::all_box_corners(f.session.skeleton(), skel::world_from_joints(f.session.skeleton()))) {
+  for (const glm::dvec3& p : skel::all_box_corners(f.session.skeleton(), skel::world_from_joints(f.session.skeleton(), f.session.pose()))) {
     const glm::dvec3 d = p - glm::dvec3(fr.origin);
     const double z = glm::dot(d, glm::dvec3(fr.forward));
     ASSERT_GT(z, 0);
@@ -316,17 +316,17 @@ TEST(ViewScriptRun, DofSetsTheValueClampedIntoItsLimitsAndSelects) {
   const tracer::ScriptReport r = f.run_one("dof right rotz 2");
   EXPECT_TRUE(r.input);
   EXPECT_EQ(r.error, "");
-  EXPECT_EQ(f.session.skeleton().joints[2].dofs[skel::kRotZ].value, 0.5) << "rotzlimit -0.5 0.5";
+  EXPECT_EQ(f.session.pose().dofs[2][skel::kRotZ], 0.5) << "rotzlimit -0.5 0.5";
   EXPECT_EQ(f.session.selected(), 2);
   f.run_one("dof right RotZ -0.25");
-  EXPECT_EQ(f.session.skeleton().joints[2].dofs[skel::kRotZ].value, -0.25);
+  EXPECT_EQ(f.session.pose().dofs[2][skel::kRotZ], -0.25);
   // A ball joint does not slide: the DOF is locked, and the error quotes it
   // as written.
   const tracer::ScriptReport locked = f.run_one("dof right TransX 3");
   EXPECT_EQ(locked.error, "s.txt:1:11: error: expected a free DOF of joint 'right', found TransX (locked)");
   EXPECT_EQ(locked.exit_code, tracer::kExitBadInput);
   EXPECT_TRUE(f.window.quit);
-  EXPECT_EQ(f.session.skeleton().joints[2].dofs[skel::kTransX].value, 0.0);
+  EXPECT_EQ(f.session.pose().dofs[2][skel::kTransX], 0.0);
 }
 
 TEST(ViewScriptRun, TimeIsClampedIntoTheAnimation) {
