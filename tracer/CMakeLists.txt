@@ -16,9 +16,11 @@ add_library(tracer STATIC
   exr_layers.cpp
   exr_camera.cpp
   progress.cpp
-  cli_common.cpp
+  options.cpp
   cli_suggest.cpp
   info_command.cpp
+  inputs.cpp
+  render_job.cpp
   render_command.cpp
   bench_command.cpp
   generate.cpp

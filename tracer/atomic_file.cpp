@@ -1,3 +1,4 @@
+// Atomic writes (O_TMPFILE or an O_EXCL random name, then link or rename), frame claims, stale temporaries.
 #include "tracer/atomic_file.h"
 
 #include <cctype>

@@ -1,3 +1,4 @@
+// `skelray bench`: the renderer against plain Embree on the same rays, and the convergence benchmark.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -8,6 +9,7 @@
 
 #include "scene/materials.h"
 #include "tracer/commands.h"
+#include "tracer/inputs.h"
 #include "tracer/generate.h"
 #include "tracer/render.h"
 
@@ -156,7 +158,9 @@ int run_convergence_bench(const BenchOptions& o) {
               o.threads ? std::to_string(o.threads).c_str() : "all");
   const std::string folder = o.file.substr(0, o.file.find_last_of('/') + 1);
   for (const std::string& file : {folder + "test.skel", o.file}) {
-    std::optional<skel::Skeleton> s = load_or_report(file, false, ~uint64_t{0}, o.shape);
+    LoadReport skeleton_report;
+    std::optional<skel::Skeleton> s = load_skeleton_file(file, false, ~uint64_t{0}, o.shape, skeleton_report);
+    print_report(skeleton_report);
     if (!s) return kExitBadInput;
     const std::vector<glm::dmat4> world = skel::world_from_joints(*s, skel::rest_pose(*s));
     scene::EmbreeDevice device;
@@ -245,11 +249,15 @@ int run_bench(const BenchOptions& o) {
   if (std::string err = check_threads(o.threads); !err.empty()) return bad_option(err);
   if (o.convergence) return run_convergence_bench(o);
   if (o.scale) return run_scale_bench(o);
-  std::optional<skel::Skeleton> skeleton = load_or_report(o.file, false, ~uint64_t{0}, o.shape);
+  LoadReport skeleton_report;
+  std::optional<skel::Skeleton> skeleton = load_skeleton_file(o.file, false, ~uint64_t{0}, o.shape, skeleton_report);
+  print_report(skeleton_report);
   if (!skeleton) return kExitBadInput;
   std::optional<skel::SkinMesh> skin;
   if (!o.skin.empty()) {
-    skin = load_skin_or_report(o.skin, false, *skeleton);
+    LoadReport skin_report;
+    skin = load_skin_file(o.skin, false, *skeleton, ~uint64_t{0}, skin_report);
+    print_report(skin_report);
     if (!skin) return kExitBadInput;
   }
   const std::vector<glm::dmat4> world = skel::world_from_joints(*skeleton, skel::rest_pose(*skeleton));

@@ -1,3 +1,4 @@
+// Camera paths: the JSON reader with located errors, and Catmull-Rom interpolation per frame.
 #include "tracer/camera_path.h"
 
 #include <algorithm>

@@ -1,3 +1,4 @@
+// "did you mean ...?": the nearest known name by edit distance.
 #include "tracer/cli_suggest.h"
 
 #include <algorithm>

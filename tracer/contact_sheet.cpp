@@ -1,3 +1,4 @@
+// Contact sheets: the frames read back, scaled into a grid with their numbers, written atomically.
 #include "tracer/contact_sheet.h"
 
 #include <algorithm>
@@ -9,7 +10,7 @@
 #include <OpenImageIO/imagebufalgo.h>
 #include <OpenImageIO/imageio.h>
 
-#include "tracer/commands.h"
+#include "tracer/options.h"
 #include "tracer/image_output.h"
 
 namespace tracer {

@@ -1,3 +1,4 @@
+// Cryptomatte: MurmurHash3 IDs as floats, manifests, joint and limb names.
 #include "tracer/cryptomatte.h"
 
 #include "tracer/json_text.h"

@@ -1,3 +1,4 @@
+// worldToCamera and worldToNDC from a camera frame, in OpenEXR's conventions.
 #include "tracer/exr_camera.h"
 
 #include <glm/geometric.hpp>

@@ -1,3 +1,4 @@
+// The EXR layers: AOV names, their channels, and the lossless compressions.
 #include "tracer/exr_layers.h"
 
 #include <algorithm>

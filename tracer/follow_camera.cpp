@@ -1,3 +1,4 @@
+// The follow camera: the drawn figure's centre over time, smoothed over a window, memoized.
 #include "tracer/follow_camera.h"
 
 #include <algorithm>

@@ -1,3 +1,4 @@
+// Frame patterns: finding `####` or `%04d` in a name, and the names of frames.
 #include "tracer/frame_pattern.h"
 
 #include <cstdint>

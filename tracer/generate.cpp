@@ -1,3 +1,4 @@
+// Generated .skel skeletons (trees, chains, stars) of any size, from a seed.
 #include "tracer/generate.h"
 
 #include <algorithm>

@@ -1,3 +1,4 @@
+// `skelray generate`: a generated skeleton written atomically.
 #include <cerrno>
 #include <cstdio>
 #include <cstring>

@@ -1,3 +1,4 @@
+// MurmurHash3 (32-bit) for names and for seeding sample patterns.
 #include "tracer/hash.h"
 
 namespace tracer {

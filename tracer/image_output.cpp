@@ -1,3 +1,4 @@
+// Writing a film as PNG, JPEG, TIFF, HDR or EXR through OpenImageIO, and checking a frame reads whole.
 #include "tracer/image_output.h"
 
 #include <algorithm>

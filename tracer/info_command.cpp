@@ -1,3 +1,4 @@
+// `skelray info`: the joint tree as text, or as JSON with world matrices, corners and skinned vertices.
 #include <algorithm>
 #include <array>
 #include <charconv>
@@ -9,6 +10,7 @@
 #include "skel/drawn_shape.h"
 #include "skel/forward_kinematics.h"
 #include "tracer/commands.h"
+#include "tracer/inputs.h"
 #include "tracer/json_text.h"
 
 namespace tracer {
@@ -155,12 +157,16 @@ void print_skin_summary(const skel::SkinMesh& mesh, const std::vector<glm::dmat4
 }  // namespace
 
 int run_info(const InfoOptions& o) {
-  std::optional<skel::Skeleton> s = load_or_report(o.file, o.strict, ~uint64_t{0}, o.shape);
+  LoadReport skeleton_report;
+  std::optional<skel::Skeleton> s = load_skeleton_file(o.file, o.strict, ~uint64_t{0}, o.shape, skeleton_report);
+  print_report(skeleton_report);
   if (!s) return kExitBadInput;
   // What the file (or the animation at --time) asks, and the pose it gives.
   skel::Pose asked = skel::written_pose(*s);
   if (!o.anim.empty()) {
-    std::optional<skel::Animation> anim = load_animation_or_report(o.anim, o.strict, *s);
+    LoadReport anim_report;
+    std::optional<skel::Animation> anim = load_animation_file(o.anim, o.strict, *s, anim_report);
+    print_report(anim_report);
     if (!anim) return kExitBadInput;
     if (!std::isfinite(o.time)) {
       std::fprintf(stderr, "skelray info: error: --time must be a finite number of seconds\n");
@@ -172,7 +178,9 @@ int run_info(const InfoOptions& o) {
   skel::clamp_pose(*s, pose);
   std::optional<skel::SkinMesh> skin;
   if (!o.skin.empty()) {
-    skin = load_skin_or_report(o.skin, o.strict, *s);
+    LoadReport skin_report;
+    skin = load_skin_file(o.skin, o.strict, *s, ~uint64_t{0}, skin_report);
+    print_report(skin_report);
     if (!skin) return kExitBadInput;
   }
   const std::vector<glm::dmat4> world = skel::world_from_joints(*s, pose);

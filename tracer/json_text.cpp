@@ -1,3 +1,4 @@
+// JSON strings escaped by hand.
 #include "tracer/json_text.h"
 
 #include <cstdio>

@@ -9,7 +9,7 @@
 #include <glm/geometric.hpp>
 
 #include "skel/drawn_shape.h"
-#include "tracer/commands.h"
+#include "tracer/options.h"
 #include "tracer/render.h"
 
 namespace tracer {

@@ -1,3 +1,4 @@
+// The progress bar of a still and the summary lines of a render.
 #include "tracer/progress.h"
 
 #include <cstdio>

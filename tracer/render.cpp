@@ -1,3 +1,4 @@
+// The packet ray tracer: camera rays, sun and sky light, bounces, AOVs, tiles in parallel.
 #include "tracer/render.h"
 
 #include <algorithm>

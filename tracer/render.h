@@ -27,7 +27,7 @@ constexpr int kMaxThreads = 1024;
 struct RenderSettings {
   int width = 960;
   int height = 540;
-  int spp = 16;           // samples per pixel, stratified (correlated multi-jitter)
+  int spp = 16;           // samples per pixel: Owen-scrambled Sobol points (sampler.h)
   uint32_t seed = 0;      // with (pixel, sample, dimension) fixes every random number
   int threads = 0;        // 0: all cores; at most kMaxThreads
   bool transparent = false;  // alpha 0 where no geometry (else the sky shows)

@@ -1,3 +1,4 @@
+// Sample patterns: Owen-scrambled Sobol points, random points, and importance-sampled pixel filters.
 #include "tracer/sampler.h"
 
 #include <algorithm>

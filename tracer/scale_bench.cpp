@@ -1,3 +1,4 @@
+// `skelray bench --scale`: load and scene-build times of generated skeletons, and their memory.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>

@@ -1,3 +1,4 @@
+// Sequences: frame selection, time ranges, and the turntable's cameras and fitted distance.
 #include "tracer/sequence.h"
 
 #include <algorithm>

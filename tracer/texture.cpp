@@ -1,3 +1,4 @@
+// Texture images read through OpenImageIO, with bilinear lookups and a memory check before decoding.
 #include "tracer/texture.h"
 
 #include <algorithm>

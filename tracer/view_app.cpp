@@ -1,3 +1,4 @@
+// The window of `skelray view`: GLFW, OpenGL for the image, Dear ImGui for the panel; script commands and input.
 #include "tracer/view_app.h"
 
 #include <algorithm>

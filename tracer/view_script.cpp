@@ -10,7 +10,7 @@
 #include <utility>
 
 #include "skel/text_lexer.h"
-#include "tracer/commands.h"
+#include "tracer/options.h"
 #include "tracer/frame_pattern.h"
 
 namespace tracer {

@@ -6,7 +6,7 @@
 #include <cstdio>
 #include <string>
 
-#include "tracer/commands.h"
+#include "tracer/options.h"
 #include "tracer/frame_pattern.h"
 #include "tracer/viewer.h"
 

@@ -1,10 +1,10 @@
+// The view's state without a window: loading, the camera and its moves, picking, the pose, progressive passes, saving.
 #include "tracer/viewer.h"
 
 #include <algorithm>
 #include <chrono>
 #include <cctype>
 #include <cmath>
-#include <csignal>
 #include <cstdio>
 #include <sstream>
 
@@ -61,20 +61,6 @@ uint8_t to_display(const std::vector<uint8_t>& table, float linear) {
   if (!(linear > 0.0f)) return table[0];
   const float s = std::sqrt(std::min(linear, kTableTop) / kTableTop);
   return table[size_t(std::lround(s * float(kTableSize - 1)))];
-}
-
-// The `skelray render` command line that `o` stands for: the file, output,
-// size, samples and seed, each look option that differs from render's
-// default, the animation's time, `camera` (its options) and the pose.
-std::string command_line_of(const RenderOptions& o, const std::string& camera) {
-  std::string cmd = "skelray render " + shell_word(o.file) + " -o " + shell_word(o.output) + " --width " +
-                    std::to_string(o.width) + " --height " + std::to_string(o.height) + " --spp " +
-                    std::to_string(o.spp) + " --seed " + std::to_string(o.seed);
-  cmd += look_arguments(o);
-  if (!o.anim.empty()) cmd += " --anim " + shell_word(o.anim) + " --time " + number_text(o.time);
-  cmd += " " + camera;
-  for (const std::string& p : o.pose) cmd += " --pose " + shell_word(p);
-  return cmd;
 }
 
 // `moved`, or `c` where `moved` cannot be traced (beyond the coordinate
@@ -150,66 +136,47 @@ std::string ViewSession::check_settings() const {
   return look_error_;
 }
 
+RenderJob ViewSession::input_job(const std::string& path) const {
+  RenderJob job;
+  job.file = path;
+  job.skin = settings_.skin;
+  job.anim = settings_.anim;
+  job.env = settings_.env;
+  job.shape = settings_.shape;
+  job.strict = settings_.strict;
+  // The memory guard `render` has: a file too large to parse is refused unread.
+  job.max_memory = default_max_memory();
+  job.width = settings_.width;
+  job.height = settings_.height;
+  return job;
+}
+
 bool ViewSession::load(const std::string& path) {
   std::error_code ec;
   const auto mtime = std::filesystem::last_write_time(path, ec);
-  // The memory guard `render` has: a file too large to parse is refused unread.
-  const uint64_t max_memory = default_max_memory();
-  std::string too_large = too_large_to_parse(path, max_memory);
-  if (too_large.empty() && !settings_.skin.empty()) too_large = too_large_to_parse(settings_.skin, max_memory);
-  skel::Diagnostics diag;
-  std::optional<skel::Skeleton> loaded;
-  if (too_large.empty()) loaded = skel::load_skeleton(path, {settings_.strict, settings_.shape}, diag);
-  std::vector<std::string> warnings;
-  for (const skel::Diagnostic& d : diag.warnings) warnings.push_back(skel::format_diagnostic(d));
-  auto fail = [&](const std::string& message) {
-    error_ = message;
-    warnings_ = warnings;
+  // The files are read as `render` reads them (skin texture and all).
+  LoadReport report;
+  std::optional<RenderInputs> loaded = load_render_inputs(input_job(path), report);
+  warnings_ = report.warnings;
+  if (!loaded) {
+    error_ = report.error;
     // A file that fails is still the one watched: fixing it reloads it.
     watch_path_ = path;
     watch_mtime_ = mtime;
     return false;
-  };
-  if (!too_large.empty()) return fail(too_large);
-  if (!loaded) return fail(diag.errors.empty() ? path + ": error: cannot load" : skel::format_diagnostic(diag.errors.front()));
-  std::optional<skel::SkinMesh> skin;
-  if (!settings_.skin.empty()) {
-    skel::Diagnostics sd;
-    skin = skel::load_skin(settings_.skin, {settings_.strict}, sd);
-    if (!skin) return fail(sd.errors.empty() ? settings_.skin + ": error: cannot load" : skel::format_diagnostic(sd.errors.front()));
-    if (std::string err = skel::check_skin(*skin, *loaded); !err.empty())
-      return fail(settings_.skin + ":" + std::to_string(skin->bindings_loc.line) + ":" +
-                  std::to_string(skin->bindings_loc.column) + ": error: " + err);
   }
-  std::optional<skel::Animation> animation;
-  if (!settings_.anim.empty()) {
-    skel::Diagnostics ad;
-    animation = skel::load_animation(settings_.anim, {settings_.strict}, ad);
-    if (!animation)
-      return fail(ad.errors.empty() ? settings_.anim + ": error: cannot load" : skel::format_diagnostic(ad.errors.front()));
-    if (std::string err = skel::check_animation(*animation, *loaded); !err.empty())
-      return fail(settings_.anim + ": error: " + err);
-  }
-  if (!settings_.env.empty() && !environment_) {
-    std::string why;
-    environment_ = Texture::load(settings_.env, max_memory, why);
-    if (!environment_) return fail(settings_.env + ": error: --env: " + why);
-  }
-  const bool same_file = path == path_ && skeleton_;
-  skeleton_ = std::move(loaded);
-  skin_ = std::move(skin);
-  animation_ = std::move(animation);
-  base_pose_ = skel::rest_pose(*skeleton_);
-  if (animation_) {
-    time_ = std::clamp(time_, animation_->range_start, animation_->range_end);
-    skel::sample_animation(*animation_, time_, *skeleton_, base_pose_);
+  const bool same_file = path == path_ && inputs_;
+  inputs_ = std::move(loaded);
+  base_pose_ = skel::rest_pose(inputs_->skeleton);
+  if (inputs_->animation) {
+    time_ = std::clamp(time_, inputs_->animation->range_start, inputs_->animation->range_end);
+    skel::sample_animation(*inputs_->animation, time_, inputs_->skeleton, base_pose_);
   }
   pose_ = base_pose_;
   path_ = watch_path_ = path;
   watch_mtime_ = mtime;
   error_.clear();
-  warnings_ = std::move(warnings);
-  if (selected_ >= int(skeleton_->joints.size())) selected_ = -1;
+  if (selected_ >= int(inputs_->skeleton.joints.size())) selected_ = -1;
   if (std::string err = rebuild(); !err.empty()) {
     error_ = path + ": error: " + err;
     return false;
@@ -231,10 +198,10 @@ bool ViewSession::reload_if_changed() {
 }
 
 std::vector<glm::dvec3> ViewSession::visible_points() const {
-  const std::vector<glm::dmat4> world = skel::world_from_joints(*skeleton_, pose_);
-  if (!skin_) return skel::all_box_corners(*skeleton_, world);
+  const std::vector<glm::dmat4> world = skel::world_from_joints(inputs_->skeleton, pose_);
+  if (!inputs_->skin) return skel::all_box_corners(inputs_->skeleton, world);
   std::vector<glm::vec3> positions, normals;
-  skel::skin_vertices(*skin_, world, positions, normals);
+  skel::skin_vertices(*inputs_->skin, world, positions, normals);
   std::vector<glm::dvec3> out(positions.begin(), positions.end());
   return out;
 }
@@ -243,19 +210,20 @@ std::string ViewSession::rebuild() {
   // The scene is built as `skelray render` builds a still of this pose, so
   // the ground sits where the saved render puts it.
   scene::SceneOptions options;
-  options.skin = skin_ ? &*skin_ : nullptr;
-  options.boxes = !skin_;
+  options.skin = inputs_->skin ? &*inputs_->skin : nullptr;
+  options.boxes = !inputs_->skin;
   skel::Bounds bounds;
   for (const glm::dvec3& p : visible_points()) bounds.extend(p);
   options.fit_bounds = bounds;
   auto sc = std::make_unique<scene::SkeletonScene>();
-  if (std::string err = scene::build_scene(*device_, *skeleton_, skel::world_from_joints(*skeleton_, pose_), options, *sc);
+  if (std::string err = scene::build_scene(*device_, inputs_->skeleton, skel::world_from_joints(inputs_->skeleton, pose_), options, *sc);
       !err.empty())
     return err;
   scene_ = std::move(sc);
   view_.scene = scene_.get();
-  apply_look(look_, *skeleton_, pose_, view_);
-  view_.environment = environment_.get();
+  apply_look(look_, inputs_->skeleton, pose_, view_);
+  view_.environment = inputs_->environment.get();
+  view_.skin_texture = inputs_->skin_texture.get();
   scene_dirty_ = false;
   return {};
 }
@@ -269,41 +237,25 @@ void ViewSession::set_camera(const scene::Camera& camera) {
 
 void ViewSession::set_view(scene::View view) {
   standard_view_ = view;
-  if (!skeleton_) return;
+  if (!inputs_) return;
   scene::Camera c = scene::frame_points(visible_points(), view, settings_.width, settings_.height, camera_.fov_y_deg);
   set_camera(c);
 }
 
 void ViewSession::frame() {
-  if (!skeleton_) return;
-  // From where the camera looks now, at the centre of the points, from the
-  // nearest distance (in 5 % steps) that has every point inside 92 % of the
-  // frame.
+  if (!inputs_) return;
+  // From where the camera looks now, at the centre of the points (the
+  // still's framing centre), from the nearest distance that has every
+  // point inside the frame's margin: the fit stills and turntables use.
   const scene::Camera now = camera_;
   const std::vector<glm::dvec3> pts = visible_points();
-  scene::Camera fitted = scene::frame_points(pts, scene::View::kFront, settings_.width, settings_.height, now.fov_y_deg);
+  const scene::Camera fitted = scene::frame_points(pts, scene::View::kFront, settings_.width, settings_.height, now.fov_y_deg);
   const glm::dvec3 dir = glm::normalize(now.position - now.look_at);
-  double dist = 0.3 * glm::length(fitted.position - fitted.look_at);
   scene::Camera c = now;
   c.look_at = fitted.look_at;
-  for (int it = 0; it < 80; ++it) {
-    c.position = c.look_at + dir * dist;
-    scene::CameraFrame f;
-    if (!scene::make_camera_frame(c, settings_.width, settings_.height, f).empty()) break;
-    bool inside = true;
-    for (const glm::dvec3& p : pts) {
-      const glm::dvec3 d = p - glm::dvec3(f.origin);
-      const double z = glm::dot(d, glm::dvec3(f.forward));
-      const double sx = glm::dot(d, glm::dvec3(f.right)) / (z * f.tan_half_fov_y * f.aspect);
-      const double sy = glm::dot(d, glm::dvec3(f.up)) / (z * f.tan_half_fov_y);
-      if (z <= 0 || std::abs(sx) > scene::kFrameMargin || std::abs(sy) > scene::kFrameMargin) {
-        inside = false;
-        break;
-      }
-    }
-    if (inside) break;
-    dist *= 1.05;
-  }
+  const double dist = scene::fit_orbit_distance(pts, c.look_at, {dir}, c.up, settings_.width, settings_.height,
+                                                now.fov_y_deg, 0.0);
+  c.position = c.look_at + dir * dist;
   set_camera(c);
 }
 
@@ -351,12 +303,12 @@ int ViewSession::shown_joint(int x, int y) const {
   return preview_ids_[size_t(py) * size_t(preview_.width) + size_t(px)];
 }
 
-int ViewSession::find_joint(const std::string& name) const { return skeleton_ ? tracer::find_joint(*skeleton_, name) : -1; }
+int ViewSession::find_joint(const std::string& name) const { return inputs_ ? tracer::find_joint(inputs_->skeleton, name) : -1; }
 
 void ViewSession::set_dof(int joint, skel::Dof dof, double value) {
-  if (!skeleton_ || joint < 0 || joint >= int(skeleton_->joints.size())) return;
+  if (!inputs_ || joint < 0 || joint >= int(inputs_->skeleton.joints.size())) return;
   const double before = pose_.dofs[size_t(joint)][dof];
-  skel::set_dof(pose_, *skeleton_, joint, dof, value);
+  skel::set_dof(pose_, inputs_->skeleton, joint, dof, value);
   if (pose_.dofs[size_t(joint)][dof] == before) return;
   scene_dirty_ = true;
   restart();
@@ -398,10 +350,10 @@ std::vector<int> place_labels(const std::vector<LabelBox>& boxes, int selected) 
 
 std::vector<JointLabel> ViewSession::labels() const {
   std::vector<JointLabel> out;
-  if (!skeleton_) return out;
+  if (!inputs_) return out;
   scene::CameraFrame f;
   if (!scene::make_camera_frame(camera_, settings_.width, settings_.height, f).empty()) return out;
-  const std::vector<glm::dmat4> world = skel::world_from_joints(*skeleton_, pose_);
+  const std::vector<glm::dmat4> world = skel::world_from_joints(inputs_->skeleton, pose_);
   for (size_t j = 0; j < world.size(); ++j) {
     const glm::vec3 d = glm::vec3(world[j][3]) - f.origin;
     const float z = glm::dot(d, f.forward);
@@ -414,18 +366,18 @@ std::vector<JointLabel> ViewSession::labels() const {
 }
 
 void ViewSession::set_time(double t) {
-  if (!animation_ || !skeleton_) return;
-  time_ = std::clamp(t, animation_->range_start, animation_->range_end);
-  skel::sample_animation(*animation_, time_, *skeleton_, base_pose_);
+  if (!has_animation()) return;
+  time_ = std::clamp(t, inputs_->animation->range_start, inputs_->animation->range_end);
+  skel::sample_animation(*inputs_->animation, time_, inputs_->skeleton, base_pose_);
   // The pose shown takes the animation's values where it drives a DOF and
   // keeps the edits of the DOFs it does not drive (a free joint's slides).
-  skel::sample_animation(*animation_, time_, *skeleton_, pose_);
+  skel::sample_animation(*inputs_->animation, time_, inputs_->skeleton, pose_);
   scene_dirty_ = true;
   restart();
 }
 
 bool ViewSession::step() {
-  if (!skeleton_) return false;
+  if (!inputs_) return false;
   if (!dirty_ && converged()) return false;
   const auto start = std::chrono::steady_clock::now();
   if (scene_dirty_) {
@@ -555,54 +507,59 @@ void ViewSession::update_display(int row_begin, int row_end) {
   });
 }
 
-RenderOptions ViewSession::render_options(const std::string& output) const {
-  RenderOptions o;
-  static_cast<LookOptions&>(o) = settings_;
-  o.width = settings_.width;
-  o.height = settings_.height;
-  o.spp = settings_.spp;
-  o.seed = settings_.seed;
-  o.threads = settings_.threads;
-  o.file = path_;
-  o.output = output;
-  o.quiet = true;
-  o.max_memory_bytes = default_max_memory();
-  o.camera_pos = vec_text(camera_.position);
-  o.look_at = vec_text(camera_.look_at);
-  o.up = vec_text(camera_.up);
-  o.fov = camera_.fov_y_deg;
-  // The animation's pose at the current time, and the edits over it.
-  if (animation_) {
-    o.anim = settings_.anim;
-    o.time = time_;
-  }
-  o.pose = pose_settings();
-  o.command_line = command_line_of(o, camera_options(camera_));
-  return o;
-}
-
-std::string ViewSession::render_command(const std::string& output) const { return render_options(output).command_line; }
-
-std::vector<std::string> ViewSession::pose_settings() const {
-  if (!skeleton_) return {};
+std::vector<PoseSetting> ViewSession::pose_edits() const {
+  if (!inputs_) return {};
   // base_pose_ is what `skelray render` poses before the settings: the
   // file's pose, or the animation's at the current time.
-  return pose_settings_between(*skeleton_, base_pose_, pose_);
+  return tracer::pose_edits(inputs_->skeleton, base_pose_, pose_);
+}
+
+std::string ViewSession::render_command(const std::string& output) const {
+  std::string cmd = "skelray render " + shell_word(path_) + " -o " + shell_word(output) + " --width " +
+                    std::to_string(settings_.width) + " --height " + std::to_string(settings_.height) + " --spp " +
+                    std::to_string(settings_.spp) + " --seed " + std::to_string(settings_.seed);
+  cmd += look_arguments(settings_);
+  if (has_animation()) cmd += " --anim " + shell_word(settings_.anim) + " --time " + number_text(time_);
+  cmd += " " + camera_options(camera_);
+  if (inputs_)
+    for (const std::string& p : pose_setting_texts(inputs_->skeleton, pose_edits())) cmd += " --pose " + shell_word(p);
+  return cmd;
 }
 
 std::string ViewSession::save(const std::string& base) const {
-  if (!skeleton_) return "nothing loaded";
-  // run_render sets its own Ctrl-C handlers for the length of a render;
-  // the view's are put back after.
+  if (!inputs_) return "nothing loaded";
   if (has_frame_pattern(base)) return "cannot save to '" + base + "': a saved view is one still, without a frame pattern";
+  // What is loaded, posed as shown: the animation's pose at the current
+  // time and the edits over it, as `render --anim --time --pose` poses it.
+  RenderInputs inputs = *inputs_;
+  inputs.pose = pose_edits();
   for (const char* ext : {".png", ".exr"}) {
-    auto old_int = std::signal(SIGINT, SIG_DFL);
-    auto old_term = std::signal(SIGTERM, SIG_DFL);
-    auto old_hup = std::signal(SIGHUP, SIG_DFL);
-    const int rc = run_render(render_options(base + ext));
-    std::signal(SIGINT, old_int);
-    std::signal(SIGTERM, old_term);
-    std::signal(SIGHUP, old_hup);
+    // The options a still has by default, and the view's size, samples and
+    // look; then its camera as it is.
+    RenderOptions o;
+    static_cast<LookOptions&>(o) = settings_;
+    o.file = path_;
+    o.output = base + ext;
+    o.width = settings_.width;
+    o.height = settings_.height;
+    o.spp = settings_.spp;
+    o.seed = settings_.seed;
+    o.threads = settings_.threads;
+    o.fov = camera_.fov_y_deg;
+    o.max_memory_bytes = default_max_memory();
+    RenderJob job;
+    int rc = kExitBadInput;
+    if (std::string err = make_render_job(o, job); !err.empty()) {
+      std::fprintf(stderr, "skelray render: error: %s\n", err.c_str());
+    } else {
+      job.quiet = true;
+      job.camera = camera_;
+      job.look_at_given = true;
+      if (has_animation()) job.time = time_;
+      job.command_line = render_command(base + ext);
+      StopRequest never;  // the view's own Ctrl-C handling stays in place
+      rc = run_render_job(job, inputs, never);
+    }
     if (rc != kExitOk) return "cannot write " + base + ext + " (skelray render exit " + std::to_string(rc) + ")";
   }
   return {};

@@ -21,7 +21,9 @@
 #include "skel/pose.h"
 #include "skel/skeleton.h"
 #include "skel/skin.h"
-#include "tracer/commands.h"
+#include "tracer/look.h"
+#include "tracer/options.h"
+#include "tracer/render_job.h"
 #include "tracer/film.h"
 #include "tracer/render.h"
 #include "tracer/texture.h"
@@ -119,14 +121,14 @@ class ViewSession {
   // last checked; true if a reload was tried (error() tells how it went).
   bool reload_if_changed();
 
-  bool loaded() const { return skeleton_.has_value(); }
+  bool loaded() const { return inputs_.has_value(); }
   // The file the skeleton shown came from, and the one last asked for
   // (they differ while a file that failed is shown by its diagnostic).
   const std::string& path() const { return path_; }
   const std::string& watched_path() const { return watch_path_; }
   const std::string& error() const { return error_; }
   const std::vector<std::string>& warnings() const { return warnings_; }
-  const skel::Skeleton& skeleton() const { return *skeleton_; }
+  const skel::Skeleton& skeleton() const { return inputs_->skeleton; }
   // The pose shown: the file's (or the animation's at time()) with the edits over it.
   const skel::Pose& pose() const { return pose_; }
   const ViewSettings& settings() const { return settings_; }
@@ -163,10 +165,10 @@ class ViewSession {
   std::vector<JointLabel> labels() const;
 
   // Animation.
-  bool has_animation() const { return animation_.has_value(); }
+  bool has_animation() const { return inputs_ && inputs_->animation; }
   double time() const { return time_; }
-  double time_start() const { return animation_ ? animation_->range_start : 0.0; }
-  double time_end() const { return animation_ ? animation_->range_end : 0.0; }
+  double time_start() const { return has_animation() ? inputs_->animation->range_start : 0.0; }
+  double time_end() const { return has_animation() ? inputs_->animation->range_end : 0.0; }
   // Poses the skeleton at time t (clamped into the animation's range): the
   // DOFs the animation drives take its values, edits of the others stay.
   void set_time(double t);
@@ -191,21 +193,22 @@ class ViewSession {
   // The mean of the samples so far, linear RGB (empty before the first full pass).
   std::vector<glm::vec3> linear() const;
 
-  // The `skelray render` options that reproduce the view (file, size, spp,
-  // seed, look, camera, the animation and its time, and the edited pose as
-  // --pose settings) writing `output`.
-  RenderOptions render_options(const std::string& output) const;
-  // The same as a command line.
+  // The `skelray render` command that reproduces the view (file, size,
+  // spp, seed, look, camera, the animation and its time, and the edited
+  // pose as --pose settings) writing `output`, for people to run.
   std::string render_command(const std::string& output) const;
-  // The --pose settings of the edits: the pose differences from what the
-  // file (and the animation at the current time) gives.
-  std::vector<std::string> pose_settings() const;
-  // Writes BASE.png and BASE.exr through `skelray render`'s own code
-  // (run_render); "" or what went wrong.
+  // The edits: the pose's differences from what the file (and the
+  // animation at the current time) gives.
+  std::vector<PoseSetting> pose_edits() const;
+  // Writes BASE.png and BASE.exr through `skelray render`'s own job
+  // (run_render_job) with what the view has loaded, its camera and its
+  // pose; "" or what went wrong.
   std::string save(const std::string& base) const;
 
  private:
   std::string rebuild();
+  // A job naming the view's inputs with `path` as the skeleton: what load() reads.
+  RenderJob input_job(const std::string& path) const;
   void restart() { dirty_ = true; }
   void update_display(int row_begin, int row_end);
   // The joint seen through each pixel centre of rows [row_begin, row_end)
@@ -222,16 +225,13 @@ class ViewSession {
   std::filesystem::file_time_type watch_mtime_ = {};
   std::string error_;
   std::vector<std::string> warnings_;
-  std::optional<skel::Skeleton> skeleton_;  // as loaded, never changed
+  std::optional<RenderInputs> inputs_;  // the skeleton (never changed), skin, texture, animation, environment
   skel::Pose base_pose_;  // the file's, or the animation's at time_: what edits are told from
   skel::Pose pose_;       // shown: base_pose_ with the edits over it
-  std::optional<skel::SkinMesh> skin_;
-  std::optional<skel::Animation> animation_;
   double time_ = 0;
   std::unique_ptr<scene::EmbreeDevice> device_;
   std::unique_ptr<scene::SkeletonScene> scene_;
   SceneView view_;
-  std::unique_ptr<Texture> environment_;
   std::vector<uint8_t> table_;  // linear to 8-bit display values (display_table)
   Look look_;                // the settings' look, read once
   std::string look_error_;   // why it could not be read ("" if it could)

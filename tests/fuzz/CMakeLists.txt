@@ -32,7 +32,7 @@ target_compile_options(skel_fuzz_objs PRIVATE
 add_library(tracer_fuzz_objs OBJECT
   ../../scene/camera.cpp
   ../../tracer/camera_path.cpp
-  ../../tracer/cli_common.cpp
+  ../../tracer/options.cpp
   ../../tracer/frame_pattern.cpp
   ../../tracer/view_script.cpp
 )

@@ -14,11 +14,14 @@
 #include "scene/camera.h"
 #include "skel/forward_kinematics.h"
 #include "tests/test_support.h"
+#include "tests/tracer/view_support.h"
 #include "tracer/commands.h"
 #include "tracer/view_script.h"
 #include "tracer/viewer.h"
 
 namespace {
+
+using view_support::project;
 
 using test_support::data_file;
 using test_support::TempDir;
@@ -258,29 +261,9 @@ TEST(ViewScriptRun, ViewAndFrameTurnToTheStandardViewAndRefit) {
   const scene::Camera& c = f.session.camera();
   expect_near(glm::normalize(c.position - c.look_at), back, 1e-9);
   EXPECT_GT(glm::length(c.position - c.look_at), 0.5 * fitted);
-  scene::CameraFrame fr;
-  ASSERT_EQ(scene::make_camera_frame(c, 96, 64, fr), "");
-  for (const glm::dvec3& p : skel::all_box_corners(f.session.skeleton(), skel::world_from_joints(f.session.skeleton(), f.session.pose()))) {
-    const glm::dvec3 d = p - glm::dvec3(fr.origin);
-    const double z = glm::dot(d, glm::dvec3(fr.forward));
-    ASSERT_GT(z, 0);
-    EXPECT_LE(std::abs(glm::dot(d, glm::dvec3(fr.right)) / (z * fr.tan_half_fov_y * fr.aspect)), 1.0);
-    EXPECT_LE(std::abs(glm::dot(d, glm::dvec3(fr.up)) / (z * fr.tan_half_fov_y)), 1.0);
-  }
+  view_support::expect_every_corner_in_view(f.session, 96, 64);
 }
 
-// The pixel where a world point is seen, by the pinhole model written out
-// here (not the camera code's).
-glm::dvec2 project(const scene::Camera& c, int w, int h, const glm::dvec3& p) {
-  const glm::dvec3 fwd = glm::normalize(c.look_at - c.position);
-  const glm::dvec3 right = glm::normalize(glm::cross(fwd, c.up));
-  const glm::dvec3 up = glm::cross(right, fwd);
-  const glm::dvec3 d = p - c.position;
-  const double t = std::tan(c.fov_y_deg * M_PI / 360.0);
-  const double z = glm::dot(d, fwd);
-  const double sx = glm::dot(d, right) / (z * t * double(w) / h), sy = glm::dot(d, up) / (z * t);
-  return {(sx + 1) * 0.5 * w, (1 - sy) * 0.5 * h};
-}
 
 TEST(ViewScriptRun, SelectAndClickNameTheJoint) {
   Fixture f;

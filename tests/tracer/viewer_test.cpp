@@ -18,11 +18,14 @@
 #include "skel/forward_kinematics.h"
 #include "tests/embree_support.h"
 #include "tests/test_support.h"
+#include "tests/tracer/view_support.h"
 #include "tracer/commands.h"
 #include "tracer/render.h"
 #include "tracer/viewer.h"
 
 namespace {
+
+using view_support::project;
 
 using test_support::data_file;
 using test_support::TempDir;
@@ -193,29 +196,9 @@ TEST(ViewSession, FrameKeepsTheDirectionAndFitsEveryCorner) {
   const glm::dvec3 dir = glm::normalize(s.camera().position - s.camera().look_at);
   s.frame();
   EXPECT_NEAR(glm::dot(glm::normalize(s.camera().position - s.camera().look_at), dir), 1.0, 1e-9);
-  scene::CameraFrame f;
-  ASSERT_EQ(scene::make_camera_frame(s.camera(), 96, 64, f), "");
-  for (const glm::dvec3& p : skel::all_box_corners(s.skeleton(), skel::world_from_joints(s.skeleton(), s.pose()))) {
-    const glm::dvec3 d = p - glm::dvec3(f.origin);
-    const double z = glm::dot(d, glm::dvec3(f.forward));
-    ASSERT_GT(z, 0);
-    EXPECT_LE(std::abs(glm::dot(d, glm::dvec3(f.right)) / (z * f.tan_half_fov_y * f.aspect)), 1.0);
-    EXPECT_LE(std::abs(glm::dot(d, glm::dvec3(f.up)) / (z * f.tan_half_fov_y)), 1.0);
-  }
+  view_support::expect_every_corner_in_view(s, 96, 64);
 }
 
-// The pixel where a world point is seen, by the pinhole model written out
-// here (not the camera code's).
-glm::dvec2 project(const scene::Camera& c, int w, int h, const glm::dvec3& p) {
-  const glm::dvec3 fwd = glm::normalize(c.look_at - c.position);
-  const glm::dvec3 right = glm::normalize(glm::cross(fwd, c.up));
-  const glm::dvec3 up = glm::cross(right, fwd);
-  const glm::dvec3 d = p - c.position;
-  const double t = std::tan(c.fov_y_deg * M_PI / 360.0);
-  const double z = glm::dot(d, fwd);
-  const double sx = glm::dot(d, right) / (z * t * double(w) / h), sy = glm::dot(d, up) / (z * t);
-  return {(sx + 1) * 0.5 * w, (1 - sy) * 0.5 * h};
-}
 
 TEST(ViewSession, ClickingABoxCentreSelectsItsJoint) {
   TempDir dir("viewer_pick");
@@ -276,12 +259,12 @@ TEST(ViewSession, TimeMovesWhatTheAnimationDrivesAndKeepsTheOtherEdits) {
   ASSERT_TRUE(s.has_animation());
   s.set_dof(0, skel::kTransY, 0.5);  // no channel drives it
   s.set_dof(1, skel::kRotZ, 0.25);   // channel 8 does
-  EXPECT_EQ(s.pose_settings(), (std::vector<std::string>{"root.transy=0.5", "arm.rotz=0.25"}));
+  EXPECT_EQ(tracer::pose_setting_texts(s.skeleton(), s.pose_edits()), (std::vector<std::string>{"root.transy=0.5", "arm.rotz=0.25"}));
   s.set_time(1.0);
   EXPECT_NEAR(s.pose().dofs[1][skel::kRotZ], 0.9, 1e-12) << "the animation's value replaces the edit";
   EXPECT_EQ(s.pose().dofs[0][skel::kTransY], 0.5) << "an edit the animation does not touch stays";
   EXPECT_NEAR(s.pose().root_offset.y, 0.2, 1e-12);  // channel 1
-  EXPECT_EQ(s.pose_settings(), (std::vector<std::string>{"root.transy=0.5"}));
+  EXPECT_EQ(tracer::pose_setting_texts(s.skeleton(), s.pose_edits()), (std::vector<std::string>{"root.transy=0.5"}));
   // The skeleton is the file's throughout.
   EXPECT_EQ(s.skeleton().joints[0].offset, glm::dvec3(0));
   EXPECT_EQ(skel::rest_pose(s.skeleton()).dofs[0][skel::kTransY], 0.0);
@@ -446,7 +429,7 @@ TEST(ViewSession, LoadingAnotherFileThatFailsKeepsTheShownOne) {
   EXPECT_EQ(s.error().rfind(bad + ":1:", 0), 0u) << s.error();
   EXPECT_EQ(s.path(), data_file("test.skel")) << "what is shown still comes from test.skel";
   EXPECT_EQ(s.watched_path(), bad) << "the broken file is watched, to reload once fixed";
-  EXPECT_EQ(s.render_options("x.exr").file, data_file("test.skel"));
+  EXPECT_EQ(s.render_command("x.exr").rfind("skelray render " + data_file("test.skel") + " -o x.exr ", 0), 0u);
 }
 
 TEST(ViewSession, AResizeRestartsAtTheNewSizeWithTheSameVerticalView) {
@@ -686,7 +669,7 @@ TEST(PoseSettings, ReadBackExactlyAndNameDuplicatesByIndex) {
   const skel::DofState& y = sk->joints[size_t(dup)].dofs[1];
   skel::set_dof(posed, *sk, 0, skel::kRotX, 0.1 + rest.dofs[0][0] * 0.5);
   skel::set_dof(posed, *sk, dup, skel::kRotY, y.min * 0.3 + y.max * 0.7);
-  const std::vector<std::string> settings = tracer::pose_settings_between(*sk, rest, posed);
+  const std::vector<std::string> settings = tracer::pose_setting_texts(*sk, tracer::pose_edits(*sk, rest, posed));
   ASSERT_FALSE(settings.empty());
   skel::Pose again = rest;
   for (const std::string& text : settings) {
@@ -695,7 +678,7 @@ TEST(PoseSettings, ReadBackExactlyAndNameDuplicatesByIndex) {
     skel::set_dof(again, *sk, p.joint, p.dof, p.value);
   }
   EXPECT_EQ(again, posed);
-  EXPECT_TRUE(tracer::pose_settings_between(*sk, rest, rest).empty());
+  EXPECT_TRUE(tracer::pose_edits(*sk, rest, rest).empty());
   bool by_index = false;
   for (const std::string& t : settings) by_index |= t.rfind("#" + std::to_string(dup) + ".", 0) == 0;
   EXPECT_TRUE(by_index) << "a shared name is ambiguous: the index is written";

@@ -1,3 +1,4 @@
+// Reading and printing the option values the commands and the view share.
 #include <cctype>
 #include <cmath>
 #include <filesystem>
@@ -8,7 +9,7 @@
 #include <sstream>
 
 #include "skel/text_lexer.h"
-#include "tracer/commands.h"
+#include "tracer/options.h"
 #include "tracer/render.h"
 
 namespace tracer {
@@ -35,14 +36,6 @@ bool parse_memory_size(const std::string& text, uint64_t& out) {
   if (skel::parse_number(number, v) != skel::NumberParse::kOk || !(v > 0) || v * scale > 1.8e19) return false;
   out = uint64_t(v * scale);
   return out > 0;
-}
-
-void report_diagnostics(const skel::Diagnostics& diag, const std::string& path) {
-  for (const skel::Diagnostic& d : diag.warnings) std::fprintf(stderr, "%s\n", skel::format_diagnostic(d).c_str());
-  if (diag.dropped_warnings)
-    std::fprintf(stderr, "%s: ... and %zu more warnings\n", path.c_str(), diag.dropped_warnings);
-  // The first error is the one that matters; later ones would be noise.
-  if (!diag.errors.empty()) std::fprintf(stderr, "%s\n", skel::format_diagnostic(diag.errors.front()).c_str());
 }
 
 std::string memory_text(uint64_t bytes) {
@@ -82,74 +75,9 @@ std::string parse_view_option(const std::string& name, scene::View& out) {
   return "--view expects front, back, left, right, top or three-quarter, found '" + name + "'";
 }
 
-// Parsing takes about this many bytes of memory per byte of text (the
-// text, its tokens, the tree or arrays), measured on .skel and .skin files.
-constexpr uint64_t kParseBytesPerByte = 48;
-
-std::string too_large_to_parse(const std::string& path, uint64_t max_memory) {
-  std::error_code ec;
-  const auto size = std::filesystem::file_size(path, ec);
-  if (ec || size <= max_memory / kParseBytesPerByte) return {};
-  char buf[160];
-  std::snprintf(buf, sizeof buf, ": error: expected a file of at most %llu MiB for --max-memory %llu MiB, found %llu MiB",
-                static_cast<unsigned long long>((max_memory / kParseBytesPerByte) >> 20),
-                static_cast<unsigned long long>(max_memory >> 20), static_cast<unsigned long long>(size >> 20));
-  return path + buf;
-}
-
-namespace {
-
-// False (and a located error) if `path` is too large to parse within `max_memory`.
-bool fits_memory(const std::string& path, uint64_t max_memory) {
-  const std::string err = too_large_to_parse(path, max_memory);
-  if (!err.empty()) std::fprintf(stderr, "%s\n", err.c_str());
-  return err.empty();
-}
-
-}  // namespace
-
-std::optional<skel::Skeleton> load_or_report(const std::string& path, bool strict, uint64_t max_memory,
-                                             skel::JointShape shape) {
-  if (!fits_memory(path, max_memory)) return std::nullopt;
-  skel::Diagnostics diag;
-  std::optional<skel::Skeleton> s = skel::load_skeleton(path, {strict, shape}, diag);
-  report_diagnostics(diag, path);
-  return s;
-}
-
 std::string joints_summary(const skel::Skeleton& skeleton) {
   return std::to_string(skeleton.joints.size()) + " joints" +
          (skeleton.shape == skel::JointShape::kBones ? ", drawn as bones" : "");
-}
-
-std::optional<skel::Animation> load_animation_or_report(const std::string& path, bool strict,
-                                                        const skel::Skeleton& skeleton) {
-  skel::Diagnostics diag;
-  std::optional<skel::Animation> anim = skel::load_animation(path, {strict}, diag);
-  report_diagnostics(diag, path);
-  if (!anim) return std::nullopt;
-  if (std::string err = skel::check_animation(*anim, skeleton); !err.empty()) {
-    std::fprintf(stderr, "%s: error: %s\n", path.c_str(), err.c_str());
-    return std::nullopt;
-  }
-  return anim;
-}
-
-std::optional<skel::SkinMesh> load_skin_or_report(const std::string& path, bool strict, const skel::Skeleton& skeleton,
-                                                  uint64_t max_memory) {
-  if (!fits_memory(path, max_memory)) return std::nullopt;
-  skel::Diagnostics diag;
-  std::optional<skel::SkinMesh> mesh = skel::load_skin(path, {strict}, diag);
-  report_diagnostics(diag, path);
-  if (!mesh) return std::nullopt;
-  if (std::string err = skel::check_skin(*mesh, skeleton); !err.empty()) {
-    // A parsed mesh is consistent in itself: what can disagree is its
-    // bindings with the skeleton's joints.
-    std::fprintf(stderr, "%s:%d:%d: error: %s\n", path.c_str(), mesh->bindings_loc.line, mesh->bindings_loc.column,
-                 err.c_str());
-    return std::nullopt;
-  }
-  return mesh;
 }
 
 bool parse_vec3(const std::string& text, glm::dvec3& out) {
@@ -221,25 +149,29 @@ std::string parse_pose_setting(const std::string& text, const skel::Skeleton& sk
   return {};
 }
 
-std::vector<std::string> pose_settings_between(const skel::Skeleton& skeleton, const skel::Pose& from,
-                                               const skel::Pose& to) {
-  std::vector<std::string> out;
+std::vector<PoseSetting> pose_edits(const skel::Skeleton& skeleton, const skel::Pose& from, const skel::Pose& to) {
+  std::vector<PoseSetting> out;
+  for (size_t j = 0; j < skeleton.joints.size(); ++j)
+    for (int d = 0; d < skel::kDofCount; ++d)
+      if (skeleton.joints[j].dofs[size_t(d)].active && to.dofs[j][size_t(d)] != from.dofs[j][size_t(d)])
+        out.push_back({int(j), skel::Dof(d), to.dofs[j][size_t(d)]});
+  return out;
+}
+
+std::vector<std::string> pose_setting_texts(const skel::Skeleton& skeleton, const std::vector<PoseSetting>& settings) {
   std::map<std::string, int> uses;
   for (const skel::Joint& j : skeleton.joints) ++uses[j.name];
-  for (size_t j = 0; j < skeleton.joints.size(); ++j) {
+  std::vector<std::string> out;
+  for (const PoseSetting& p : settings) {
     // A name another joint shares, or one that reads as an index, is
     // written as the joint's index.
-    const std::string& name = skeleton.joints[j].name;
+    const std::string& name = skeleton.joints[size_t(p.joint)].name;
     const std::string who = uses[name] == 1 && name.find('=') == std::string::npos && name.rfind('#', 0) != 0
                                 ? name
-                                : "#" + std::to_string(j);
-    for (int d = 0; d < skel::kDofCount; ++d) {
-      const double now = to.dofs[j][size_t(d)];
-      if (!skeleton.joints[j].dofs[size_t(d)].active || now == from.dofs[j][size_t(d)]) continue;
-      char value[40];
-      std::snprintf(value, sizeof value, "%.17g", now);
-      out.push_back(who + "." + kDofNames[d] + "=" + value);
-    }
+                                : "#" + std::to_string(p.joint);
+    char value[40];
+    std::snprintf(value, sizeof value, "%.17g", p.value);
+    out.push_back(who + "." + kDofNames[p.dof] + "=" + value);
   }
   return out;
 }
