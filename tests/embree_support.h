@@ -14,7 +14,7 @@
 
 #include "scene/embree_scene.h"
 #include "skel/forward_kinematics.h"
-#include "tracer/render.h"
+#include "tracer/kernel/render.h"
 
 namespace test_support {
 

@@ -31,10 +31,10 @@ target_compile_options(skel_fuzz_objs PRIVATE
 # same way: nlohmann-json is header-only, nothing here needs Embree or TBB.
 add_library(tracer_fuzz_objs OBJECT
   ../../scene/camera.cpp
-  ../../tracer/camera_path.cpp
-  ../../tracer/options.cpp
-  ../../tracer/frame_pattern.cpp
-  ../../tracer/view_script.cpp
+  ../../tracer/sequence/camera_path.cpp
+  ../../tracer/job/options.cpp
+  ../../tracer/sequence/frame_pattern.cpp
+  ../../tracer/view/view_script.cpp
 )
 target_link_libraries(tracer_fuzz_objs PUBLIC skel_fuzz_objs nlohmann_json::nlohmann_json)
 target_compile_options(tracer_fuzz_objs PRIVATE

@@ -8,7 +8,7 @@
 #include <string_view>
 
 #include "tests/fuzz/fuzz_common.h"
-#include "tracer/camera_path.h"
+#include "tracer/sequence/camera_path.h"
 
 namespace {
 

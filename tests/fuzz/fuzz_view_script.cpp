@@ -6,7 +6,7 @@
 #include <string>
 
 #include "tests/fuzz/fuzz_common.h"
-#include "tracer/view_script.h"
+#include "tracer/view/view_script.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size > skelray_fuzz::kMaxInput) return 0;

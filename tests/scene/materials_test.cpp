@@ -16,7 +16,7 @@
 #include "skel/forward_kinematics.h"
 #include "skel/skeleton.h"
 #include "tests/test_support.h"
-#include "tracer/render.h"
+#include "tracer/kernel/render.h"
 
 namespace {
 

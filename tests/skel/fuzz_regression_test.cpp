@@ -10,8 +10,8 @@
 #include "skel/animation.h"
 #include "skel/forward_kinematics.h"
 #include "skel/input_file.h"
-#include "tracer/camera_path.h"
-#include "tracer/view_script.h"
+#include "tracer/sequence/camera_path.h"
+#include "tracer/view/view_script.h"
 
 namespace {
 

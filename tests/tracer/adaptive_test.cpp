@@ -19,7 +19,7 @@
 #include "skel/forward_kinematics.h"
 #include "tests/embree_support.h"
 #include "tests/test_support.h"
-#include "tracer/render.h"
+#include "tracer/kernel/render.h"
 
 namespace {
 

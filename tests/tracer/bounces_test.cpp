@@ -18,8 +18,8 @@
 #include "skel/forward_kinematics.h"
 #include "tests/embree_support.h"
 #include "tests/test_support.h"
-#include "tracer/render.h"
-#include "tracer/texture.h"
+#include "tracer/kernel/render.h"
+#include "tracer/kernel/texture.h"
 
 namespace {
 

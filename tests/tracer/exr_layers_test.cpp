@@ -28,7 +28,7 @@
 #include <sys/wait.h>
 
 #include "tests/test_support.h"
-#include "tracer/cryptomatte.h"
+#include "tracer/output/cryptomatte.h"
 
 namespace {
 

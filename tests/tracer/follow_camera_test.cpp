@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "tests/test_support.h"
-#include "tracer/follow_camera.h"
+#include "tracer/sequence/follow_camera.h"
 
 namespace {
 

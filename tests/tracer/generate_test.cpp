@@ -6,7 +6,7 @@
 // a loadable file, bad options (exit 2, nothing written), a failed write
 // (exit 1, no temporary file left: a missing folder, a folder in the way, a
 // full disk, a file size limit).
-#include "tracer/generate.h"
+#include "tracer/cli/generate.h"
 
 #include <gtest/gtest.h>
 

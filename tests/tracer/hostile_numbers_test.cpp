@@ -12,11 +12,11 @@
 
 #include "scene/camera.h"
 #include "tests/test_support.h"
-#include "tracer/commands.h"
-#include "tracer/contact_sheet.h"
-#include "tracer/frame_pattern.h"
-#include "tracer/render.h"
-#include "tracer/viewer.h"
+#include "tracer/cli/commands.h"
+#include "tracer/output/contact_sheet.h"
+#include "tracer/sequence/frame_pattern.h"
+#include "tracer/kernel/render.h"
+#include "tracer/view/viewer.h"
 
 namespace {
 

@@ -4,7 +4,7 @@
 // resumed sequences that render broken frames again, frames claimed by one
 // process at a time, and outputs refused where they would replace an input
 // or another output.
-#include "tracer/atomic_file.h"
+#include "tracer/output/atomic_file.h"
 
 #include <gtest/gtest.h>
 
@@ -26,10 +26,10 @@
 #include <vector>
 
 #include "tests/test_support.h"
-#include "tracer/commands.h"
-#include "tracer/frame_pattern.h"
-#include "tracer/image_output.h"
-#include "tracer/viewer.h"
+#include "tracer/cli/commands.h"
+#include "tracer/sequence/frame_pattern.h"
+#include "tracer/output/image_output.h"
+#include "tracer/view/viewer.h"
 
 namespace {
 

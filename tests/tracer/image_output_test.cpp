@@ -1,5 +1,5 @@
 // Tests of image output: the display transform, each format read back, atomic replacement.
-#include "tracer/image_output.h"
+#include "tracer/output/image_output.h"
 
 #include <gtest/gtest.h>
 

@@ -6,7 +6,7 @@
 #include <variant>
 
 #include "tests/test_support.h"
-#include "tracer/look.h"
+#include "tracer/job/look.h"
 
 namespace {
 

@@ -11,8 +11,8 @@
 #include "skel/skel_parser.h"
 #include "skel/skin.h"
 #include "tests/test_support.h"
-#include "tracer/cli_suggest.h"
-#include "tracer/contact_sheet.h"
+#include "tracer/cli/cli_suggest.h"
+#include "tracer/output/contact_sheet.h"
 
 namespace {
 

@@ -1,5 +1,5 @@
 // Tests of the sample patterns: stratification, determinism, the tent filter's distribution.
-#include "tracer/sampler.h"
+#include "tracer/kernel/sampler.h"
 
 #include <gtest/gtest.h>
 

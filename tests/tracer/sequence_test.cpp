@@ -39,9 +39,9 @@
 #include "skel/forward_kinematics.h"
 #include "skel/skeleton.h"
 #include "tests/test_support.h"
-#include "tracer/camera_path.h"
-#include "tracer/frame_pattern.h"
-#include "tracer/sequence.h"
+#include "tracer/sequence/camera_path.h"
+#include "tracer/sequence/frame_pattern.h"
+#include "tracer/sequence/sequence.h"
 
 namespace {
 

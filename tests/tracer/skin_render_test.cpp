@@ -28,8 +28,8 @@
 #include "skel/skin.h"
 #include "tests/embree_support.h"
 #include "tests/test_support.h"
-#include "tracer/cryptomatte.h"
-#include "tracer/render.h"
+#include "tracer/output/cryptomatte.h"
+#include "tracer/kernel/render.h"
 
 namespace {
 

@@ -15,7 +15,7 @@
 #include "scene/embree_scene.h"
 #include "tests/embree_support.h"
 #include "tests/test_support.h"
-#include "tracer/render.h"
+#include "tracer/kernel/render.h"
 
 namespace {
 

@@ -1,7 +1,7 @@
 // Tests of tracer/texture: bilinear lookups against hand-worked texel
 // blends, OpenGL's v-up convention, wrap-around, and loading through
 // OpenImageIO with sRGB decoding by the sRGB formula.
-#include "tracer/texture.h"
+#include "tracer/kernel/texture.h"
 
 #include <gtest/gtest.h>
 

@@ -15,9 +15,9 @@
 #include "skel/forward_kinematics.h"
 #include "tests/test_support.h"
 #include "tests/tracer/view_support.h"
-#include "tracer/commands.h"
-#include "tracer/view_script.h"
-#include "tracer/viewer.h"
+#include "tracer/cli/commands.h"
+#include "tracer/view/view_script.h"
+#include "tracer/view/viewer.h"
 
 namespace {
 

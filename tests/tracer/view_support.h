@@ -11,7 +11,7 @@
 
 #include "scene/camera.h"
 #include "skel/forward_kinematics.h"
-#include "tracer/viewer.h"
+#include "tracer/view/viewer.h"
 
 namespace view_support {
 

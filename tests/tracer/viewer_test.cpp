@@ -19,9 +19,9 @@
 #include "tests/embree_support.h"
 #include "tests/test_support.h"
 #include "tests/tracer/view_support.h"
-#include "tracer/commands.h"
-#include "tracer/render.h"
-#include "tracer/viewer.h"
+#include "tracer/cli/commands.h"
+#include "tracer/kernel/render.h"
+#include "tracer/view/viewer.h"
 
 namespace {
 

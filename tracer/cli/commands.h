@@ -1,0 +1,69 @@
+// The skelray subcommands, each a function from parsed options to an exit code.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <glm/vec3.hpp>
+
+#include "scene/camera.h"
+#include "scene/lights.h"
+#include "tracer/output/image_output.h"
+#include "tracer/job/options.h"
+#include "tracer/job/render_job.h"
+#include "skel/animation.h"
+#include "skel/pose.h"
+#include "skel/skeleton.h"
+#include "skel/skin.h"
+
+namespace tracer {
+
+struct InfoOptions {
+  std::string file = {};
+  bool json = false;
+  bool strict = false;
+  std::string anim = {};  // pose the skeleton with this animation...
+  double time = 0;        // ...at this time (seconds)
+  std::string skin = {};  // and skin this mesh on it (the JSON gets its vertices)
+  skel::JointShape shape = skel::JointShape::kAuto;  // --joint-shape: what `corners` describes
+};
+
+// `skelray info`: the joint tree, or its JSON form, on stdout.
+int run_info(const InfoOptions& options);
+
+// `skelray render`: ray-traces the skeleton to an image file.
+int run_render(const RenderOptions& options);
+
+struct BenchOptions {
+  std::string file = {};
+  int width = 1280;
+  int height = 720;
+  int spp = 16;
+  int threads = 0;
+  int repeats = 2;
+  bool convergence = false;    // instead: RMSE against a 4096-spp reference, Sobol vs random points
+  std::string skin = {};       // also the skinned mesh: render and per-frame skinning/refit
+  long long skin_vertices = 0; // and a generated mesh of about this many vertices
+  bool scale = false;          // instead: load and scene-build times of generated skeletons (run_scale_bench)
+  skel::JointShape shape = skel::JointShape::kAuto;  // --joint-shape
+};
+
+// `skelray bench`: renders and traces the same rays with plain Embree, prints both rates and their ratio.
+int run_bench(const BenchOptions& options);
+
+struct GenerateCommandOptions {
+  long long joints = 100;
+  std::string shape = "tree";  // tree | chain | star
+  uint32_t seed = 1;
+  std::string output = {};
+};
+
+// `skelray generate`: writes a generated .skel file atomically (temporary
+// file, then rename); bad options exit kExitBadInput, a failed write
+// kExitFailure with the temporary file removed.
+int run_generate(const GenerateCommandOptions& options);
+
+}  // namespace tracer

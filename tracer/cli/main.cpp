@@ -1,0 +1,285 @@
+// The skelray program: info, render, view, bench and generate subcommands.
+#include <algorithm>
+#include <cctype>
+#include <csignal>
+#include <cstdio>
+#include <new>
+#include <exception>
+#include <string>
+#include <type_traits>
+#include <variant>
+
+#include <CLI/CLI.hpp>
+
+#include "skel/drawn_shape.h"
+#include "tracer/cli/cli_suggest.h"
+#include "tracer/cli/commands.h"
+#include "tracer/output/exr_layers.h"
+#include "tracer/view/view_app.h"
+
+#ifndef SKELRAY_DATA_DIR
+#define SKELRAY_DATA_DIR "../shared/data"
+#endif
+
+namespace {
+
+// --joint-shape, the same for every command that draws or measures joints.
+void add_joint_shape_option(CLI::App* cmd, skel::JointShape& shape) {
+  cmd->add_option_function<std::string>(
+         "--joint-shape", [&shape](const std::string& name) { skel::parse_joint_shape(name, shape); },
+         tracer::kJointShapeHelp)
+      ->type_name("boxes|bones|auto")
+      ->check(CLI::IsMember({"auto", "boxes", "bones"}));
+}
+
+// The options of how a still looks, the same for `render` and `view`: the
+// rows of tracer::look_options().
+void add_look_options(CLI::App* cmd, tracer::LookOptions& look) {
+  for (const tracer::LookOption& option : tracer::look_options()) {
+    std::visit(
+        [&](auto member) {
+          if constexpr (std::is_same_v<decltype(member), skel::JointShape tracer::LookOptions::*>) {
+            add_joint_shape_option(cmd, look.*member);
+          } else {
+            CLI::Option* added = cmd->add_option(option.flag, look.*member, option.help);
+            if (option.show_default) added->capture_default_str();
+          }
+        },
+        option.member);
+  }
+}
+
+// The command named in `argv` (or the program itself) and its words.
+struct Invoked {
+  const CLI::App* command;
+  std::string label;  // "skelray render"
+};
+
+Invoked invoked_command(const CLI::App& app, int argc, char** argv) {
+  if (argc > 1) {
+    for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; }))
+      if (sub->get_name() == argv[1]) return {sub, "skelray " + sub->get_name()};
+  }
+  return {&app, "skelray"};
+}
+
+// The message for words CLI11 could not place, in the order they were
+// typed: the first unknown option with the known one nearest to it, an
+// unknown command with the nearest command, or the first stray argument.
+// Empty if there is nothing better to say than CLI11's own message.
+std::string unexpected_argument_message(const CLI::App& app, const std::vector<std::string>& stray, int argc,
+                                        char** argv) {
+  const Invoked at = invoked_command(app, argc, argv);
+  if (at.command == &app && argc > 1 && argv[1][0] != '-') {
+    std::vector<std::string> commands;
+    for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; }))
+      commands.push_back(sub->get_name());
+    const std::string near = tracer::nearest_name(argv[1], commands);
+    return "skelray: error: unknown command '" + std::string(argv[1]) + "'" +
+           (near.empty() ? "" : "; did you mean '" + near + "'?") + " (see skelray --help)";
+  }
+  std::vector<std::string> long_names, short_names;
+  for (const CLI::App* cmd : {&app, at.command}) {
+    for (const CLI::Option* opt : cmd->get_options()) {
+      for (const std::string& n : opt->get_lnames()) long_names.push_back(n);
+      for (const std::string& n : opt->get_snames()) short_names.push_back(n);
+    }
+  }
+  auto known = [](const std::vector<std::string>& names, const std::string& n) {
+    return std::find(names.begin(), names.end(), n) != names.end();
+  };
+  // CLI11 lists what it could not place; the first option-looking word
+  // among them is the mistake (a number after it is that option's value).
+  for (const std::string& word : stray) {
+    if (word.size() > 2 && word.compare(0, 2, "--") == 0) {
+      const std::string name = word.substr(2, word.find('=') - 2);
+      if (known(long_names, name)) continue;
+      const std::string near = tracer::nearest_name(name, long_names);
+      return at.label + ": error: unknown option '--" + name + "'" +
+             (near.empty() ? "" : "; did you mean '--" + near + "'?") + " (see " + at.label + " --help)";
+    }
+    if (word.size() >= 2 && word[0] == '-' && !std::isdigit(static_cast<unsigned char>(word[1])) && word[1] != '.') {
+      const std::string name = word.substr(1, 1);
+      if (known(short_names, name)) continue;
+      const std::string near = tracer::nearest_name(word.substr(1), long_names);
+      return at.label + ": error: unknown option '" + word + "'" +
+             (near.empty() ? "" : "; did you mean '--" + near + "'?") + " (see " + at.label + " --help)";
+    }
+  }
+  if (!stray.empty()) return at.label + ": error: unexpected argument '" + stray.front() + "' (see " + at.label + " --help)";
+  return {};
+}
+
+// `--view`, the same for `render` and `view` (checked by parse_view_option).
+void add_view_option(CLI::App* cmd, std::string& view) {
+  cmd->add_option("--view", view, "front|back|left|right|top|three-quarter (auto-framed)")->capture_default_str();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"skelray: ray-traced stills of character skeletons (.skel)"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "skelray 0.1.0");
+
+  tracer::InfoOptions info;
+  CLI::App* info_cmd = app.add_subcommand("info", "Print the joint tree of a .skel file (or --json)");
+  info_cmd->add_option("file", info.file, ".skel file")->required();
+  info_cmd->add_flag("--json", info.json, "Machine-readable output: every joint's matrices and box corners");
+  info_cmd->add_flag("--strict", info.strict, "Treat warnings as errors");
+  info_cmd->add_option("--anim", info.anim, "Pose the skeleton with a .anim file");
+  info_cmd->add_option("--time", info.time, "Time in seconds at which --anim poses it")->capture_default_str();
+  info_cmd->add_option("--skin", info.skin, "Skin a .skin mesh on the posed skeleton (--json lists its vertices)");
+  add_joint_shape_option(info_cmd, info.shape);
+
+  tracer::RenderOptions r;
+  CLI::App* render_cmd = app.add_subcommand("render", "Ray-trace a .skel file to an image");
+  render_cmd->add_option("file", r.file, ".skel file")->required();
+  render_cmd->add_option("-o,--output", r.output, "Output image: .png .jpg .tif (display) or .exr .hdr (linear)")
+      ->required();
+  render_cmd->add_option("--width", r.width, "Image width in pixels")->capture_default_str();
+  render_cmd->add_option("--height", r.height, "Image height in pixels")->capture_default_str();
+  render_cmd->add_option("--spp", r.spp, "Samples per pixel")->capture_default_str();
+  render_cmd->add_option("--seed", r.seed, "Random seed")->capture_default_str();
+  render_cmd->add_option("--threads", r.threads, "Worker threads (0: all cores)")->capture_default_str();
+  render_cmd->add_flag("-q,--quiet", r.quiet, "No progress or summary on stderr");
+  render_cmd->add_flag("--strict", r.strict, "Treat warnings in the .skel file as errors");
+  render_cmd->add_flag("--no-ground", r.no_ground, "No ground plane (same as --ground none)");
+  render_cmd->add_option("--ground", r.ground, "visible|catcher|none: a catcher is invisible but keeps its shadow in alpha")
+      ->capture_default_str();
+  std::string aov_names;
+  for (const std::string& n : tracer::kAovNames) aov_names += (aov_names.empty() ? "" : ",") + n;
+  render_cmd->add_option("--aov", r.aov, "EXR layers: all (every one but samples), none or a list of " + aov_names)
+      ->capture_default_str();
+  render_cmd->add_flag("--exr-float", r.exr_float, "EXR RGBA as float32 (default half)");
+  render_cmd->add_option("--exr-compression", r.exr_compression, "none|rle|zips|zip|piz (lossless); pxr24|b44|b44a|dwaa|dwab")
+      ->capture_default_str();
+  render_cmd->add_option("--png-bits", r.png_bits, "PNG bit depth: 8 (dithered) or 16")->capture_default_str();
+  render_cmd->add_option("--turntable", r.turntable, "Render N frames orbiting the skeleton (output needs a #### pattern)");
+  render_cmd->add_option("--elevation", r.elevation, "Turntable camera height in degrees")->capture_default_str();
+  render_cmd->add_option("--distance", r.distance, "Turntable distance (0: fitted to every angle)")->capture_default_str();
+  render_cmd->add_option("--start-angle", r.start_angle, "Turntable azimuth of frame 0 (0: front)")->capture_default_str();
+  render_cmd->add_option("--degrees", r.degrees, "Turntable sweep in degrees")->capture_default_str();
+  render_cmd->add_option("--camera-path", r.camera_path, "Keyframed camera path (JSON, see README)");
+  render_cmd->add_flag("--follow", r.follow, "With --anim: the camera follows the figure, framed on its size, not its path");
+  render_cmd->add_option("--follow-smooth", r.follow_smooth, "--follow: seconds over which the followed centre is averaged")
+      ->capture_default_str();
+  render_cmd->add_option("--frames", r.frames, "Only frame numbers FIRST-LAST");
+  render_cmd->add_option("--frame-step", r.frame_step, "Every Nth frame")->capture_default_str();
+  render_cmd->add_option("--start-frame", r.start_frame, "Number of the first frame in file names (plates: 1001)")
+      ->capture_default_str();
+  render_cmd->add_flag("--force", r.force, "Re-render frames that exist (default: skip them)");
+  render_cmd->add_option("--anim", r.anim, "Play a .anim keyframe animation");
+  render_cmd->add_option("--fps", r.fps, "Frames per second")->capture_default_str();
+  render_cmd->add_option("--time-range", r.time_range, "Animation span T0-T1 in seconds (default: the file's range)");
+  render_cmd->add_option("--time", r.time, "With --anim: one still of the animation at this time in seconds");
+  std::string max_memory;
+  render_cmd->add_option("--max-memory", max_memory, "Refuse jobs needing more memory than this (e.g. 8G; default 3/4 of RAM)");
+  render_cmd->add_option("--contact-sheet", r.contact_sheet, "Also write every frame, small, on one image");
+  render_cmd->add_option("--shutter", r.shutter, "Motion blur: shutter open for this fraction of a frame")
+      ->capture_default_str();
+  render_cmd->add_flag("--transparent", r.transparent, "Alpha 0 where nothing is hit (no sky)");
+  add_view_option(render_cmd, r.view);
+  render_cmd->add_option("--camera-pos", r.camera_pos, "Explicit camera position X,Y,Z");
+  render_cmd->add_option("--look-at", r.look_at, "Point the explicit camera looks at (default: bounds centre)");
+  render_cmd->add_option("--up", r.up, "Up vector of the explicit camera")->capture_default_str();
+  render_cmd->add_option("--fov", r.fov, "Vertical field of view in degrees")->capture_default_str();
+  add_look_options(render_cmd, r);
+  render_cmd->add_flag("--boxes", r.boxes, "With --skin: draw the joint boxes too, seen through a ghosted skin");
+  render_cmd->add_option("--noise", r.noise, "Adaptive sampling: stop a pixel once its relative error is below this (e.g. 0.02); --spp is the most")
+      ->capture_default_str();
+  render_cmd->add_option("--time-limit", r.time_limit, "Seconds per frame: the largest power-of-two spp (up to --spp) that fits, after a 16-spp pilot")
+      ->capture_default_str();
+  render_cmd->add_option("--pose", r.pose, "Set a DOF over the file's pose: JOINT.DOF=VALUE (JOINT a name or #index; DOF rotx..transz; radians), repeatable; clamped to its limits");
+
+  tracer::BenchOptions b;
+  b.file = std::string(SKELRAY_DATA_DIR) + "/dragon.skel";
+  CLI::App* bench_cmd = app.add_subcommand("bench", "Benchmark the renderer against plain Embree on the same rays");
+  bench_cmd->add_option("file", b.file, ".skel file")->capture_default_str();
+  bench_cmd->add_option("--width", b.width, "Image width in pixels of the benchmark's camera rays")->capture_default_str();
+  bench_cmd->add_option("--height", b.height, "Image height in pixels of the benchmark's camera rays")->capture_default_str();
+  bench_cmd->add_option("--spp", b.spp, "Samples (camera rays) per pixel")->capture_default_str();
+  bench_cmd->add_option("--threads", b.threads, "Worker threads (0: all cores)")->capture_default_str();
+  bench_cmd->add_option("--repeats", b.repeats, "Runs of each; the best is reported")->capture_default_str();
+  bench_cmd->add_flag("--convergence", b.convergence, "Instead: RMSE vs a 4096-spp reference at 4..1024 spp, Sobol vs random");
+  bench_cmd->add_option("--skin", b.skin, "Also a .skin mesh: skinned vs boxes, per-frame skinning and refit");
+  bench_cmd->add_option("--skin-vertices", b.skin_vertices, "With --skin: also a generated mesh of N vertices");
+  add_joint_shape_option(bench_cmd, b.shape);
+  bench_cmd->add_flag("--scale", b.scale, "Instead: parse, build, FK and Embree times of generated 10^2..10^6-joint skeletons");
+
+  tracer::GenerateCommandOptions g;
+  CLI::App* generate_cmd = app.add_subcommand("generate", "Write a generated .skel skeleton of N joints (tests, benchmarks)");
+  generate_cmd->add_option("--joints", g.joints, "Number of joints, 1 to 10^8")->required();
+  generate_cmd->add_option("--shape", g.shape, "tree (a creature) | chain (one deep chain) | star (one root, N-1 children)")
+      ->capture_default_str();
+  generate_cmd->add_option("--seed", g.seed, "Seed of the limits and poses")->capture_default_str();
+  generate_cmd->add_option("-o,--output", g.output, "Output .skel file (written atomically)")->required();
+
+  tracer::ViewOptions v;
+  CLI::App* view_cmd = app.add_subcommand("view", "Show a .skel file in a window, ray-traced progressively; orbit, pose, save");
+  view_cmd->add_option("files", v.files, ".skel files, shown one after another (N / P)")->required();
+  view_cmd->add_option("--width", v.settings.width, "Window width in pixels")->capture_default_str();
+  view_cmd->add_option("--height", v.settings.height, "Window height in pixels")->capture_default_str();
+  view_cmd->add_option("--spp", v.settings.spp, "Samples per pixel the view refines to (and saves with)")->capture_default_str();
+  view_cmd->add_option("--seed", v.settings.seed, "Random seed")->capture_default_str();
+  view_cmd->add_option("--threads", v.settings.threads, "Worker threads (0: all cores)")->capture_default_str();
+  add_look_options(view_cmd, v.settings);
+  add_view_option(view_cmd, v.settings.view);
+  view_cmd->add_option("--anim", v.settings.anim, "A .anim to play (Space), scrub in the panel");
+  view_cmd->add_option("--preview-scale", v.settings.preview_scale, "After a change, first an image this many times smaller")
+      ->capture_default_str();
+  view_cmd->add_flag("--strict", v.settings.strict, "Treat warnings as errors");
+  view_cmd->add_option("--screenshot", v.screenshot, "Save the window's pixels to this PNG after --after passes, then quit");
+  view_cmd->add_option("--after", v.after, "Progressive passes before --screenshot")->capture_default_str();
+  view_cmd->add_option("--script", v.script, "Run a view script (orbit, view, select, dof, save, screenshot, quit, ...)");
+  view_cmd->add_flag("--no-ui", v.no_ui, "Start with the panel hidden (H shows it)");
+  view_cmd->add_flag("-q,--quiet", v.quiet, "Nothing on stderr but errors");
+
+  // A file-size limit (ulimit -f) must fail the write, not kill the
+  // program before it can remove its temporary file.
+  std::signal(SIGXFSZ, SIG_IGN);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ExtrasError& e) {
+    const Invoked at = invoked_command(app, argc, argv);
+    const std::string message = unexpected_argument_message(app, at.command->remaining(false), argc, argv);
+    if (message.empty()) return app.exit(e) == 0 ? 0 : tracer::kExitBadInput;
+    std::fprintf(stderr, "%s\n", message.c_str());
+    return tracer::kExitBadInput;
+  } catch (const CLI::ParseError& e) {
+    // Usage errors are bad input too (exit 2); --help and --version exit 0.
+    if (e.get_exit_code() != 0 && invoked_command(app, argc, argv).command == &app) {
+      const std::string message = unexpected_argument_message(app, {}, argc, argv);
+      if (!message.empty()) {
+        std::fprintf(stderr, "%s\n", message.c_str());
+        return tracer::kExitBadInput;
+      }
+    }
+    const int code = app.exit(e);
+    return code == 0 ? 0 : tracer::kExitBadInput;
+  }
+  try {
+    if (*info_cmd) return tracer::run_info(info);
+    if (*render_cmd) {
+      r.max_memory_bytes = tracer::default_max_memory();
+      if (!max_memory.empty() && !tracer::parse_memory_size(max_memory, r.max_memory_bytes)) {
+        std::fprintf(stderr, "skelray render: error: --max-memory expects a size such as 512M or 8G, found '%s'\n",
+                     max_memory.c_str());
+        return tracer::kExitBadInput;
+      }
+      for (int i = 0; i < argc; ++i) r.command_line += (i ? " " : "") + std::string(argv[i]);
+      return tracer::run_render(r);
+    }
+    if (*bench_cmd) return tracer::run_bench(b);
+    if (*view_cmd) return tracer::run_view(v);
+    if (*generate_cmd) return tracer::run_generate(g);
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr, "skelray: error: out of memory (see --max-memory)\n");
+    return tracer::kExitFailure;
+  } catch (const std::exception& e) {
+    // Third-party exceptions stop here, as a message.
+    std::fprintf(stderr, "skelray: error: %s\n", e.what());
+    return tracer::kExitFailure;
+  }
+  return tracer::kExitOk;
+}

@@ -1,0 +1,72 @@
+// The multi-channel EXR skelray writes: which layers, their channel names and types, the header.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <ctime>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <OpenImageIO/imageio.h>
+
+#include "tracer/kernel/film.h"
+
+namespace tracer {
+
+// The AOV layers an EXR can carry besides RGBA, by the names --aov takes.
+extern const std::vector<std::string> kAovNames;
+
+// Parses a comma-separated --aov list ("all" = every layer but "samples"); empty string
+// on success, else what was wrong.
+std::string parse_aov_list(const std::string& text, std::vector<std::string>& out);
+
+// Whether an EXR compression name is one OpenEXR knows, and whether it is
+// lossless (Cryptomatte and the data layers need lossless).
+bool is_exr_compression(const std::string& name);
+bool is_lossless_exr_compression(const std::string& name);
+
+// What goes into the EXR besides the pixels.
+struct ExrOptions {
+  bool full_float = false;             // RGBA as float32 (else half)
+  std::string compression = "zip";     // OpenEXR compression name (lossless by default)
+  std::vector<std::string> aovs = {};  // layers to write (from kAovNames); the film must have AOVs
+  std::vector<std::pair<std::string, std::string>> strings = {};
+  std::vector<std::pair<std::string, float>> floats = {};
+  std::vector<std::pair<std::string, std::array<float, 16>>> matrices = {};  // M44f, as stored
+  std::vector<std::string> crypto_names[2] = {};  // every name per Cryptomatte key, for manifests
+};
+
+// OpenEXR's capDate ("YYYY:MM:DD HH:MM:SS", local time) and utcOffset
+// (seconds; UTC = local + utcOffset) of `now`. Where SOURCE_DATE_EPOCH (the
+// reproducible-builds convention) holds a whole number of seconds, that
+// time in UTC instead, so a rerun can stamp the same date.
+struct ExrDate {
+  std::string cap_date;
+  float utc_offset = 0;
+};
+ExrDate exr_date(std::time_t now);
+
+// The names of Cryptomatte layers per key.
+constexpr const char* kCryptoLayerNames[2] = {"CryptoJoint", "CryptoLimb"};
+
+// One channel of the file: its name, its type, and where the film keeps it
+// (the value of pixel i is the float at base + i * stride bytes).
+struct ExrChannel {
+  std::string name;
+  bool half;
+  const std::byte* base;
+  size_t stride;
+};
+
+// Fills `spec` (channels, formats, header; its attributes are kept) and
+// returns the channels, in the file's order, for `film`.
+std::vector<ExrChannel> make_exr(const Film& film, const ExrOptions& options, OIIO::ImageSpec& spec);
+
+// Gives `out`, opened with make_exr's spec, the channels' pixels: in bands
+// of rows already in the file's own layout (half or float per channel),
+// which OpenImageIO hands to OpenEXR without converting or copying them.
+// False if a write failed (out's error says why).
+bool write_exr_pixels(OIIO::ImageOutput& out, const OIIO::ImageSpec& spec, const std::vector<ExrChannel>& channels);
+
+}  // namespace tracer
