@@ -3,6 +3,7 @@
 # the commands, and the view's window-free state.
 add_library(tracer STATIC
   kernel/hash.cpp
+  kernel/memory_size.cpp
   kernel/sampler.cpp
   kernel/render.cpp
   kernel/texture.cpp

@@ -1,4 +1,4 @@
-// Option values the commands and the view share: exit codes, memory sizes, thread counts, views, points, DOFs and poses.
+// Option values the commands and the view share: exit codes, thread counts, views, points, DOFs and poses.
 #pragma once
 
 #include <cstdint>
@@ -8,6 +8,7 @@
 #include <glm/vec3.hpp>
 
 #include "scene/camera.h"
+#include "tracer/kernel/memory_size.h"
 #include "skel/pose.h"
 #include "skel/skeleton.h"
 
@@ -29,20 +30,6 @@ constexpr int kExitInterrupted = 130;  // Ctrl-C (128 + SIGINT), only whole fram
 // "N joints", with ", drawn as bones" where the skeleton draws bones: the
 // summary lines' count of joints.
 std::string joints_summary(const skel::Skeleton& skeleton);
-
-// The default --max-memory: three quarters of the physical memory.
-uint64_t default_max_memory();
-
-// Parses "512M", "8G", "1.5G", "1000000" (bytes); false if not a positive size.
-bool parse_memory_size(const std::string& text, uint64_t& out);
-
-// `bytes` for people: "512 B", "48 KiB", "1.5 MiB", "8 GiB" (one decimal
-// under 10, else whole units).
-std::string memory_text(uint64_t bytes);
-
-// "WHAT needs about NEED, more than --max-memory MAX": the refusal of a job
-// too large, with exact byte counts where the rounded sizes would read alike.
-std::string memory_refusal(const std::string& what, uint64_t need, uint64_t max_memory);
 
 // "" or why `--threads N` is refused: it must be 0 (all cores) to kMaxThreads.
 std::string check_threads(int threads);

@@ -10,7 +10,7 @@
 #include <OpenImageIO/imagebufalgo.h>
 #include <OpenImageIO/imageio.h>
 
-#include "tracer/job/options.h"
+#include "tracer/kernel/memory_size.h"
 #include "tracer/output/image_output.h"
 
 namespace tracer {
