@@ -18,6 +18,7 @@
 #include "skel/forward_kinematics.h"
 #include "tests/embree_support.h"
 #include "tests/test_support.h"
+#include "tests/tracer/plate_fixture.h"
 #include "tests/tracer/view_support.h"
 #include "tracer/cli/commands.h"
 #include "tracer/kernel/render.h"
@@ -721,6 +722,32 @@ TEST(PoseSettings, RenderPoseIsClampedLikeTheFile) {
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_NE(bad.err.find("no joint named 'knee_q'"), std::string::npos) << bad.err;
   EXPECT_FALSE(std::filesystem::exists(dir.file("d.png")));
+}
+
+}  // namespace
+
+namespace {
+
+TEST(ViewRender, ATexturedSkinShowsItsTextureAsASaveWritesIt) {
+  // The view loads its files as `render` does, texture included: the
+  // plate's left half is red and its right half blue in the window, not the
+  // skin's plain colour (which is redder than blue on both sides).
+  Plate p;
+  write_plate(p, true);
+  tracer::ViewSettings st = small(4);
+  st.skin = p.skin;
+  tracer::ViewSession s(st);
+  ASSERT_TRUE(s.load(p.skel)) << s.error();
+  EXPECT_TRUE(s.warnings().empty()) << s.warnings().front();
+  while (s.step()) {
+  }
+  const std::vector<glm::vec3> px = s.linear();
+  ASSERT_EQ(px.size(), size_t(96 * 64));
+  // The front view centres the plate: a quarter of the way in from each side
+  // of the centre lies well inside each half of the texture.
+  const glm::vec3 left = px[size_t(32) * 96 + 48 - 12], right = px[size_t(32) * 96 + 48 + 12];
+  EXPECT_GT(left.r, 4.0f * left.b) << left.r << "," << left.g << "," << left.b;
+  EXPECT_GT(right.b, 4.0f * right.r) << right.r << "," << right.g << "," << right.b;
 }
 
 }  // namespace
