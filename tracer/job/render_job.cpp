@@ -560,6 +560,59 @@ std::optional<FramePlan> plan_frames(const RenderJob& job, const RenderInputs& i
   return plan;
 }
 
+// What every frame renders with: the scene view (surfaces, environment,
+// Cryptomatte IDs), the render settings and the image's Cryptomatte names.
+void set_up_render(const RenderJob& job, const RenderInputs& in, const scene::SkeletonScene& sc, StopRequest& stop,
+                   SceneView& sv, RenderSettings& st, ImageOptions& image) {
+  sv.scene = &sc;
+  sv.lighting = job.look.lighting;
+  sv.environment = in.environment.get();
+  sv.skin_texture = in.skin_texture.get();
+  st.width = job.width;
+  st.height = job.height;
+  st.spp = job.spp;
+  st.seed = job.seed;
+  st.threads = job.threads;
+  st.transparent = job.transparent;
+  st.shadow_catcher = job.catcher;
+  apply_look(job.look, st);
+  st.noise = float(job.noise);
+  st.cancel = &stop.requested;
+  st.aovs = job.exr && !image.exr.aovs.empty();
+  if (!st.aovs) return;
+  // Cryptomatte: joint names (made distinct), and the limb each joint belongs to.
+  const std::vector<std::string> names = crypto_joint_names(in.skeleton);
+  const std::vector<std::string> limbs = limb_names(in.skeleton);
+  for (size_t i = 0; i < in.skeleton.joints.size(); ++i) {
+    sv.crypto_joint_ids[0].push_back(crypto_id(names[i]));
+    sv.crypto_joint_ids[1].push_back(crypto_id(limbs[i]));
+  }
+  image.exr.crypto_names[0] = names;
+  image.exr.crypto_names[1] = limbs;
+  if (job.ground && !job.catcher) {
+    for (int key = 0; key < 2; ++key) {
+      sv.crypto_ground_id[key] = crypto_id(kCryptoGroundName);
+      image.exr.crypto_names[key].push_back(kCryptoGroundName);
+    }
+  }
+}
+
+// --time-limit: a 16-spp pilot gives the rate; the frame is then rendered
+// at the largest power-of-two spp (up to --spp) whose time fits what is left.
+int spp_within_time_limit(const RenderJob& job, const SceneView& sv, const RenderSettings& st) {
+  RenderSettings pilot = st;
+  pilot.spp = std::min(16, st.spp);
+  RenderStats ps;
+  render(sv, pilot, ps);
+  const double per_sample = ps.seconds / pilot.spp, left = job.time_limit - ps.seconds;
+  int spp = 1;
+  while (spp * 2 <= st.spp && per_sample * (spp * 2) <= left) spp *= 2;
+  if (!job.quiet)
+    std::fprintf(stderr, "skelray: --time-limit %.3g s: %d spp (pilot %.3f s for %d)\n", job.time_limit, spp,
+                 ps.seconds, pilot.spp);
+  return spp;
+}
+
 }  // namespace
 
 int run_render_job(const RenderJob& job, const RenderInputs& in, StopRequest& stop) {
@@ -585,40 +638,9 @@ int run_render_job(const RenderJob& job, const RenderInputs& in, StopRequest& st
     return failure(err);
 
   SceneView sv;
-  sv.scene = &sc;
-  sv.lighting = job.look.lighting;
-  sv.environment = in.environment.get();
-  sv.skin_texture = in.skin_texture.get();
   RenderSettings st;
-  st.width = job.width;
-  st.height = job.height;
-  st.spp = job.spp;
-  st.seed = job.seed;
-  st.threads = job.threads;
-  st.transparent = job.transparent;
-  st.shadow_catcher = job.catcher;
-  apply_look(job.look, st);
-  st.noise = float(job.noise);
-  st.cancel = &stop.requested;
   ImageOptions image = job.image;
-  st.aovs = job.exr && !image.exr.aovs.empty();
-  if (st.aovs) {
-    // Cryptomatte: joint names (made distinct), and the limb each joint belongs to.
-    const std::vector<std::string> names = crypto_joint_names(in.skeleton);
-    const std::vector<std::string> limbs = limb_names(in.skeleton);
-    for (size_t i = 0; i < in.skeleton.joints.size(); ++i) {
-      sv.crypto_joint_ids[0].push_back(crypto_id(names[i]));
-      sv.crypto_joint_ids[1].push_back(crypto_id(limbs[i]));
-    }
-    image.exr.crypto_names[0] = names;
-    image.exr.crypto_names[1] = limbs;
-    if (job.ground && !job.catcher) {
-      for (int key = 0; key < 2; ++key) {
-        sv.crypto_ground_id[key] = crypto_id(kCryptoGroundName);
-        image.exr.crypto_names[key].push_back(kCryptoGroundName);
-      }
-    }
-  }
+  set_up_render(job, in, sc, stop, sv, st, image);
 
   using Clock = std::chrono::steady_clock;
   const auto start = Clock::now();
@@ -683,21 +705,7 @@ int run_render_job(const RenderJob& job, const RenderInputs& in, StopRequest& st
 
     RenderStats stats;
     RenderSettings frame_st = st;
-    if (job.time_limit > 0) {
-      // A 16-spp pilot gives the rate; the frame is then rendered at the
-      // largest power-of-two spp (up to --spp) whose time fits what is left.
-      RenderSettings pilot = st;
-      pilot.spp = std::min(16, st.spp);
-      RenderStats ps;
-      render(sv, pilot, ps);
-      const double per_sample = ps.seconds / pilot.spp, left = job.time_limit - ps.seconds;
-      int spp = 1;
-      while (spp * 2 <= st.spp && per_sample * (spp * 2) <= left) spp *= 2;
-      frame_st.spp = spp;
-      if (!job.quiet)
-        std::fprintf(stderr, "skelray: --time-limit %.3g s: %d spp (pilot %.3f s for %d)\n", job.time_limit, spp,
-                     ps.seconds, pilot.spp);
-    }
+    if (job.time_limit > 0) frame_st.spp = spp_within_time_limit(job, sv, st);
     ProgressMeter meter(!job.quiet && !sequence);
     render(sv, frame_st, stats, film, [&](double fr, uint64_t r) { meter.update(fr, r); });
     meter.finish();
