@@ -169,6 +169,11 @@ int main(int argc, char** argv) {
   render_cmd->add_option("--start-frame", r.start_frame, "Number of the first frame in file names (plates: 1001)")
       ->capture_default_str();
   render_cmd->add_flag("--force", r.force, "Re-render frames that exist (default: skip them)");
+  render_cmd->add_option("--chunk", r.chunk, "Render only part K of N of the frames: K/N, 1-based (farm tasks: $SLURM_ARRAY_TASK_ID/N)");
+  render_cmd->add_flag("--assemble", r.assemble, "Render nothing: check every frame reads whole, then write the contact sheet and movie");
+  render_cmd->add_option("--progress-format", r.progress_format, "text, or json: one JSON event a line on stdout (see README)")
+      ->capture_default_str();
+  render_cmd->add_flag("--no-pipeline", r.no_pipeline, "Write each frame before rendering the next (one film in memory, not two)");
   render_cmd->add_option("--anim", r.anim, "Play a .anim keyframe animation");
   render_cmd->add_option("--fps", r.fps, "Frames per second")->capture_default_str();
   render_cmd->add_option("--time-range", r.time_range, "Animation span T0-T1 in seconds (default: the file's range)");

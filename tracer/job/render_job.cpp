@@ -8,6 +8,8 @@
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
+#include <future>
+#include <memory>
 #include <set>
 
 #include "skel/drawn_shape.h"
@@ -159,11 +161,9 @@ std::string make_render_job(const RenderOptions& o, RenderJob& job) {
   if (image_kind_for(o.output) == ImageKind::kUnknown)
     return "cannot tell the image format of '" + o.output + "': expected .exr, .hdr, .png, .jpg or .tif";
   {
-    // Fail before a long render, not after it.
-    const std::filesystem::path dir = std::filesystem::path(o.output).parent_path();
+    // Fail before a long render, not after it. A missing folder is made
+    // for a sequence once its frames are planned (plan_frames).
     std::error_code ec;
-    if (!dir.empty() && !std::filesystem::is_directory(dir, ec))
-      return "cannot write '" + o.output + "': folder '" + dir.string() + "' does not exist";
     if (std::filesystem::is_directory(o.output, ec)) return "'" + o.output + "' is a folder";
   }
   if (o.ground != "visible" && o.ground != "catcher" && o.ground != "none")
@@ -241,6 +241,17 @@ std::string make_render_job(const RenderOptions& o, RenderJob& job) {
       return "--time-range expects T0-T1 in seconds, found '" + o.time_range + "'";
     j.time_range_given = true;
   }
+  if (!o.chunk.empty()) {
+    if (!parse_chunk(o.chunk, j.chunk, j.chunks))
+      return "--chunk expects K/N with 1 <= K <= N <= 1000000 (the K-th of N parts), found '" + o.chunk + "'";
+  }
+  if (o.assemble && j.chunks) return "--assemble checks every frame; it excludes --chunk";
+  if (o.assemble && o.force) return "--assemble renders nothing; it excludes --force";
+  if (o.progress_format != "text" && o.progress_format != "json")
+    return "--progress-format expects text or json, found '" + o.progress_format + "'";
+  j.json_progress = o.progress_format == "json";
+  j.no_pipeline = o.no_pipeline;
+  j.assemble = o.assemble;
   j.max_memory = o.max_memory_bytes;
   if (image_bytes(j) > j.max_memory)
     // Refuse what would not fit before allocating it: the film and the
@@ -357,7 +368,8 @@ namespace {
 struct FramePlan {
   int count = 1;        // frames in the sequence (this run renders `frames` of them)
   bool sequence = false;
-  std::vector<FrameSpec> frames = {};
+  std::vector<FrameSpec> frames = {};  // this run's: the selection, or --chunk's part of it
+  size_t selected = 0;                 // the frames --frames and --frame-step select
   int steps = 1;        // poses over each frame's shutter
   double t0 = 0;        // the animation time of frame index 0
   skel::Bounds all = {};                // every drawn point of every frame
@@ -439,6 +451,15 @@ std::optional<FramePlan> plan_frames(const RenderJob& job, const RenderInputs& i
                   (in.animation && !job.time) || in.camera_path;
   if (std::string err = select_frames(plan.count, job.start_frame, job.frame_step, job.frames, plan.frames); !err.empty())
     return refuse(err);
+  plan.selected = plan.frames.size();
+  if (!plan.sequence && job.chunks) return refuse("--chunk splits a sequence's frames; this render is a still");
+  if (!plan.sequence && job.assemble) return refuse("--assemble checks a sequence's frames; this render is a still");
+  if (!plan.sequence) {
+    const std::filesystem::path dir = std::filesystem::path(job.output).parent_path();
+    std::error_code ec;
+    if (!dir.empty() && !std::filesystem::is_directory(dir, ec))
+      return refuse("cannot write '" + job.output + "': folder '" + dir.string() + "' does not exist");
+  }
   if (plan.sequence)
     if (std::string err = check_frame_names(job.output, plan.frames.front().number, plan.frames.back().number);
         !err.empty())
@@ -557,6 +578,10 @@ std::optional<FramePlan> plan_frames(const RenderJob& job, const RenderInputs& i
         !err.empty())
       return refuse(plan.sequence ? "frame " + std::to_string(f.number) + ": " + err : err);
   }
+  // --chunk: this run's part of the frames, planned (framed, checked) as
+  // the whole sequence is, so every part renders its frames as one run of
+  // all of them would.
+  if (job.chunks) plan.frames = chunk_of(plan.frames, job.chunk, job.chunks);
   return plan;
 }
 
@@ -613,15 +638,110 @@ int spp_within_time_limit(const RenderJob& job, const SceneView& sv, const Rende
   return spp;
 }
 
+// The contact sheet of a sequence's frames, once they are all on disk.
+// Empty string, or the exit code's message (`stopped` set when a stop
+// request cut it short).
+std::string write_sheet(const RenderJob& job, const FramePlan& plan, const ImageOptions& image, StopRequest& stop) {
+  std::vector<std::string> files;
+  ContactSheetOptions sheet;
+  sheet.exposure = image.exposure;
+  sheet.tone = image.tone;
+  sheet.max_memory = job.max_memory;
+  sheet.cancel = &stop.requested;
+  for (const FrameSpec& f : plan.frames) {
+    files.push_back(plan.sequence ? frame_path(job.output, f.number) : job.output);
+    sheet.labels.push_back(std::to_string(f.number));
+  }
+  return write_contact_sheet(files, job.contact_sheet, sheet);
+}
+
+// --assemble: every frame of the sequence must exist and read whole.
+// Returns the exit code: kExitFailure naming what is missing or broken.
+int check_frames_whole(const RenderJob& job, const FramePlan& plan) {
+  std::vector<std::string> problems;
+  for (const FrameSpec& f : plan.frames) {
+    const std::string path = frame_path(job.output, f.number);
+    std::error_code ec;
+    if (!std::filesystem::exists(path, ec)) problems.push_back("frame " + std::to_string(f.number) + " is missing (" + path + ")");
+    else if (std::string broken = check_image_whole(path); !broken.empty())
+      problems.push_back("frame " + std::to_string(f.number) + " does not read whole (" + broken + ")");
+  }
+  if (problems.empty()) {
+    if (!job.quiet) std::fprintf(stderr, "skelray: all %zu frames read whole\n", plan.frames.size());
+    return kExitOk;
+  }
+  std::string listed;
+  for (size_t i = 0; i < problems.size() && i < 5; ++i) listed += (i ? "; " : "") + problems[i];
+  if (problems.size() > 5) listed += "; and " + std::to_string(problems.size() - 5) + " more";
+  std::fprintf(stderr, "skelray: error: %zu of %zu frames cannot be assembled: %s\n", problems.size(), plan.frames.size(),
+               listed.c_str());
+  return kExitFailure;
+}
+
+// A frame written on a thread of its own while the next one renders (at
+// most one at a time), and what to report once it is on disk.
+struct WriteResult {
+  std::string error = {};  // "" once written
+  double seconds = 0;      // the write's own time
+};
+struct PendingWrite {
+  std::future<WriteResult> result;
+  int number = 0;
+  std::string path = {};
+  double render_seconds = 0;
+  std::string line = {};  // the frame's line for stderr, printed once written
+};
+
 }  // namespace
+
+std::optional<FrameList> list_frames(const RenderJob& job, const RenderInputs& in, int& exit) {
+  exit = kExitOk;
+  const std::optional<FramePlan> plan = plan_frames(job, in, exit);
+  if (!plan) return std::nullopt;
+  FrameList list;
+  list.sequence = plan->sequence;
+  for (const FrameSpec& f : plan->frames) {
+    list.numbers.push_back(f.number);
+    list.paths.push_back(plan->sequence ? frame_path(job.output, f.number) : job.output);
+  }
+  return list;
+}
 
 int run_render_job(const RenderJob& job, const RenderInputs& in, StopRequest& stop) {
   const int64_t run_began = int64_t(std::time(nullptr));
+  using Clock = std::chrono::steady_clock;
+  const auto start = Clock::now();
   int exit = kExitOk;
   const std::optional<FramePlan> planned = plan_frames(job, in, exit);
   if (!planned) return exit;
   const FramePlan& plan = *planned;
   const bool sequence = plan.sequence;
+  JsonProgress events(job.json_progress);
+  events.start(plan.frames.size(), plan.selected, job.chunk, job.chunks);
+  int rendered = 0, skipped = 0, elsewhere = 0;
+  auto done = [&](int code) {
+    events.done(rendered, skipped, elsewhere, std::chrono::duration<double>(Clock::now() - start).count(), code);
+    return code;
+  };
+  if (plan.frames.empty()) {  // only a chunk can be: more parts than frames
+    if (!job.quiet)
+      std::fprintf(stderr, "skelray: chunk %d/%d has no frames (the sequence has %zu); nothing to render\n", job.chunk,
+                   job.chunks, plan.selected);
+    return done(kExitOk);
+  }
+  ImageOptions image = job.image;
+  // The contact sheet (and movie) of a chunked sequence wait for the
+  // assembly run, which sees every part's frames.
+  const bool make_sheet = !job.contact_sheet.empty() && !job.chunks;
+  if (!job.contact_sheet.empty() && job.chunks && !job.quiet)
+    std::fprintf(stderr, "skelray: --chunk: the contact sheet is left to the assembly run (--assemble)\n");
+  if (job.assemble) {
+    if (int code = check_frames_whole(job, plan); code != kExitOk) return done(code);
+    if (make_sheet)
+      if (std::string err = write_sheet(job, plan, image, stop); !err.empty())
+        return done(stop.requested ? 128 + stop.signal : failure(err));
+    return done(kExitOk);
+  }
 
   scene::EmbreeDevice device;
   scene::SkeletonScene sc;
@@ -635,40 +755,60 @@ int run_render_job(const RenderJob& job, const RenderInputs& in, StopRequest& st
   if (std::string err = scene::build_scene(device, in.skeleton, pose_steps(job, in, plan, plan.frames.front().index),
                                            scene_options, sc);
       !err.empty())
-    return failure(err);
+    return done(failure(err));
 
   SceneView sv;
   RenderSettings st;
-  ImageOptions image = job.image;
   set_up_render(job, in, sc, stop, sv, st, image);
 
-  using Clock = std::chrono::steady_clock;
-  const auto start = Clock::now();
-  int rendered = 0, skipped = 0, elsewhere = 0;
-  std::set<std::string> cleaned_folders;  // folders already rid of stale temporary files
+  std::set<std::string> cleaned_folders;  // folders already made and rid of stale temporary files
   double update_seconds = 0, render_seconds = 0, write_seconds = 0;
   uint64_t rays = 0;
-  Film film;  // one for all frames: its storage is reused
+  // Frame N is written while frame N+1 renders into the other film, where
+  // the memory bound holds two; each film's storage is reused.
+  const bool pipelined = !job.no_pipeline && plan.frames.size() > 1 && image_bytes(job) <= job.max_memory / 2;
+  Film films[2];
+  int slot = 0;
+  std::optional<PendingWrite> pending;
+  // Waits for the frame in flight; "" or why it could not be written.
+  auto finish_write = [&]() -> std::string {
+    if (!pending) return {};
+    PendingWrite w = std::move(*pending);
+    pending.reset();
+    const WriteResult r = w.result.get();
+    if (!r.error.empty()) return r.error;
+    write_seconds += r.seconds;
+    ++rendered;
+    events.written(w.number, w.path, w.render_seconds, r.seconds);
+    if (!w.line.empty()) std::fputs(w.line.c_str(), stderr);
+    return {};
+  };
   for (size_t n = 0; n < plan.frames.size(); ++n) {
     const FrameSpec& f = plan.frames[n];
     const std::string out_path = sequence ? frame_path(job.output, f.number) : job.output;
     // A sequence's frame is claimed before it is rendered, so renders into
     // one folder share the frames; one that exists and reads whole is kept
     // (a truncated or empty one is rendered again).
-    FrameClaim claim;
+    auto claim = std::make_shared<FrameClaim>();
     if (sequence) {
       const std::string folder = std::filesystem::path(out_path).parent_path().string();
       if (cleaned_folders.insert(folder).second) {
+        std::error_code ec;
+        if (!folder.empty() && !std::filesystem::is_directory(folder, ec)) {
+          std::filesystem::create_directories(folder, ec);
+          if (ec) return done(failure("cannot make the folder '" + folder + "' of '" + out_path + "': " + ec.message()));
+        }
         const int stale = remove_stale_temporaries(folder, run_began);
         if (stale > 0 && !job.quiet)
           std::fprintf(stderr, "skelray: removed %d temporary file%s left by an interrupted render in '%s'\n", stale,
                        stale == 1 ? "" : "s", folder.empty() ? "." : folder.c_str());
       }
       std::string why;
-      const FrameClaim::Result claimed = claim.claim(out_path, why);
-      if (claimed == FrameClaim::Result::kFailed) return failure(why);
+      const FrameClaim::Result claimed = claim->claim(out_path, why);
+      if (claimed == FrameClaim::Result::kFailed) return done(failure(why));
       if (claimed == FrameClaim::Result::kHeldElsewhere) {
         ++elsewhere;
+        events.skipped(f.number, out_path, "elsewhere");
         if (!job.quiet)
           std::fprintf(stderr, "skelray: frame %d is being rendered by another process, skipped (%s)\n", f.number,
                        out_path.c_str());
@@ -678,6 +818,7 @@ int run_render_job(const RenderJob& job, const RenderInputs& in, StopRequest& st
       if (!job.force && std::filesystem::exists(out_path, ec)) {
         if (std::string broken = check_image_whole(out_path); broken.empty()) {
           ++skipped;
+          events.skipped(f.number, out_path, "exists");
           if (!job.quiet)
             std::fprintf(stderr, "skelray: frame %d exists, skipped (%s); --force re-renders\n", f.number,
                          out_path.c_str());
@@ -688,33 +829,48 @@ int run_render_job(const RenderJob& job, const RenderInputs& in, StopRequest& st
         }
       }
     }
+    events.frame(f.number, out_path);
     // Only the transforms change between frames: refit and re-commit.
     const auto u0 = Clock::now();
     const scene::PoseSteps steps = pose_steps(job, in, plan, f.index);
     if (n > 0 || sequence)
-      if (std::string err = scene::update_scene(device, in.skeleton, steps, sc); !err.empty()) return failure(err);
+      if (std::string err = scene::update_scene(device, in.skeleton, steps, sc); !err.empty()) {
+        finish_write();
+        return done(failure(err));
+      }
     const double update = std::chrono::duration<double>(Clock::now() - u0).count();
     // The limits material colours each frame by its own pose (at its shutter's close).
     const double shut = plan.steps > 1 ? job.shutter / job.fps : 0.0;
     apply_look(job.look, in.skeleton, pose_at(in, plan.t0 + double(f.index) / job.fps + shut), sv);
     const scene::Camera cam = camera_for(job, in, plan, f.index);
-    if (std::string err = scene::make_camera_frame(cam, job.width, job.height, sv.camera); !err.empty())
-      return bad_option("frame " + std::to_string(f.number) + ": " + err);
+    if (std::string err = scene::make_camera_frame(cam, job.width, job.height, sv.camera); !err.empty()) {
+      finish_write();
+      return done(bad_option("frame " + std::to_string(f.number) + ": " + err));
+    }
     // The studio preset follows the camera (a turntable keeps its lighting).
     sv.lighting = camera_lighting(job.look, sv.camera.forward);
 
     RenderStats stats;
     RenderSettings frame_st = st;
     if (job.time_limit > 0) frame_st.spp = spp_within_time_limit(job, sv, st);
-    ProgressMeter meter(!job.quiet && !sequence);
-    render(sv, frame_st, stats, film, [&](double fr, uint64_t r) { meter.update(fr, r); });
-    meter.finish();
+    Film& film = films[slot];
+    {
+      ProgressMeter meter(!job.quiet && !sequence && !job.json_progress);
+      render(sv, frame_st, stats, film, [&](double fr, uint64_t r) {
+        meter.update(fr, r);
+        events.progress(f.number, fr);
+      });
+    }
+    // The frame before this one is on disk (or failed) before this one is handed over.
+    const std::string before = finish_write();
     if (stop.requested) {
+      if (!before.empty()) std::fprintf(stderr, "skelray: error: %s\n", before.c_str());
       std::fprintf(stderr, "skelray: %s; frame %d not written, %d frame%s complete\n", stop_text(stop.signal),
                    f.number, rendered, rendered == 1 ? "" : "s");
-      return 128 + stop.signal;
+      return done(128 + stop.signal);
     }
-    if (!device.error().empty()) return failure(device.error());
+    if (!before.empty()) return done(failure(before));
+    if (!device.error().empty()) return done(failure(device.error()));
     ImageOptions frame_options = image;
     if (job.exr) {
       add_exr_header(job, in, cam, sv.camera, stats, frame_options.exr);
@@ -726,27 +882,26 @@ int run_render_job(const RenderJob& job, const RenderInputs& in, StopRequest& st
         frame_options.exr.floats.push_back({"skelray/time", float(*job.time)});
       }
     }
-    const auto write_start = Clock::now();
-    if (std::string err = write_image(film, out_path, frame_options); !err.empty()) return failure(err);
-    write_seconds += std::chrono::duration<double>(Clock::now() - write_start).count();
-    ++rendered;
     update_seconds += update;
     render_seconds += stats.seconds;
     rays += stats.rays();
     if (stats.nonfinite_samples)
       std::fprintf(stderr, "skelray: warning: %llu non-finite samples dropped\n",
                    static_cast<unsigned long long>(stats.nonfinite_samples));
-    if (job.quiet) continue;
-    if (!sequence) {
+    PendingWrite w;
+    w.number = f.number;
+    w.path = out_path;
+    w.render_seconds = stats.seconds;
+    if (!job.quiet && !sequence) {
       char spp_text[64];
       if (st.noise > 0)
         std::snprintf(spp_text, sizeof spp_text, "%.1f spp on average, at most %d",
                       double(stats.samples) / (double(job.width) * job.height), frame_st.spp);
       else
         std::snprintf(spp_text, sizeof spp_text, "%d spp", frame_st.spp);
-      std::fprintf(stderr, "skelray: wrote %s (%dx%d, %s, %s): %s\n", out_path.c_str(), job.width, job.height, spp_text,
-                   joints_summary(in.skeleton).c_str(), rate_summary(stats.seconds, stats.rays()).c_str());
-    } else {
+      w.line = "skelray: wrote " + out_path + " (" + std::to_string(job.width) + "x" + std::to_string(job.height) + ", " +
+               spp_text + ", " + joints_summary(in.skeleton) + "): " + rate_summary(stats.seconds, stats.rays()) + "\n";
+    } else if (!job.quiet) {
       const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
       const double left = elapsed / double(n + 1) * double(plan.frames.size() - n - 1);
       std::string skin_times;
@@ -755,46 +910,53 @@ int run_render_job(const RenderJob& job, const RenderInputs& in, StopRequest& st
         std::snprintf(buf, sizeof buf, " (skinning %.2f ms, Embree %.2f ms)", sc.skin_seconds * 1e3, sc.commit_seconds * 1e3);
         skin_times = buf;
       }
-      std::fprintf(stderr, "skelray: frame %zu/%zu (%s): scene %.2f ms%s, render %.3f s, %.1f s left\n", n + 1,
-                   plan.frames.size(), out_path.c_str(), update * 1e3, skin_times.c_str(), stats.seconds, left);
+      char buf[512];
+      std::snprintf(buf, sizeof buf, "skelray: frame %zu/%zu (%s): scene %.2f ms%s, render %.3f s, %.1f s left\n", n + 1,
+                    plan.frames.size(), out_path.c_str(), update * 1e3, skin_times.c_str(), stats.seconds, left);
+      w.line = buf;
     }
+    // The claim travels with the write: another process must not take the
+    // frame before it is on disk.
+    w.result = std::async(pipelined ? std::launch::async : std::launch::deferred,
+                          [&film, out_path, frame_options, claim] {
+                            const auto t0 = Clock::now();
+                            WriteResult r;
+                            r.error = write_image(film, out_path, frame_options);
+                            r.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+                            return r;
+                          });
+    pending = std::move(w);
+    if (!pipelined)
+      if (std::string err = finish_write(); !err.empty()) return done(failure(err));
+    slot = pipelined ? 1 - slot : slot;
   }
-  if (!job.contact_sheet.empty() && elsewhere > 0) {
+  if (std::string err = finish_write(); !err.empty()) return done(failure(err));
+  if (make_sheet && elsewhere > 0) {
     // Frames another process holds may not exist yet: whoever renders the
     // last of them (or a rerun) makes the sheet.
     std::fprintf(stderr, "skelray: warning: no contact sheet: %d frame%s still being rendered by another process\n",
                  elsewhere, elsewhere == 1 ? " is" : "s are");
-  } else if (!job.contact_sheet.empty()) {
-    std::vector<std::string> files;
-    ContactSheetOptions sheet;
-    sheet.exposure = image.exposure;
-    sheet.tone = image.tone;
-    sheet.max_memory = job.max_memory;
-    sheet.cancel = &stop.requested;
-    for (const FrameSpec& f : plan.frames) {
-      files.push_back(sequence ? frame_path(job.output, f.number) : job.output);
-      sheet.labels.push_back(std::to_string(f.number));
-    }
-    if (std::string err = write_contact_sheet(files, job.contact_sheet, sheet); !err.empty()) {
+  } else if (make_sheet) {
+    if (std::string err = write_sheet(job, plan, image, stop); !err.empty()) {
       if (stop.requested) {
         std::fprintf(stderr, "skelray: %s; no contact sheet written, %d frame%s complete\n", stop_text(stop.signal),
                      rendered, rendered == 1 ? "" : "s");
-        return 128 + stop.signal;
+        return done(128 + stop.signal);
       }
-      return failure(err);
+      return done(failure(err));
     }
   }
   if (sequence && !job.quiet) {
     const double total = std::chrono::duration<double>(Clock::now() - start).count();
     std::fprintf(stderr,
                  "skelray: %d frames rendered, %d skipped%s in %.2f s (%s); per frame: scene update %.2f ms, render %.3f s, "
-                 "write %.3f s; %s\n",
+                 "write %.3f s%s; %s\n",
                  rendered, skipped, elsewhere ? (", " + std::to_string(elsewhere) + " left to other processes").c_str() : "",
                  total, joints_summary(in.skeleton).c_str(), rendered ? update_seconds / rendered * 1e3 : 0.0,
                  rendered ? render_seconds / rendered : 0.0, rendered ? write_seconds / rendered : 0.0,
-                 rate_summary(render_seconds, rays).c_str());
+                 pipelined ? " (beside the next render)" : "", rate_summary(render_seconds, rays).c_str());
   }
-  return kExitOk;
+  return done(kExitOk);
 }
 
 }  // namespace tracer

@@ -56,6 +56,10 @@ struct RenderOptions : LookOptions {
   std::string frames = {};
   int frame_step = 1;
   int start_frame = 0;
+  std::string chunk = {};  // "K/N": the K-th of N contiguous parts of the frames (farms)
+  bool assemble = false;   // render nothing: check every frame, then the contact sheet and movie
+  std::string progress_format = "text";  // text | json
+  bool no_pipeline = false;  // write each frame before rendering the next (one film, not two)
   bool force = false;
   std::string anim = {};
   double fps = 24;
@@ -109,6 +113,8 @@ struct RenderJob {
   std::string contact_sheet = {};
   bool force = false;
   bool quiet = false;
+  bool json_progress = false;     // one JSON object a line on stdout per event
+  bool no_pipeline = false;       // one film: each frame written before the next renders
   std::string command_line = {};  // for the EXR header
 
   // The camera: an explicit one, else a standard view fitted, a turntable,
@@ -130,6 +136,9 @@ struct RenderJob {
   std::string frames = {};
   int frame_step = 1;
   int start_frame = 0;
+  int chunk = 0;   // with `chunks`: this run renders part `chunk` (1-based) of `chunks`
+  int chunks = 0;  // 0: all the frames
+  bool assemble = false;
 };
 
 // Reads `options` into `job`: "" or what is wrong with which option.
@@ -152,6 +161,20 @@ struct RenderInputs {
 // is a warning (an error with `strict`).
 std::optional<RenderInputs> load_render_inputs(const RenderJob& job, LoadReport& report);
 
+// The frames a job's run writes, in order (a still: one, named as the
+// output is).
+struct FrameList {
+  bool sequence = false;
+  std::vector<int> numbers = {};
+  std::vector<std::string> paths = {};
+};
+
+// Plans the job's frames as run_render_job does (every check before the
+// first frame), rendering nothing: for `submit`, which splits them into
+// chunks. nullopt with `exit` set, and the reason on stderr, if the job
+// cannot run.
+std::optional<FrameList> list_frames(const RenderJob& job, const RenderInputs& inputs, int& exit);
+
 // Why a render stopped early: set by whoever watches for it (the CLI's
 // signal handlers), read between tiles.
 struct StopRequest {
@@ -161,8 +184,10 @@ struct StopRequest {
 
 // Stages 3 and 4: plans the frames (which ones, their poses and bounds,
 // every camera, checked before the first is written), then renders and
-// writes each, and the contact sheet. Messages go to stderr; returns the
-// exit code.
+// writes each, writing frame N while frame N+1 renders, and the contact
+// sheet. With `assemble`, renders nothing and checks that every frame
+// reads whole first. Messages go to stderr (--progress-format json: events
+// on stdout); returns the exit code.
 int run_render_job(const RenderJob& job, const RenderInputs& inputs, StopRequest& stop);
 
 }  // namespace tracer

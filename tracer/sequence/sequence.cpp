@@ -47,6 +47,32 @@ std::string select_frames(int count, int start_number, int step, const std::stri
   return {};
 }
 
+bool parse_chunk(const std::string& text, int& k, int& n) {
+  const size_t slash = text.find('/');
+  if (slash == std::string::npos) return false;
+  auto whole = [](const std::string& digits, int& out) {
+    if (digits.empty() || digits.size() > 7) return false;  // 1000000 has 7 digits
+    int64_t v = 0;
+    for (char c : digits) {
+      if (c < '0' || c > '9') return false;
+      v = v * 10 + (c - '0');
+    }
+    out = int(v);
+    return v >= 1 && v <= kMaxChunks;
+  };
+  int kk = 0, nn = 0;
+  if (!whole(text.substr(0, slash), kk) || !whole(text.substr(slash + 1), nn) || kk > nn) return false;
+  k = kk;
+  n = nn;
+  return true;
+}
+
+std::vector<FrameSpec> chunk_of(const std::vector<FrameSpec>& frames, int k, int n) {
+  const int64_t m = int64_t(frames.size());
+  const int64_t begin = (int64_t(k) - 1) * m / n, end = int64_t(k) * m / n;
+  return {frames.begin() + begin, frames.begin() + end};
+}
+
 bool parse_time_range(const std::string& text, double& t0, double& t1) {
   std::string a, b;
   return split_range(text, a, b) && skel::parse_number(a, t0) == skel::NumberParse::kOk &&

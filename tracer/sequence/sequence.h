@@ -22,6 +22,17 @@ struct FrameSpec {
 // for all). Empty string or what was wrong with the range.
 std::string select_frames(int count, int start_number, int step, const std::string& range, std::vector<FrameSpec>& out);
 
+// The most parts --chunk may split a sequence into.
+constexpr int kMaxChunks = 1000000;
+
+// Parses "K/N" (decimal digits only) with 1 <= K <= N <= kMaxChunks; false otherwise.
+bool parse_chunk(const std::string& text, int& k, int& n);
+
+// Part `k` (1-based) of `n` contiguous parts of `frames`, as even as can be:
+// frames [floor((k-1)·M/n), floor(k·M/n)) of the M given. Parts are empty
+// where n > M; together they are `frames`, each frame in one part.
+std::vector<FrameSpec> chunk_of(const std::vector<FrameSpec>& frames, int k, int n);
+
 // Parses "T0-T1" (seconds, either may be negative: "-1--0.5"); false if not two
 // finite numbers with T0 <= T1.
 bool parse_time_range(const std::string& text, double& t0, double& t1);
