@@ -12,3 +12,8 @@ add_library(skel STATIC
   skin.cpp
 )
 target_link_libraries(skel PUBLIC glm::glm skelray_warnings)
+# Position-independent, so the media module (tracer/CMakeLists.txt) can
+# link it too; without semantic interposition the code is as it is in the
+# program, calls bound and inlined.
+set_target_properties(skel PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_compile_options(skel PRIVATE -fno-semantic-interposition)

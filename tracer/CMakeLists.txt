@@ -9,6 +9,7 @@ add_library(tracer STATIC
   kernel/texture.cpp
   output/atomic_file.cpp
   output/image_output.cpp
+  output/media.cpp
   output/exr_layers.cpp
   output/exr_camera.cpp
   output/cryptomatte.cpp
@@ -34,7 +35,46 @@ add_library(tracer STATIC
   view/view_script.cpp
   view/view_script_run.cpp
 )
-target_link_libraries(tracer PUBLIC scene TBB::tbb PRIVATE PkgConfig::OIIO OpenEXR::OpenEXRCore nlohmann_json::nlohmann_json)
+target_link_libraries(tracer PUBLIC scene TBB::tbb PRIVATE nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
+# The headers only (OpenImageIO's types appear in no tracer header the
+# program compiles against, but exr_write.h and the module's files use them).
+target_include_directories(tracer SYSTEM PRIVATE ${OIIO_INCLUDE_DIRS})
+target_compile_definitions(tracer PRIVATE SKELRAY_MEDIA_MODULE="$<TARGET_FILE:skelray_media>")
+
+# The media module (output/media.h): everything that links OpenImageIO,
+# loaded with dlopen on first use, so processes that never touch an image
+# file (info, a refused render, the view until it saves) skip loading its
+# ~250 libraries, and a render loads it beside its first frame. Its files
+# and the pure ones they call are compiled again here, position-
+# independent, and every symbol but the table is local to the module.
+add_library(skelray_media MODULE
+  kernel/texture_load.cpp
+  output/image_files.cpp
+  output/exr_write.cpp
+  output/contact_sheet_write.cpp
+  output/media_module.cpp
+  # what they call
+  kernel/texture.cpp
+  kernel/sampler.cpp
+  kernel/hash.cpp
+  kernel/memory_size.cpp
+  output/image_output.cpp
+  output/exr_layers.cpp
+  output/contact_sheet.cpp
+  output/atomic_file.cpp
+  output/cryptomatte.cpp
+  output/json_text.cpp
+)
+target_include_directories(skelray_media PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(skelray_media PRIVATE skel PkgConfig::OIIO OpenEXR::OpenEXRCore glm::glm skelray_warnings)
+target_compile_options(skelray_media PRIVATE -fno-math-errno -ffp-contract=off)
+target_link_options(skelray_media PRIVATE "LINKER:--version-script=${CMAKE_CURRENT_SOURCE_DIR}/output/media_module.map")
+if(NOT SKELRAY_SANITIZE)
+  # (Sanitizer runtimes come with the program, so only a plain build can
+  # insist that the module resolves everything itself.)
+  target_link_options(skelray_media PRIVATE "LINKER:--no-undefined")
+endif()
+add_dependencies(tracer skelray_media)
 # sqrt without errno has no branch, so the per-lane ray loops vectorise.
 target_compile_options(tracer PRIVATE -fno-math-errno -ffp-contract=off)
 

@@ -1,4 +1,4 @@
-// Texture images for the skinned mesh and the environment, read through OpenImageIO.
+// Texture images for the skinned mesh and the environment, read through OpenImageIO (in the media module).
 #pragma once
 
 #include <cstdint>

@@ -1,4 +1,4 @@
-// Writes a film to disk through OpenImageIO, atomically.
+// Writes a film to disk atomically (through the media module's OpenImageIO), and the display transform.
 #pragma once
 
 #include <cstdint>
@@ -19,6 +19,9 @@ enum class ImageKind {
 
 // The kind of image the extension of `path` asks for (case-insensitive).
 ImageKind image_kind_for(const std::string& path);
+
+// The extension of `path`, lower-cased, with its dot (".exr"); "" if none.
+std::string lower_extension(const std::string& path);
 
 // Tone curves from scene-linear to display-linear [0, 1], applied per channel.
 enum class ToneMap {

@@ -1,0 +1,112 @@
+// Loading the media module (dlopen, once, perhaps ahead on a thread) and the program's forwarding definitions of its functions.
+#include "tracer/output/media.h"
+
+#include <dlfcn.h>
+
+#include <filesystem>
+#include <future>
+#include <mutex>
+
+namespace tracer {
+namespace {
+
+struct Loaded {
+  const MediaCodecs* codecs = nullptr;
+  std::string error = {};
+};
+
+// Beside the running program first (an installed or copied skelray and
+// its module), then the build's own (tests run from other folders).
+std::vector<std::string> module_candidates() {
+  std::vector<std::string> out;
+  std::error_code ec;
+  const std::filesystem::path self = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (!ec) out.push_back((self.parent_path() / kMediaModuleName).string());
+#ifdef SKELRAY_MEDIA_MODULE
+  if (out.empty() || out.front() != SKELRAY_MEDIA_MODULE) out.push_back(SKELRAY_MEDIA_MODULE);
+#endif
+  return out;
+}
+
+Loaded load_module() {
+  Loaded loaded;
+  std::string tried;
+  for (const std::string& path : module_candidates()) {
+    std::error_code ec;
+    if (!std::filesystem::exists(path, ec)) {
+      tried += (tried.empty() ? "" : ", ") + path;
+      continue;
+    }
+    void* handle = ::dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
+    if (!handle) {
+      const char* why = ::dlerror();
+      loaded.error = "cannot load the image codecs (" + path + "): " + (why ? why : "dlopen failed");
+      return loaded;
+    }
+    using Entry = const MediaCodecs* (*)();
+    const auto entry = reinterpret_cast<Entry>(::dlsym(handle, "skelray_media_codecs"));
+    const MediaCodecs* codecs = entry ? entry() : nullptr;
+    if (!codecs || codecs->abi != kMediaAbi) {
+      loaded.error = "cannot use the image codecs in " + path + ": it is from another build of skelray";
+      return loaded;  // the handle stays open: nothing of it is called
+    }
+    loaded.codecs = codecs;  // never closed: its functions are used until exit
+    return loaded;
+  }
+  loaded.error = std::string("cannot find the image codecs ") + kMediaModuleName + " (looked for " + tried +
+                 "); install it beside the skelray program";
+  return loaded;
+}
+
+std::once_flag started;
+std::shared_future<Loaded> loading;
+
+void start(std::launch how) {
+  std::call_once(started, [how] { loading = std::async(how, load_module).share(); });
+}
+
+}  // namespace
+
+void preload_media() { start(std::launch::async); }
+
+const MediaCodecs* media_codecs(std::string& error) {
+  start(std::launch::deferred);
+  const Loaded& loaded = loading.get();
+  if (!loaded.codecs) error = loaded.error;
+  return loaded.codecs;
+}
+
+// ---- the forwarding definitions ------------------------------------------------
+
+std::string write_image(const Film& film, const std::string& path, const ImageOptions& options) {
+  std::string error;
+  const MediaCodecs* m = media_codecs(error);
+  return m ? m->write_image(film, path, options) : error;
+}
+
+std::string write_display_pixels(const std::string& path, int width, int height, const std::vector<uint8_t>& pixels,
+                                 int channels) {
+  std::string error;
+  const MediaCodecs* m = media_codecs(error);
+  return m ? m->write_display_pixels(path, width, height, pixels, channels) : error;
+}
+
+std::string check_image_whole(const std::string& path) {
+  std::string error;
+  const MediaCodecs* m = media_codecs(error);
+  return m ? m->check_image_whole(path) : error;
+}
+
+std::string write_contact_sheet(const std::vector<std::string>& frames, const std::string& path,
+                                const ContactSheetOptions& options) {
+  std::string error;
+  const MediaCodecs* m = media_codecs(error);
+  return m ? m->write_contact_sheet(frames, path, options) : error;
+}
+
+std::unique_ptr<Texture> Texture::load(const std::string& path, uint64_t max_memory, std::string& error) {
+  const MediaCodecs* m = media_codecs(error);
+  return m ? m->load_texture(path, max_memory, error) : nullptr;
+}
+
+}  // namespace tracer
