@@ -32,8 +32,8 @@ jobs=${JOBS:-2}
 # with a script, a DOF edit, a save and playback), and only the targets
 # they need: under TSan each test takes 10-80 s, and the step must stay
 # within about ten minutes on two cores.
-tsan_tests=${TSAN_TESTS:-'^(skelray_cli_test\.cli_render\.EmptyPixelsArePremultipliedBlack|skelray_cli_test\.cli_determinism\.ThreadCountDoesNotChangeTheBytes|sequence_test\.ProgramTurntable\.WritesSkipsResumesAndForces|sequence_test\.ProgramInterrupt\.|sequence_test\.ProgramAnimation\.ExrFramesCarryFrameAndTime|sequence_test\.MotionBlur\.ShutterSweepsARotatingBar|viewer_test\.ViewRender\.(SampleRangesAddUpToTheFullRender|TheSameViewGivesTheSamePixelsOnOneThreadOrTwo|TheProgressiveImageConvergesToTheSavedStill)|view_test\.View\.(TheScreenshotShowsTheSkeletonAsRenderDrawsIt|ADofSetInTheViewMovesThatJointAndNoOther|AnimationTimeInTheViewPosesAsARenderedFrame))'}
-tsan_targets=${TSAN_TARGETS:-skelray skelray_cli_test sequence_test viewer_test view_test}
+tsan_tests=${TSAN_TESTS:-'^(skelray_cli_test\.cli_render\.EmptyPixelsArePremultipliedBlack|skelray_cli_test\.cli_determinism\.ThreadCountDoesNotChangeTheBytes|sequence_test\.ProgramTurntable\.WritesSkipsResumesAndForces|sequence_test\.ProgramInterrupt\.|sequence_test\.ProgramAnimation\.ExrFramesCarryFrameAndTime|sequence_test\.MotionBlur\.ShutterSweepsARotatingBar|chunk_test\.Pipeline\.|chunk_test\.JsonProgress\.EveryFrame|viewer_test\.ViewRender\.(SampleRangesAddUpToTheFullRender|TheSameViewGivesTheSamePixelsOnOneThreadOrTwo|TheProgressiveImageConvergesToTheSavedStill)|view_test\.View\.(TheScreenshotShowsTheSkeletonAsRenderDrawsIt|ADofSetInTheViewMovesThatJointAndNoOther|AnimationTimeInTheViewPosesAsARenderedFrame))'}
+tsan_targets=${TSAN_TARGETS:-skelray skelray_cli_test sequence_test chunk_test viewer_test view_test}
 supp="$root/tests/sanitizers"
 
 case "$mode" in

@@ -148,6 +148,21 @@ TEST(Chunk, AnAnimatedChunkIsFramedOnTheWholeSequence) {
   EXPECT_FALSE(std::filesystem::exists(dir.file("b/w.00.png")));  // frame 0 is chunk 1's
 }
 
+TEST(Chunk, AFramesSubsetOfAnAnimationIsFramedOnTheWholeSequence) {
+  // --frames picks two frames of the walk: the camera and ground are the
+  // whole sequence's, so they are the bytes the full run writes.
+  TempDir dir("skelray_frames_subset_");
+  auto args = [&](const std::string& out) {
+    return std::vector<std::string>{"render", data_file("wasp.skel"), "--anim", data_file("wasp_walk.anim"), "-o", out,
+                                    "--fps", "6", "--width", "40", "--height", "30", "--spp", "1", "-q"};
+  };
+  ASSERT_EQ(run_skelray(args(dir.file("a/w.##.png")), dir).exit_code, 0);
+  ASSERT_EQ(run_skelray(with(args(dir.file("b/w.##.png")), {"--frames", "1-2"}), dir).exit_code, 0);
+  for (const char* name : {"w.01.png", "w.02.png"})
+    EXPECT_TRUE(file_bytes(dir.file(std::string("a/") + name)) == file_bytes(dir.file(std::string("b/") + name))) << name;
+  EXPECT_FALSE(std::filesystem::exists(dir.file("b/w.00.png")));
+}
+
 TEST(Chunk, AnEmptyChunkRendersNothingAndSucceeds) {
   TempDir dir("skelray_chunk_empty_");
   const RunResult r = run_skelray({"render", data_file("test.skel"), "-o", dir.file("out/f.####.png"), "--turntable", "3",

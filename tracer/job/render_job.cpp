@@ -19,6 +19,7 @@
 #include "tracer/output/contact_sheet.h"
 #include "tracer/output/cryptomatte.h"
 #include "tracer/output/exr_camera.h"
+#include "tracer/output/media.h"
 #include "tracer/sequence/follow_camera.h"
 #include "tracer/sequence/frame_pattern.h"
 #include "tracer/job/inputs.h"
@@ -503,8 +504,11 @@ std::optional<FramePlan> plan_frames(const RenderJob& job, const RenderInputs& i
     plan.all.extend(c);
     if (plan.corners.size() < kMaxFramingPoints) plan.corners.push_back(c);
   };
-  for (const FrameSpec& f : in.animation ? plan.frames : std::vector<FrameSpec>{plan.frames.front()})
-    for (const auto& world : pose_steps(job, in, plan, f.index)) visit_drawn(job, in, world, add_point);
+  // All of the sequence's frames, not only those --frames, --frame-step or
+  // --chunk select: a part of a sequence renders the bytes the whole does.
+  for (int i = 0; i < (in.animation ? plan.count : 1); ++i)
+    for (const auto& world : pose_steps(job, in, plan, in.animation ? i : plan.frames.front().index))
+      visit_drawn(job, in, world, add_point);
 
   // --follow: the camera tracks the smoothed centre of what is drawn, and
   // is framed once on every frame of the sequence (not only those this run
@@ -716,6 +720,9 @@ int run_render_job(const RenderJob& job, const RenderInputs& in, StopRequest& st
   if (!planned) return exit;
   const FramePlan& plan = *planned;
   const bool sequence = plan.sequence;
+  // Every run from here on reads or writes image files: the codecs load
+  // beside the scene build and the first frame's render.
+  preload_media();
   JsonProgress events(job.json_progress);
   events.start(plan.frames.size(), plan.selected, job.chunk, job.chunks);
   int rendered = 0, skipped = 0, elsewhere = 0;
