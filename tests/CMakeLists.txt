@@ -83,3 +83,6 @@ skelray_test(blender_exr_test tracer/blender_exr_test.cpp)
 add_dependencies(blender_exr_test skelray)
 target_compile_definitions(blender_exr_test PRIVATE
   SKELRAY_BLENDER_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/tracer/blender_exr_layers.py")
+# Frames read back for showing (straight alpha, the display transform), and
+# contact sheets of them.
+skelray_test(display_frame_test tracer/display_frame_test.cpp)

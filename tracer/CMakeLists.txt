@@ -13,6 +13,7 @@ add_library(tracer STATIC
   output/exr_camera.cpp
   output/cryptomatte.cpp
   output/contact_sheet.cpp
+  output/display_frame.cpp
   output/json_text.cpp
   sequence/frame_pattern.cpp
   sequence/camera_path.cpp
