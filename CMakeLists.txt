@@ -28,6 +28,11 @@ find_package(OpenEXR 3 REQUIRED CONFIG)
 # with libopencv-dev); its pkg-config file has no such trap.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
+# Movies (`skelray movie`, tracer/output/movie): FFmpeg's libraries, Debian's
+# 5.1 (libavcodec-dev, libavformat-dev, libswscale-dev); libavfilter-dev for
+# the GIF's palette (palettegen and paletteuse: one palette chosen from
+# every frame, with dithering, rather than a quantizer of our own).
+pkg_check_modules(FFMPEG REQUIRED IMPORTED_TARGET libavcodec libavformat libswscale libavfilter libavutil)
 # `skelray view`: a window (GLFW), OpenGL to show the image, and Dear ImGui
 # for its panel (Debian's libimgui-dev: a static library with the GLFW and
 # OpenGL 2 backends, found through pkg-config).
@@ -46,6 +51,7 @@ if(SKELRAY_SANITIZE)
 endif()
 message(STATUS "  sample data: ${SKELRAY_DATA_DIR}")
 message(STATUS "  embree ${embree_VERSION}, TBB ${TBB_VERSION}, OpenImageIO ${OIIO_VERSION}")
+message(STATUS "  libavcodec ${FFMPEG_libavcodec_VERSION}, libavformat ${FFMPEG_libavformat_VERSION}")
 
 # Warnings on for our targets; the source root is the include root
 # ("skel/skeleton.h").

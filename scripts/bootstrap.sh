@@ -8,9 +8,13 @@ packages=(build-essential cmake pkg-config libembree-dev libglm-dev libopenimage
           libopenexr-dev libtbb-dev libcli11-dev libgtest-dev
           openexr openimageio-tools nlohmann-json3-dev
           libglfw3-dev libgl-dev libimgui-dev
+          libavcodec-dev libavformat-dev libswscale-dev libavfilter-dev ffmpeg
           xvfb xauth libgl1-mesa-dri
           blender)
-# (xvfb, xauth, libgl1-mesa-dri: `skelray view` and its tests, which run it
+# (libav*-dev: `skelray movie`'s MP4, WebM and GIF, libavfilter for the
+# GIF's palette; ffmpeg: movie_test checks the movies with ffprobe and
+# ffmpeg, and skips where they are missing;
+# xvfb, xauth, libgl1-mesa-dri: `skelray view` and its tests, which run it
 # under Xvfb with Mesa's software OpenGL; blender: blender_exr_test loads
 # skelray's EXRs in Blender's compositor, headless: about 90 MB and no
 # recommended packages of its own; the test skips where it is missing.)

@@ -14,6 +14,7 @@ add_library(tracer STATIC
   output/cryptomatte.cpp
   output/contact_sheet.cpp
   output/display_frame.cpp
+  output/movie.cpp
   output/json_text.cpp
   sequence/frame_pattern.cpp
   sequence/camera_path.cpp
@@ -35,7 +36,8 @@ add_library(tracer STATIC
   view/view_script.cpp
   view/view_script_run.cpp
 )
-target_link_libraries(tracer PUBLIC scene TBB::tbb PRIVATE PkgConfig::OIIO OpenEXR::OpenEXRCore nlohmann_json::nlohmann_json)
+target_link_libraries(tracer PUBLIC scene TBB::tbb PRIVATE PkgConfig::OIIO OpenEXR::OpenEXRCore nlohmann_json::nlohmann_json
+  PkgConfig::FFMPEG)
 # sqrt without errno has no branch, so the per-lane ray loops vectorise.
 target_compile_options(tracer PRIVATE -fno-math-errno -ffp-contract=off)
 
