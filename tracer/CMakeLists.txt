@@ -31,6 +31,7 @@ add_library(tracer STATIC
   cli/bench_command.cpp
   cli/generate.cpp
   cli/generate_command.cpp
+  cli/movie_command.cpp
   cli/scale_bench.cpp
   view/viewer.cpp
   view/view_script.cpp

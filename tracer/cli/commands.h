@@ -66,4 +66,21 @@ struct GenerateCommandOptions {
 // kExitFailure with the temporary file removed.
 int run_generate(const GenerateCommandOptions& options);
 
+struct MovieCommandOptions {
+  std::string pattern = {};     // frames on disk: out.####.png, out.%04d.exr
+  std::string output = {};      // .mp4, .webm or .gif
+  double fps = 24;
+  double exposure = 0;          // linear frames: stops, as render's --exposure
+  std::string tonemap = LookOptions{}.tonemap;  // linear frames: as render's --tonemap, its default too
+  std::string frames = {};      // FIRST-LAST: only these, each of them on disk
+  std::string max_memory = {};  // as render's --max-memory ("" : its default)
+  bool quiet = false;
+};
+
+// `skelray movie`: the frames of a pattern found on disk, in number order,
+// encoded with write_movie. Bad input (no frame, a gap, frames of two
+// sizes, an unknown format) exits kExitBadInput and writes nothing; a
+// failed encode or write kExitFailure, any existing movie untouched.
+int run_movie(const MovieCommandOptions& options);
+
 }  // namespace tracer

@@ -1,4 +1,4 @@
-// The skelray program: info, render, view, bench and generate subcommands.
+// The skelray program: info, render, view, bench, generate and movie subcommands.
 #include <algorithm>
 #include <cctype>
 #include <csignal>
@@ -220,6 +220,17 @@ int main(int argc, char** argv) {
   generate_cmd->add_option("--seed", g.seed, "Seed of the limits and poses")->capture_default_str();
   generate_cmd->add_option("-o,--output", g.output, "Output .skel file (written atomically)")->required();
 
+  tracer::MovieCommandOptions m;
+  CLI::App* movie_cmd = app.add_subcommand("movie", "Encode the frames of a pattern on disk as an .mp4, .webm or .gif movie");
+  movie_cmd->add_option("pattern", m.pattern, "Frames on disk: out.####.png, out.%04d.exr (every file of the pattern, in number order)")->required();
+  movie_cmd->add_option("-o,--output", m.output, "The movie: .mp4 (H.264), .webm (VP9, with alpha) or .gif (written atomically)")->required();
+  movie_cmd->add_option("--fps", m.fps, "Frames per second (23.976 is 24000/1001)")->capture_default_str();
+  movie_cmd->add_option("--exposure", m.exposure, "EXR frames: exposure in stops, as render's")->capture_default_str();
+  movie_cmd->add_option("--tonemap", m.tonemap, "EXR frames: aces|filmic|shoulder|none, as render's")->capture_default_str();
+  movie_cmd->add_option("--frames", m.frames, "Only frame numbers FIRST-LAST (each must exist)");
+  movie_cmd->add_option("--max-memory", m.max_memory, "Refuse movies needing more memory than this (e.g. 1G; default 3/4 of RAM)");
+  movie_cmd->add_flag("-q,--quiet", m.quiet, "No summary on stderr");
+
   tracer::ViewOptions v;
   CLI::App* view_cmd = app.add_subcommand("view", "Show a .skel file in a window, ray-traced progressively; orbit, pose, save");
   view_cmd->add_option("files", v.files, ".skel files, shown one after another (N / P)")->required();
@@ -278,6 +289,7 @@ int main(int argc, char** argv) {
     if (*bench_cmd) return tracer::run_bench(b);
     if (*view_cmd) return tracer::run_view(v);
     if (*generate_cmd) return tracer::run_generate(g);
+    if (*movie_cmd) return tracer::run_movie(m);
   } catch (const std::bad_alloc&) {
     std::fprintf(stderr, "skelray: error: out of memory (see --max-memory)\n");
     return tracer::kExitFailure;

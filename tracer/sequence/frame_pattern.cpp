@@ -1,8 +1,11 @@
 // Frame patterns: finding `####` or `%04d` in a name, and the names of frames.
 #include "tracer/sequence/frame_pattern.h"
 
+#include <algorithm>
+#include <charconv>
 #include <cstdint>
 #include <filesystem>
+#include <system_error>
 
 namespace tracer {
 namespace {
@@ -73,6 +76,36 @@ std::string check_frame_names(const std::string& path, int first, int last) {
              std::to_string(name.size()) + " for frame " + std::to_string(frame) + " of '" + path +
              "': shorten the name or its frame pattern";
   }
+  return {};
+}
+
+std::string frames_on_disk(const std::string& pattern, std::vector<int>& out) {
+  out.clear();
+  size_t start, end;
+  int width;
+  if (!find_pattern(pattern, start, end, width)) return "expected a frame pattern (#### or %04d) in '" + pattern + "'";
+  const size_t slash = pattern.find_last_of('/');
+  const size_t name_start = slash == std::string::npos ? 0 : slash + 1;
+  const std::string folder = slash == std::string::npos ? "." : pattern.substr(0, std::max<size_t>(slash, 1));
+  const std::string prefix = pattern.substr(name_start, start - name_start), suffix = pattern.substr(end);
+  std::error_code ec;
+  std::filesystem::directory_iterator it(folder, ec);
+  if (ec) return "cannot list the frames of '" + pattern + "' in '" + folder + "': " + ec.message();
+  for (const std::filesystem::directory_iterator done; it != done; it.increment(ec)) {
+    if (ec) return "cannot list the frames of '" + pattern + "' in '" + folder + "': " + ec.message();
+    const std::string name = it->path().filename().string();
+    if (name.size() <= prefix.size() + suffix.size() || name.compare(0, prefix.size(), prefix) != 0 ||
+        name.compare(name.size() - suffix.size(), suffix.size(), suffix) != 0)
+      continue;
+    // The number between, as frame_path writes it (its padding, its sign).
+    const std::string digits = name.substr(prefix.size(), name.size() - prefix.size() - suffix.size());
+    int frame = 0;
+    const auto [last, err] = std::from_chars(digits.data(), digits.data() + digits.size(), frame);
+    if (err != std::errc() || last != digits.data() + digits.size()) continue;
+    if (file_name(frame_path(pattern, frame)) != name || !it->is_regular_file(ec)) continue;
+    out.push_back(frame);
+  }
+  std::sort(out.begin(), out.end());
   return {};
 }
 

@@ -3,6 +3,7 @@
 
 #include <cstddef>
 #include <string>
+#include <vector>
 
 namespace tracer {
 
@@ -23,5 +24,11 @@ constexpr size_t kMaxFileNameBytes = 255;
 // component) of at most kMaxFileNameBytes, else what is wrong: a pattern of
 // 300 '#' fits no file system.
 std::string check_frame_names(const std::string& path, int first, int last);
+
+// The frames of `pattern` (which must hold a frame pattern) on disk: every
+// number N for which frame_path(pattern, N) names an existing file, in
+// increasing order; a file that only looks alike ("a.7.png" for
+// "a.####.png") is no frame of it. "" or why the folder cannot be read.
+std::string frames_on_disk(const std::string& pattern, std::vector<int>& out);
 
 }  // namespace tracer
