@@ -86,3 +86,7 @@ target_compile_definitions(blender_exr_test PRIVATE
 # Frames read back for showing (straight alpha, the display transform), and
 # contact sheets of them.
 skelray_test(display_frame_test tracer/display_frame_test.cpp)
+# Movies (MP4, WebM, GIF) through FFmpeg's libraries, checked with ffprobe
+# and ffmpeg (skipped where they are missing).
+skelray_test(movie_test tracer/movie_test.cpp)
+add_dependencies(movie_test skelray)
