@@ -30,6 +30,7 @@ add_library(tracer STATIC
   cli/bench_command.cpp
   cli/generate.cpp
   cli/generate_command.cpp
+  cli/movie_command.cpp
   cli/scale_bench.cpp
   view/viewer.cpp
   view/view_script.cpp
@@ -38,10 +39,10 @@ add_library(tracer STATIC
 target_link_libraries(tracer PUBLIC scene TBB::tbb PRIVATE nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
 # The headers only (OpenImageIO's types appear in no tracer header the
 # program compiles against, but exr_write.h and the module's files use them).
-target_include_directories(tracer SYSTEM PRIVATE ${OIIO_INCLUDE_DIRS})
+target_include_directories(tracer SYSTEM PRIVATE ${OIIO_INCLUDE_DIRS} ${FFMPEG_INCLUDE_DIRS})
 target_compile_definitions(tracer PRIVATE SKELRAY_MEDIA_MODULE="$<TARGET_FILE:skelray_media>")
 
-# The media module (output/media.h): everything that links OpenImageIO,
+# The media module (output/media.h): everything that links OpenImageIO or FFmpeg,
 # loaded with dlopen on first use, so processes that never touch an image
 # file (info, a refused render, the view until it saves) skip loading its
 # ~250 libraries, and a render loads it beside its first frame. Its files
@@ -52,6 +53,8 @@ add_library(skelray_media MODULE
   output/image_files.cpp
   output/exr_write.cpp
   output/contact_sheet_write.cpp
+  output/display_frame.cpp
+  output/movie.cpp
   output/media_module.cpp
   # what they call
   kernel/texture.cpp
@@ -66,7 +69,7 @@ add_library(skelray_media MODULE
   output/json_text.cpp
 )
 target_include_directories(skelray_media PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(skelray_media PRIVATE skel PkgConfig::OIIO OpenEXR::OpenEXRCore glm::glm skelray_warnings)
+target_link_libraries(skelray_media PRIVATE skel PkgConfig::OIIO OpenEXR::OpenEXRCore PkgConfig::FFMPEG glm::glm skelray_warnings)
 target_compile_options(skelray_media PRIVATE -fno-math-errno -ffp-contract=off)
 target_link_options(skelray_media PRIVATE "LINKER:--version-script=${CMAKE_CURRENT_SOURCE_DIR}/output/media_module.map")
 if(NOT SKELRAY_SANITIZE)

@@ -109,4 +109,54 @@ std::unique_ptr<Texture> Texture::load(const std::string& path, uint64_t max_mem
   return m ? m->load_texture(path, max_memory, error) : nullptr;
 }
 
+std::string read_frame_header(const std::string& path, FrameHeader& out) {
+  std::string error;
+  const MediaCodecs* m = media_codecs(error);
+  return m ? m->read_frame_header(path, out) : error;
+}
+
+std::string read_frame_rgba(const std::string& path, FrameRgba& out) {
+  std::string error;
+  const MediaCodecs* m = media_codecs(error);
+  return m ? m->read_frame_rgba(path, out) : error;
+}
+
+// The pure ones below need the module only because they live beside its
+// codecs; without it they answer as a movie that cannot be made would.
+uint64_t frame_rgba_bytes(int width, int height) {
+  std::string error;
+  const MediaCodecs* m = media_codecs(error);
+  return m ? m->frame_rgba_bytes(width, height) : ~uint64_t{0};
+}
+
+FrameRate movie_frame_rate(double fps) {
+  std::string error;
+  const MediaCodecs* m = media_codecs(error);
+  return m ? m->movie_frame_rate(fps) : FrameRate{};
+}
+
+std::string check_movie_path(const std::string& path) {
+  std::string error;
+  const MediaCodecs* m = media_codecs(error);
+  return m ? m->check_movie_path(path) : error;
+}
+
+uint64_t movie_bytes(const std::string& path, int width, int height) {
+  std::string error;
+  const MediaCodecs* m = media_codecs(error);
+  return m ? m->movie_bytes(path, width, height) : ~uint64_t{0};
+}
+
+std::string check_movie(const std::vector<std::string>& frames, const std::string& path, const MovieOptions& options) {
+  std::string error;
+  const MediaCodecs* m = media_codecs(error);
+  return m ? m->check_movie(frames, path, options) : error;
+}
+
+std::string write_movie(const std::vector<std::string>& frames, const std::string& path, const MovieOptions& options) {
+  std::string error;
+  const MediaCodecs* m = media_codecs(error);
+  return m ? m->write_movie(frames, path, options) : error;
+}
+
 }  // namespace tracer
