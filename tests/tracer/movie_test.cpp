@@ -726,3 +726,75 @@ TEST(WriteMovie, RefusesBeforeEncodingAndWritesNothing) {
 }
 
 }  // namespace
+
+// ---- render --movie ---------------------------------------------------------------
+
+namespace {
+
+std::vector<std::string> render_movie_args(const std::string& pattern, const std::string& movie) {
+  return {"render", data_file("test.skel"), "-o", pattern, "--turntable", "8", "--width", "64", "--height", "48",
+          "--spp", "2", "-q", "--fps", "12", "--movie", movie};
+}
+
+}  // namespace
+
+TEST(RenderMovie, ASequenceMakesItsMovieAtItsFps) {
+  REQUIRE_FFMPEG_TOOLS();
+  TempDir dir("skelray_render_movie_");
+  const std::string movie = dir.file("turn.mp4");
+  const RunResult r = run_skelray(render_movie_args(dir.file("f/t.####.png"), movie), dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  auto p = probe(movie, dir);
+  EXPECT_EQ(p["codec_name"], "h264");
+  EXPECT_EQ(p["pix_fmt"], "yuv420p");
+  EXPECT_EQ(p["r_frame_rate"], "12/1");
+  EXPECT_EQ(p["nb_read_frames"], "8");
+  EXPECT_NEAR(std::stod(p["duration"]), 8 / 12.0, 1e-3);
+  // The movie's frames are the sequence's: decoded back within a few levels.
+  const std::string raw = decode(movie, "rgb24", dir);
+  ASSERT_EQ(raw.size(), size_t(64) * 48 * 3 * 8);
+  EXPECT_LT(mean_error(raw, 3, 64, dir.file("f/t.####.png"), 8), 3.0);
+}
+
+TEST(RenderMovie, ChunksLeaveTheMovieToTheAssembly) {
+  REQUIRE_FFMPEG_TOOLS();
+  TempDir dir("skelray_render_movie_chunks_");
+  const std::string pattern = dir.file("t.####.png"), movie = dir.file("turn.gif");
+  for (const char* part : {"1/2", "2/2"}) {
+    std::vector<std::string> args = render_movie_args(pattern, movie);
+    args.insert(args.end(), {"--chunk", part});
+    const RunResult r = run_skelray(args, dir);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_FALSE(std::filesystem::exists(movie)) << "chunk " << part << " made the movie";
+  }
+  std::vector<std::string> args = render_movie_args(pattern, movie);
+  args.push_back("--assemble");
+  const RunResult r = run_skelray(args, dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  auto p = probe(movie, dir);
+  EXPECT_EQ(p["codec_name"], "gif");
+  EXPECT_EQ(p["nb_read_frames"], "8");
+}
+
+TEST(RenderMovie, BadMoviesAreRefusedBeforeRendering) {
+  TempDir dir("skelray_render_movie_bad_");
+  struct Case {
+    std::vector<std::string> args;
+    const char* message;
+  };
+  const std::string pattern = dir.file("t.####.png");
+  const std::vector<Case> cases = {
+      {render_movie_args(pattern, dir.file("m.avi")), "--movie"},
+      {render_movie_args(pattern, dir.file("t.0003.png")), "expected"},  // not a movie format either
+      {{"render", data_file("test.skel"), "-o", dir.file("still.png"), "--movie", dir.file("m.mp4")}, "this render is a still"},
+      {{"render", data_file("test.skel"), "-o", pattern, "--turntable", "4", "--movie", data_file("test.skel")}, "--movie"},
+  };
+  for (const Case& c : cases) {
+    const RunResult r = run_skelray(c.args, dir);
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_NE(r.err.find(c.message), std::string::npos) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir.file("t.0000.png")));
+  EXPECT_FALSE(std::filesystem::exists(dir.file("still.png")));
+}

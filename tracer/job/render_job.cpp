@@ -20,6 +20,7 @@
 #include "tracer/output/cryptomatte.h"
 #include "tracer/output/exr_camera.h"
 #include "tracer/output/media.h"
+#include "tracer/output/movie.h"
 #include "tracer/sequence/follow_camera.h"
 #include "tracer/sequence/frame_pattern.h"
 #include "tracer/job/inputs.h"
@@ -228,6 +229,8 @@ std::string make_render_job(const RenderOptions& o, RenderJob& job) {
   if (!(o.shutter >= 0 && o.shutter <= 1)) return "--shutter must be between 0 and 1 (a fraction of a frame)";
   if (!o.contact_sheet.empty() && image_kind_for(o.contact_sheet) != ImageKind::kDisplay)
     return "--contact-sheet expects a .png, .jpg or .tif file, found '" + o.contact_sheet + "'";
+  if (!o.movie.empty())
+    if (std::string err = check_movie_path(o.movie); !err.empty()) return "--movie: " + err;
   if (o.shutter > 0 && o.anim.empty()) return "--shutter needs --anim (nothing else moves)";
   if (o.boxes && o.skin.empty()) return "--boxes needs --skin (without a mesh the boxes are drawn anyway)";
   // --time: one still of the animation at that time, not a sequence.
@@ -289,6 +292,7 @@ std::string make_render_job(const RenderOptions& o, RenderJob& job) {
   j.time_limit = o.time_limit;
   j.output = o.output;
   j.contact_sheet = o.contact_sheet;
+  j.movie = o.movie;
   j.force = o.force;
   j.quiet = o.quiet;
   j.command_line = o.command_line;
@@ -455,6 +459,11 @@ std::optional<FramePlan> plan_frames(const RenderJob& job, const RenderInputs& i
   plan.selected = plan.frames.size();
   if (!plan.sequence && job.chunks) return refuse("--chunk splits a sequence's frames; this render is a still");
   if (!plan.sequence && job.assemble) return refuse("--assemble checks a sequence's frames; this render is a still");
+  if (!plan.sequence && !job.movie.empty()) return refuse("--movie makes a movie of a sequence's frames; this render is a still");
+  if (!job.movie.empty())
+    if (std::string err = over_memory("a movie at this size", movie_bytes(job.movie, job.width, job.height), job);
+        !err.empty())
+      return refuse("--movie: " + err);
   if (!plan.sequence) {
     const std::filesystem::path dir = std::filesystem::path(job.output).parent_path();
     std::error_code ec;
@@ -488,9 +497,16 @@ std::optional<FramePlan> plan_frames(const RenderJob& job, const RenderInputs& i
     };
     if (!job.contact_sheet.empty())
       if (std::string err = clash(job.contact_sheet); !err.empty()) return refuse("--contact-sheet " + err);
+    if (!job.movie.empty()) {
+      if (std::string err = clash(job.movie); !err.empty()) return refuse("--movie " + err);
+      if (!job.contact_sheet.empty() && same_file(job.movie, job.contact_sheet))
+        return refuse("--movie and --contact-sheet name the same file '" + job.movie + "'");
+    }
     for (const FrameSpec& f : plan.frames) {
       const std::string p = plan.sequence ? frame_path(job.output, f.number) : job.output;
       if (std::string err = clash(p); !err.empty()) return refuse(err);
+      if (!job.movie.empty() && same_file(job.movie, p))
+        return refuse("--movie '" + job.movie + "' is frame " + std::to_string(f.number) + " of the sequence; it would overwrite it");
       if (!job.contact_sheet.empty() && same_file(job.contact_sheet, p))
         return refuse("--contact-sheet '" + job.contact_sheet + "' is frame " + std::to_string(f.number) +
                       " of the sequence; it would overwrite it");
@@ -642,21 +658,46 @@ int spp_within_time_limit(const RenderJob& job, const SceneView& sv, const Rende
   return spp;
 }
 
-// The contact sheet of a sequence's frames, once they are all on disk.
-// Empty string, or the exit code's message (`stopped` set when a stop
-// request cut it short).
-std::string write_sheet(const RenderJob& job, const FramePlan& plan, const ImageOptions& image, StopRequest& stop) {
-  std::vector<std::string> files;
-  ContactSheetOptions sheet;
-  sheet.exposure = image.exposure;
-  sheet.tone = image.tone;
-  sheet.max_memory = job.max_memory;
-  sheet.cancel = &stop.requested;
+// The contact sheet and the movie of a sequence's frames, once they are
+// all on disk: the exit code, kExitOk when both (those asked for) are
+// written. Linear frames get the PNG frames' display transform in both.
+int write_sheet_and_movie(const RenderJob& job, const FramePlan& plan, const ImageOptions& image, StopRequest& stop,
+                          int complete) {
+  std::vector<std::string> files, labels;
   for (const FrameSpec& f : plan.frames) {
     files.push_back(plan.sequence ? frame_path(job.output, f.number) : job.output);
-    sheet.labels.push_back(std::to_string(f.number));
+    labels.push_back(std::to_string(f.number));
   }
-  return write_contact_sheet(files, job.contact_sheet, sheet);
+  auto stopped = [&](const char* what) {
+    std::fprintf(stderr, "skelray: %s; no %s written, %d frame%s complete\n", stop_text(stop.signal), what, complete,
+                 complete == 1 ? "" : "s");
+    return 128 + stop.signal;
+  };
+  if (!job.contact_sheet.empty()) {
+    ContactSheetOptions sheet;
+    sheet.exposure = image.exposure;
+    sheet.tone = image.tone;
+    sheet.max_memory = job.max_memory;
+    sheet.cancel = &stop.requested;
+    sheet.labels = labels;
+    if (std::string err = write_contact_sheet(files, job.contact_sheet, sheet); !err.empty())
+      return stop.requested ? stopped("contact sheet") : failure(err);
+  }
+  if (!job.movie.empty()) {
+    MovieOptions movie;
+    movie.fps = job.fps;
+    movie.exposure = image.exposure;
+    movie.tone = image.tone;
+    movie.max_memory = job.max_memory;
+    movie.cancel = &stop.requested;
+    const auto t0 = std::chrono::steady_clock::now();
+    if (std::string err = write_movie(files, job.movie, movie); !err.empty())
+      return stop.requested ? stopped("movie") : failure(err);
+    if (!job.quiet)
+      std::fprintf(stderr, "skelray: wrote %s (%zu frames at %g fps) in %.2f s\n", job.movie.c_str(), files.size(),
+                   job.fps, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  }
+  return kExitOk;
 }
 
 // --assemble: every frame of the sequence must exist and read whole.
@@ -737,17 +778,14 @@ int run_render_job(const RenderJob& job, const RenderInputs& in, StopRequest& st
     return done(kExitOk);
   }
   ImageOptions image = job.image;
-  // The contact sheet (and movie) of a chunked sequence wait for the
+  // The contact sheet and movie of a chunked sequence wait for the
   // assembly run, which sees every part's frames.
-  const bool make_sheet = !job.contact_sheet.empty() && !job.chunks;
-  if (!job.contact_sheet.empty() && job.chunks && !job.quiet)
-    std::fprintf(stderr, "skelray: --chunk: the contact sheet is left to the assembly run (--assemble)\n");
+  const bool assembles = !job.contact_sheet.empty() || !job.movie.empty();
+  if (assembles && job.chunks && !job.quiet)
+    std::fprintf(stderr, "skelray: --chunk: the contact sheet and movie are left to the assembly run (--assemble)\n");
   if (job.assemble) {
     if (int code = check_frames_whole(job, plan); code != kExitOk) return done(code);
-    if (make_sheet)
-      if (std::string err = write_sheet(job, plan, image, stop); !err.empty())
-        return done(stop.requested ? 128 + stop.signal : failure(err));
-    return done(kExitOk);
+    return done(write_sheet_and_movie(job, plan, image, stop, 0));
   }
 
   scene::EmbreeDevice device;
@@ -938,20 +976,13 @@ int run_render_job(const RenderJob& job, const RenderInputs& in, StopRequest& st
     slot = pipelined ? 1 - slot : slot;
   }
   if (std::string err = finish_write(); !err.empty()) return done(failure(err));
-  if (make_sheet && elsewhere > 0) {
+  if (assembles && !job.chunks && elsewhere > 0) {
     // Frames another process holds may not exist yet: whoever renders the
-    // last of them (or a rerun) makes the sheet.
-    std::fprintf(stderr, "skelray: warning: no contact sheet: %d frame%s still being rendered by another process\n",
+    // last of them (or a rerun, or --assemble) makes the sheet and movie.
+    std::fprintf(stderr, "skelray: warning: no contact sheet or movie: %d frame%s still being rendered by another process\n",
                  elsewhere, elsewhere == 1 ? " is" : "s are");
-  } else if (make_sheet) {
-    if (std::string err = write_sheet(job, plan, image, stop); !err.empty()) {
-      if (stop.requested) {
-        std::fprintf(stderr, "skelray: %s; no contact sheet written, %d frame%s complete\n", stop_text(stop.signal),
-                     rendered, rendered == 1 ? "" : "s");
-        return done(128 + stop.signal);
-      }
-      return done(failure(err));
-    }
+  } else if (assembles && !job.chunks) {
+    if (int code = write_sheet_and_movie(job, plan, image, stop, rendered); code != kExitOk) return done(code);
   }
   if (sequence && !job.quiet) {
     const double total = std::chrono::duration<double>(Clock::now() - start).count();

@@ -66,6 +66,7 @@ struct RenderOptions : LookOptions {
   std::string time_range = {};
   double shutter = 0;
   std::string contact_sheet = {};
+  std::string movie = {};  // .mp4 .webm .gif of the frames, at --fps
   uint64_t max_memory_bytes = ~uint64_t{0};
   std::string view = "front";
   std::string camera_pos = {};
@@ -111,6 +112,7 @@ struct RenderJob {
   bool exr = false;
   ImageOptions image = {};
   std::string contact_sheet = {};
+  std::string movie = {};
   bool force = false;
   bool quiet = false;
   bool json_progress = false;     // one JSON object a line on stdout per event
