@@ -9,11 +9,14 @@ packages=(build-essential cmake pkg-config libembree-dev libglm-dev libopenimage
           openexr openimageio-tools nlohmann-json3-dev
           libglfw3-dev libgl-dev libimgui-dev
           xvfb xauth libgl1-mesa-dri
-          blender)
+          blender
+          slurm-wlm munge iproute2)
 # (xvfb, xauth, libgl1-mesa-dri: `skelray view` and its tests, which run it
 # under Xvfb with Mesa's software OpenGL; blender: blender_exr_test loads
 # skelray's EXRs in Blender's compositor, headless: about 90 MB and no
-# recommended packages of its own; the test skips where it is missing.)
+# recommended packages of its own; the test skips where it is missing;
+# slurm-wlm, munge, iproute2: the single-node Slurm of scripts/slurm_cluster.sh
+# that the farm tests submit to (`ss` finds it free ports).)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
