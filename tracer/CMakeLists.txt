@@ -19,6 +19,7 @@ add_library(tracer STATIC
   sequence/sequence.cpp
   sequence/follow_camera.cpp
   sequence/progress.cpp
+  sequence/farm.cpp
   job/options.cpp
   job/look.cpp
   job/inputs.cpp
@@ -26,6 +27,7 @@ add_library(tracer STATIC
   cli/cli_suggest.cpp
   cli/info_command.cpp
   cli/render_command.cpp
+  cli/submit_command.cpp
   cli/bench_command.cpp
   cli/generate.cpp
   cli/generate_command.cpp

@@ -37,6 +37,26 @@ int run_info(const InfoOptions& options);
 // `skelray render`: ray-traces the skeleton to an image file.
 int run_render(const RenderOptions& options);
 
+// `skelray submit`'s own options; the render's are parsed by `render`'s.
+struct SubmitOptions {
+  std::string engine = "slurm";
+  int frames_per_task = 10;
+  std::string partition = {};  // "" : the cluster's default
+  std::string time = {};       // each job's time limit; "" : the partition's
+  int cpus_per_task = 0;       // 0: Slurm's default
+  std::string job_name = {};   // "" : from the output's name
+  bool dry_run = false;        // print the scripts, submit nothing
+  bool wait = false;           // block until the assembly ends
+  std::vector<std::string> render_args = {};  // "render", FILE, options (the words after --)
+};
+
+// `skelray submit`: checks the render as `render` would (`render` holds
+// the parsed render_args), then submits a Slurm job array of its chunks
+// and a dependent assembly job; prints the job ids. Bad input exits
+// kExitBadInput before anything is written or submitted; a refused
+// submission or, with --wait, a failed task or assembly kExitFailure.
+int run_submit(const SubmitOptions& options, const RenderOptions& render);
+
 struct BenchOptions {
   std::string file = {};
   int width = 1280;

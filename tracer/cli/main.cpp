@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <new>
 #include <exception>
+#include <optional>
 #include <string>
 #include <type_traits>
 #include <variant>
@@ -192,6 +193,21 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   render_cmd->add_option("--pose", r.pose, "Set a DOF over the file's pose: JOINT.DOF=VALUE (JOINT a name or #index; DOF rotx..transz; radians), repeatable; clamped to its limits");
 
+  tracer::SubmitOptions s;
+  CLI::App* submit_cmd = app.add_subcommand(
+      "submit", "Render a sequence on a farm: a Slurm job array, one task per chunk, then a check of every frame");
+  submit_cmd->add_option("--engine", s.engine, "The farm's scheduler")->required()->check(CLI::IsMember({"slurm"}));
+  submit_cmd->add_option("--frames-per-task", s.frames_per_task, "The most frames one array task renders")
+      ->capture_default_str();
+  submit_cmd->add_option("--partition", s.partition, "Slurm partition of every job (default: the cluster's)");
+  submit_cmd->add_option("--time", s.time, "Time limit of each task and of the assembly (Slurm's syntax: 30, 2:00:00, 1-12)");
+  submit_cmd->add_option("--cpus-per-task", s.cpus_per_task, "CPUs Slurm gives each task (default: Slurm's)");
+  submit_cmd->add_option("--job-name", s.job_name, "Slurm job name (default: from the output's name)");
+  submit_cmd->add_flag("--dry-run", s.dry_run, "Print the sbatch scripts; write and submit nothing");
+  submit_cmd->add_flag("--wait", s.wait, "Wait for the assembly; exit 1 if a task or the assembly failed");
+  submit_cmd->add_option("render", s.render_args, "After --: render FILE.skel -o OUT.####.exr [render's options]")
+      ->required();
+
   tracer::BenchOptions b;
   b.file = std::string(SKELRAY_DATA_DIR) + "/dragon.skel";
   CLI::App* bench_cmd = app.add_subcommand("bench", "Benchmark the renderer against plain Embree on the same rays");
@@ -238,25 +254,43 @@ int main(int argc, char** argv) {
   // A file-size limit (ulimit -f) must fail the write, not kill the
   // program before it can remove its temporary file.
   std::signal(SIGXFSZ, SIG_IGN);
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ExtrasError& e) {
-    const Invoked at = invoked_command(app, argc, argv);
-    const std::string message = unexpected_argument_message(app, at.command->remaining(false), argc, argv);
-    if (message.empty()) return app.exit(e) == 0 ? 0 : tracer::kExitBadInput;
-    std::fprintf(stderr, "%s\n", message.c_str());
-    return tracer::kExitBadInput;
-  } catch (const CLI::ParseError& e) {
-    // Usage errors are bad input too (exit 2); --help and --version exit 0.
-    if (e.get_exit_code() != 0 && invoked_command(app, argc, argv).command == &app) {
-      const std::string message = unexpected_argument_message(app, {}, argc, argv);
-      if (!message.empty()) {
-        std::fprintf(stderr, "%s\n", message.c_str());
-        return tracer::kExitBadInput;
+  // Parses a command line, or says what is wrong with it and gives the exit code.
+  auto parse = [&app](int count, char** words) -> std::optional<int> {
+    try {
+      app.parse(count, words);
+    } catch (const CLI::ExtrasError& e) {
+      const Invoked at = invoked_command(app, count, words);
+      const std::string message = unexpected_argument_message(app, at.command->remaining(false), count, words);
+      if (message.empty()) return app.exit(e) == 0 ? 0 : tracer::kExitBadInput;
+      std::fprintf(stderr, "%s\n", message.c_str());
+      return tracer::kExitBadInput;
+    } catch (const CLI::ParseError& e) {
+      // Usage errors are bad input too (exit 2); --help and --version exit 0.
+      if (e.get_exit_code() != 0 && invoked_command(app, count, words).command == &app) {
+        const std::string message = unexpected_argument_message(app, {}, count, words);
+        if (!message.empty()) {
+          std::fprintf(stderr, "%s\n", message.c_str());
+          return tracer::kExitBadInput;
+        }
       }
+      const int code = app.exit(e);
+      return code == 0 ? 0 : tracer::kExitBadInput;
     }
-    const int code = app.exit(e);
-    return code == 0 ? 0 : tracer::kExitBadInput;
+    return std::nullopt;
+  };
+  if (std::optional<int> code = parse(argc, argv)) return *code;
+  // submit's render words are parsed by render's own options (into `r`),
+  // so submit refuses what render would; the render branch then submits.
+  const bool submitting = bool(*submit_cmd);
+  if (submitting) {
+    if (s.render_args.front() != "render") {
+      std::fprintf(stderr, "skelray submit: error: expected 'render' and its arguments after --, found '%s'\n",
+                   s.render_args.front().c_str());
+      return tracer::kExitBadInput;
+    }
+    std::vector<char*> words = {argv[0]};
+    for (std::string& w : s.render_args) words.push_back(w.data());
+    if (std::optional<int> code = parse(int(words.size()), words.data())) return *code;
   }
   try {
     if (*info_cmd) return tracer::run_info(info);
@@ -268,7 +302,7 @@ int main(int argc, char** argv) {
         return tracer::kExitBadInput;
       }
       for (int i = 0; i < argc; ++i) r.command_line += (i ? " " : "") + std::string(argv[i]);
-      return tracer::run_render(r);
+      return submitting ? tracer::run_submit(s, r) : tracer::run_render(r);
     }
     if (*bench_cmd) return tracer::run_bench(b);
     if (*view_cmd) return tracer::run_view(v);

@@ -615,6 +615,14 @@ int spp_within_time_limit(const RenderJob& job, const SceneView& sv, const Rende
 
 }  // namespace
 
+int plan_job_frames(const RenderJob& job, const RenderInputs& inputs, std::vector<FrameSpec>& frames) {
+  int exit = kExitOk;
+  const std::optional<FramePlan> plan = plan_frames(job, inputs, exit);
+  if (!plan) return exit;
+  frames = plan->frames;
+  return kExitOk;
+}
+
 int run_render_job(const RenderJob& job, const RenderInputs& in, StopRequest& stop) {
   const int64_t run_began = int64_t(std::time(nullptr));
   int exit = kExitOk;

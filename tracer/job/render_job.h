@@ -152,6 +152,12 @@ struct RenderInputs {
 // is a warning (an error with `strict`).
 std::optional<RenderInputs> load_render_inputs(const RenderJob& job, LoadReport& report);
 
+// Stage 3 alone, for `skelray submit`: the frames a run of `job` renders
+// (after --frames and --frame-step), with every check of the plan that
+// run_render_job makes before it writes anything (messages on stderr, as
+// `render` prints them); kExitOk, else the exit code `render` would give.
+int plan_job_frames(const RenderJob& job, const RenderInputs& inputs, std::vector<FrameSpec>& frames);
+
 // Why a render stopped early: set by whoever watches for it (the CLI's
 // signal handlers), read between tiles.
 struct StopRequest {
