@@ -2,14 +2,16 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # One GoogleTest executable per source file, each test registered with CTest.
+# More sources may follow the first; PROPERTIES go to every test of it.
 function(skelray_test name source)
-  add_executable(${name} ${source} ${ARGN})
+  cmake_parse_arguments(PARSE_ARGV 2 ARG "" "" "PROPERTIES")
+  add_executable(${name} ${source} ${ARG_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE tracer GTest::gtest GTest::gtest_main PkgConfig::OIIO)
   target_compile_definitions(${name} PRIVATE
     SKELRAY_DATA_DIR="${SKELRAY_DATA_DIR}"
     SKELRAY_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
     SKELRAY_BINARY="$<TARGET_FILE:skelray>")
-  gtest_discover_tests(${name} TEST_PREFIX "${name}." DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(${name} TEST_PREFIX "${name}." DISCOVERY_TIMEOUT 60 PROPERTIES ${ARG_PROPERTIES})
 endfunction()
 
 skelray_test(text_lexer_test skel/text_lexer_test.cpp)
@@ -79,3 +81,18 @@ skelray_test(blender_exr_test tracer/blender_exr_test.cpp)
 add_dependencies(blender_exr_test skelray)
 target_compile_definitions(blender_exr_test PRIVATE
   SKELRAY_BLENDER_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/tracer/blender_exr_layers.py")
+# `skelray submit` on a real single-node Slurm: the fixture starts
+# scripts/slurm_cluster.sh in SLURM_DIR (or $SKELRAY_SLURM_DIR; .ci/run
+# starts one there first and the fixture leaves it) and stops what it
+# started; the farm tests share it one at a time.
+set(SKELRAY_SLURM_DIR "${CMAKE_BINARY_DIR}/slurm-cluster")
+add_test(NAME slurm_cluster_start
+  COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/tracer/slurm_fixture.sh" setup "${SKELRAY_SLURM_DIR}")
+add_test(NAME slurm_cluster_stop
+  COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/tracer/slurm_fixture.sh" cleanup "${SKELRAY_SLURM_DIR}")
+set_tests_properties(slurm_cluster_start PROPERTIES FIXTURES_SETUP slurm_cluster RESOURCE_LOCK slurm_cluster TIMEOUT 120)
+set_tests_properties(slurm_cluster_stop PROPERTIES FIXTURES_CLEANUP slurm_cluster RESOURCE_LOCK slurm_cluster TIMEOUT 60)
+skelray_test(farm_test tracer/farm_test.cpp
+  PROPERTIES FIXTURES_REQUIRED slurm_cluster RESOURCE_LOCK slurm_cluster TIMEOUT 600)
+target_compile_definitions(farm_test PRIVATE SKELRAY_SLURM_DIR="${SKELRAY_SLURM_DIR}")
+add_dependencies(farm_test skelray)
