@@ -26,6 +26,7 @@
 #include "tracer/output/atomic_file.h"
 #include "tracer/sequence/farm.h"
 #include "tracer/sequence/frame_pattern.h"
+#include "tracer/sequence/sequence.h"
 
 namespace {
 
@@ -87,28 +88,22 @@ TEST(FarmChunks, TasksAreTheCeilingOfFramesOverFramesPerTask) {
   EXPECT_EQ(tracer::farm_task_count(2147483647, 1), 2147483647);  // no overflow in the sum
 }
 
-TEST(FarmChunks, ChunksCoverTheFramesInOrderWithoutGapsOrOverlaps) {
-  // 12 frames in 5 chunks: boundaries floor(12·k/5) = 0, 2, 4, 7, 9, 12.
-  const int expected[6] = {0, 2, 4, 7, 9, 12};
-  for (int k = 1; k <= 5; ++k) {
-    const tracer::ChunkRange c = tracer::chunk_range(12, 5, k);
-    EXPECT_EQ(c.begin, expected[k - 1]) << k;
-    EXPECT_EQ(c.end, expected[k]) << k;
-  }
-  // Every split the submit makes: contiguous, none empty, none larger than
-  // the frames per task it was made from.
+TEST(FarmChunks, EveryTaskGetsFramesAndNoneMoreThanAsked) {
+  // Task K renders render's --chunk K/N of the frames: together all of
+  // them, in order, none empty, none larger than the frames per task.
   for (int frames = 1; frames <= 60; ++frames) {
+    std::vector<tracer::FrameSpec> all;
+    for (int i = 0; i < frames; ++i) all.push_back({i, 1001 + i});
     for (int per_task = 1; per_task <= frames + 1; ++per_task) {
       const int n = tracer::farm_task_count(frames, per_task);
-      int at = 0;
+      int next = 0;
       for (int k = 1; k <= n; ++k) {
-        const tracer::ChunkRange c = tracer::chunk_range(frames, n, k);
-        ASSERT_EQ(c.begin, at) << frames << " " << per_task << " " << k;
-        ASSERT_GT(c.end, c.begin) << frames << " " << per_task << " " << k;
-        ASSERT_LE(c.end - c.begin, per_task) << frames << " " << per_task << " " << k;
-        at = c.end;
+        const std::vector<tracer::FrameSpec> chunk = tracer::chunk_of(all, k, n);
+        ASSERT_FALSE(chunk.empty()) << frames << " " << per_task << " " << k;
+        ASSERT_LE(int(chunk.size()), per_task) << frames << " " << per_task << " " << k;
+        for (const tracer::FrameSpec& f : chunk) ASSERT_EQ(f.index, next++);
       }
-      ASSERT_EQ(at, frames);
+      ASSERT_EQ(next, frames);
     }
   }
 }
@@ -476,20 +471,34 @@ TEST(FarmOnSlurm, ACancelledTaskLeavesWholeFramesAndAResubmitRendersTheRest) {
   const int width = 320, height = 240, spp = 32;
   render_locally(local, width, height, spp, dir);
   const std::vector<std::string> render = turntable(farm + "/t.####.png", width, height, spp);
-  const RunResult first = run_skelray(submit_args({"--frames-per-task", "6"}, render), dir);
-  ASSERT_EQ(first.exit_code, 0) << first.err;
-  const std::vector<std::string> ids = job_ids(first.out);
-  ASSERT_EQ(ids.size(), 2u) << first.out;
-  // Task 1 (frames 0-5) has written its first frame: cancel it.
+  // Submitted with --wait on a thread; once task 1 (frames 0-5) has
+  // written its first frame, it is cancelled.
+  const std::string name = "cancel-" + std::to_string(::getpid());
+  RunResult first, cancel;
+  std::thread submit([&] {
+    first = run_skelray(submit_args({"--frames-per-task", "6", "--job-name", name, "--wait"}, render), dir);
+  });
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(300);
   while (!fs::exists(frame(farm, 0)) && std::chrono::steady_clock::now() < deadline)
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  std::string task;  // as squeue names it: ARRAY_1
+  for (const std::string& id : lines_of(run_program("squeue", {"-h", "--name=" + name, "-o", "%i"}, dir).out))
+    if (id.size() > 2 && id.compare(id.size() - 2, 2, "_1") == 0) task = id;
+  if (!task.empty()) cancel = run_program("scancel", {task}, dir);
+  submit.join();
   ASSERT_TRUE(fs::exists(frame(farm, 0))) << "task 1 never wrote frame 0";
-  const RunResult cancel = run_program("scancel", {ids[0] + "_1"}, dir);
+  ASSERT_FALSE(task.empty()) << "task 1 is not in squeue";
   ASSERT_EQ(cancel.exit_code, 0) << cancel.err;
+  EXPECT_EQ(first.exit_code, 1) << first.out << first.err;
+  const std::vector<std::string> ids = job_ids(first.out);
+  ASSERT_EQ(ids.size(), 2u) << first.out;
+  EXPECT_NE(first.err.find("task 1/2 of job " + ids[0] + " CANCELLED"), std::string::npos) << first.err;
+  EXPECT_NE(first.err.find("the assembly job " + ids[1] + " CANCELLED"), std::string::npos) << first.err;
+  // --wait ends with the assembly; task 2 may still be rendering.
   const std::vector<std::string> tasks = wait_until_ended(ids[0], dir);
   const std::vector<std::string> assembly = wait_until_ended(ids[1], dir);
-  EXPECT_NE(std::find(tasks.begin(), tasks.end(), "CANCELLED"), tasks.end());
+  EXPECT_EQ(std::count(tasks.begin(), tasks.end(), "CANCELLED"), 1);
+  EXPECT_EQ(std::count(tasks.begin(), tasks.end(), "COMPLETED"), 1);
   ASSERT_EQ(assembly.size(), 1u);
   EXPECT_EQ(assembly[0], "CANCELLED") << "afterok can no longer hold";
 
@@ -508,7 +517,8 @@ TEST(FarmOnSlurm, ACancelledTaskLeavesWholeFramesAndAResubmitRendersTheRest) {
     EXPECT_EQ(e.path().extension() == ".tmp", false) << "left behind: " << e.path();
 
   // Submitting again renders what is missing, and nothing else.
-  const RunResult again = run_skelray(submit_args({"--frames-per-task", "6", "--wait"}, render), dir);
+  const RunResult again =
+      run_skelray(submit_args({"--frames-per-task", "6", "--job-name", name, "--wait"}, render), dir);
   ASSERT_EQ(again.exit_code, 0) << again.out << again.err;
   for (int n = 0; n < 12; ++n) {
     EXPECT_TRUE(read_image(frame(farm, n)).ok) << frame(farm, n);
@@ -517,7 +527,7 @@ TEST(FarmOnSlurm, ACancelledTaskLeavesWholeFramesAndAResubmitRendersTheRest) {
       EXPECT_EQ(inode(frame(farm, n)), kept[n]) << "frame " << n << " was rendered again";
     }
   }
-  EXPECT_TRUE(fs::exists(farm + "/.skelray-farm/t-0002/render.sbatch")) << "each submission has its own folder";
+  EXPECT_TRUE(fs::exists(farm + "/.skelray-farm/" + name + "-0002/render.sbatch")) << "each submission has its own folder";
 }
 
 TEST(FarmOnSlurm, TheAssemblyFailsWhenAFrameIsMissing) {

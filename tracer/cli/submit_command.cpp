@@ -218,9 +218,9 @@ int wait_for(const FarmJob& farm, const std::string& array_id, const std::string
       } else {
         failed_tasks.push_back(t.task);
         const std::string log = farm_task_log(farm, t.task);
-        std::fprintf(stderr, "skelray submit: task %s/%d of job %s %s (exit %s, reason %s); log: %s\n",
-                     t.task.c_str(), farm.tasks, array_id.c_str(), t.state.c_str(), t.exit_code.c_str(),
-                     t.reason.c_str(), log.c_str());
+        const std::string reason = t.reason.empty() || t.reason == "None" ? "" : ", " + t.reason;
+        std::fprintf(stderr, "skelray submit: task %s/%d of job %s %s (exit %s%s); log: %s\n", t.task.c_str(),
+                     farm.tasks, array_id.c_str(), t.state.c_str(), t.exit_code.c_str(), reason.c_str(), log.c_str());
       }
     }
   };
@@ -243,13 +243,13 @@ int wait_for(const FarmJob& farm, const std::string& array_id, const std::string
     return kExitOk;
   }
   std::string message = "the assembly job " + assembly_id + " " + assembly.state + " (exit " + assembly.exit_code +
-                        ", reason " + assembly.reason + ")";
+                        (assembly.reason.empty() || assembly.reason == "None" ? "" : ", " + assembly.reason) + ")";
   if (!failed_tasks.empty()) {
     std::sort(failed_tasks.begin(), failed_tasks.end(),
               [](const std::string& a, const std::string& b) { return std::stoll(a) < std::stoll(b); });
     message += failed_tasks.size() == 1 ? " after task " : " after tasks ";
     for (size_t i = 0; i < failed_tasks.size(); ++i) message += (i ? ", " : "") + failed_tasks[i];
-    message += " of job " + array_id + " failed; submit again to render what is missing";
+    message += " of job " + array_id + " ended without completing; submit again to render what is missing";
     return failure(message);
   }
   message += "; log: " + farm_assembly_log(farm);
@@ -299,8 +299,9 @@ int run_submit(const SubmitOptions& o, const RenderOptions& render) {
   const std::optional<RenderInputs> inputs = load_render_inputs(job, report);
   print_report(report);
   if (!inputs) return kExitBadInput;
-  std::vector<FrameSpec> frames;
-  if (const int code = plan_job_frames(job, *inputs, frames); code != kExitOk) return code;
+  int code = kExitOk;
+  const std::optional<FrameList> frames = list_frames(job, *inputs, code);
+  if (!frames) return code;
 
   FarmJob farm;
   std::error_code ec;
@@ -310,7 +311,7 @@ int run_submit(const SubmitOptions& o, const RenderOptions& render) {
   if (ec) return failure("cannot read the current folder: " + ec.message());
   farm.render_args = o.render_args;
   farm.name = o.job_name.empty() ? default_job_name(job.output) : o.job_name;
-  farm.frames = int(frames.size());
+  farm.frames = int(frames->numbers.size());
   farm.tasks = farm_task_count(farm.frames, o.frames_per_task);
   farm.partition = o.partition;
   farm.time = o.time;
@@ -329,7 +330,7 @@ int run_submit(const SubmitOptions& o, const RenderOptions& render) {
   if (farm.folder.empty()) return failure(error);
 
   const std::string frame_list = std::to_string(farm.frames) + " frame" + (farm.frames == 1 ? "" : "s") + " (" +
-                                 std::to_string(frames.front().number) + " to " + std::to_string(frames.back().number) +
+                                 std::to_string(frames->numbers.front()) + " to " + std::to_string(frames->numbers.back()) +
                                  ")";
   const std::string array_script = farm.folder + "/render.sbatch";
   const std::string assembly_script = farm.folder + "/assemble.sbatch";

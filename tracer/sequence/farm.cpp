@@ -58,10 +58,6 @@ int farm_task_count(int frames, int frames_per_task) {
   return int((int64_t(frames) + frames_per_task - 1) / frames_per_task);
 }
 
-ChunkRange chunk_range(int frames, int n, int k) {
-  return {int(int64_t(k - 1) * frames / n), int(int64_t(k) * frames / n)};
-}
-
 std::string shell_quote(const std::string& word) {
   // '#' starts a comment only at the start of a word.
   const bool safe = !word.empty() && word[0] != '#' && std::all_of(word.begin(), word.end(), [](unsigned char c) {

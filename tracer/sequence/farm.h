@@ -25,17 +25,9 @@ struct FarmJob {
 };
 
 // Array tasks for `frames` frames at most `frames_per_task` each: the
-// ceiling of the quotient (at least 1).
+// ceiling of the quotient (at least 1). Task K renders `chunk_of` K/N
+// (tracer/sequence/sequence.h), never more than `frames_per_task`.
 int farm_task_count(int frames, int frames_per_task);
-
-// The frames chunk `k` of `n` renders out of `frames`, as `render --chunk
-// K/N` takes them: indices [floor((k-1)·frames/n), floor(k·frames/n)) of the
-// selected frames, k from 1.
-struct ChunkRange {
-  int begin = 0;
-  int end = 0;  // one past the last
-};
-ChunkRange chunk_range(int frames, int n, int k);
 
 // `word` quoted for a POSIX shell: as it is where it holds only safe
 // characters, else in single quotes ('\'' for a quote inside).
