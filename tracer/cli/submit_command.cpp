@@ -224,18 +224,22 @@ int wait_for(const FarmJob& farm, const std::string& array_id, const std::string
       }
     }
   };
-  for (;;) {
+  // A busy controller may not answer for a while: give up after a minute of silence.
+  int unanswered = 0;
+  for (;; std::this_thread::sleep_for(std::chrono::seconds(1))) {
     std::vector<SlurmJobRecord> tasks, assembled;
     if (query_job(array_id, tasks, why)) report_tasks(tasks);
-    if (!query_job(assembly_id, assembled, why))
+    if (!query_job(assembly_id, assembled, why)) {
+      if (++unanswered < 60) continue;
       return failure("cannot follow job " + assembly_id + ": " + why);
+    }
+    unanswered = 0;
     if (!assembled.empty() && slurm_state_final(assembled.front().state)) {
       assembly = assembled.front();
       // The tasks that ended since the last look.
       if (query_job(array_id, tasks, why)) report_tasks(tasks);
       break;
     }
-    std::this_thread::sleep_for(std::chrono::seconds(1));
   }
   if (assembly.state == "COMPLETED") {
     std::fprintf(stderr, "skelray submit: job %s completed: every frame of the sequence is whole\n",
