@@ -32,15 +32,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-int bad_input(const std::string& message) {
-  std::fprintf(stderr, "skelray submit: error: %s\n", message.c_str());
-  return kExitBadInput;
-}
+int bad_input(const std::string& message) { return command_error("submit", kExitBadInput, message); }
 
-int failure(const std::string& message) {
-  std::fprintf(stderr, "skelray submit: error: %s\n", message.c_str());
-  return kExitFailure;
-}
+int failure(const std::string& message) { return command_error("submit", kExitFailure, message); }
 
 // The executable `name` in a folder of $PATH, or "".
 std::string find_on_path(const std::string& name) {

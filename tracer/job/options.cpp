@@ -1,11 +1,11 @@
 // Reading and printing the option values the commands and the view share.
 #include <cctype>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <map>
 
 #include <unistd.h>
-#include <cstdio>
 #include <sstream>
 
 #include "skel/text_lexer.h"
@@ -14,6 +14,11 @@
 
 namespace tracer {
 
+
+int command_error(const char* command, int exit_code, const std::string& message) {
+  std::fprintf(stderr, "skelray %s: error: %s\n", command, message.c_str());
+  return exit_code;
+}
 
 std::string check_threads(int threads) {
   if (threads < 0 || threads > kMaxThreads)

@@ -27,6 +27,9 @@ constexpr int kExitFailure = 1;   // a write failed, Embree failed
 constexpr int kExitBadInput = 2;  // input (file or option) cannot be read
 constexpr int kExitInterrupted = 130;  // Ctrl-C (128 + SIGINT), only whole frames written
 
+// Prints "skelray COMMAND: error: MESSAGE" on stderr and returns `exit_code`.
+int command_error(const char* command, int exit_code, const std::string& message);
+
 // "N joints", with ", drawn as bones" where the skeleton draws bones: the
 // summary lines' count of joints.
 std::string joints_summary(const skel::Skeleton& skeleton);

@@ -101,15 +101,9 @@ bool same_file(const std::string& a, const std::string& b) {
 // What stopped the render, for its last line.
 const char* stop_text(int sig) { return sig == SIGINT ? "interrupted" : sig == SIGHUP ? "hung up" : "terminated"; }
 
-int bad_option(const std::string& message) {
-  std::fprintf(stderr, "skelray render: error: %s\n", message.c_str());
-  return kExitBadInput;
-}
+int bad_option(const std::string& message) { return command_error("render", kExitBadInput, message); }
 
-int failure(const std::string& message) {
-  std::fprintf(stderr, "skelray render: error: %s\n", message.c_str());
-  return kExitFailure;
-}
+int failure(const std::string& message) { return command_error("render", kExitFailure, message); }
 
 // A loaded file's hash as the header records it: "fnv1a64:" and 16 hex digits.
 std::string hash_text(uint64_t fnv1a64) {

@@ -23,14 +23,14 @@ void channel_layout(const OIIO::ImageSpec& spec, int& colours, int& alpha) {
   colours = std::min(3, alpha >= 0 ? alpha : spec.nchannels);
 }
 
-}  // namespace
-
-std::string read_frame_header(const std::string& path, FrameHeader& out) {
-  const std::unique_ptr<OIIO::ImageInput> in = open_frame(path);
+// Opens the frame and reads its header into `out`, with its channel
+// layout: "" or why it cannot be used.
+std::string open_with_header(const std::string& path, std::unique_ptr<OIIO::ImageInput>& in, FrameHeader& out,
+                             int& colours, int& alpha) {
+  in = open_frame(path);
   if (!in) return "cannot read " + path + ": " + OIIO::geterror();
   const OIIO::ImageSpec& spec = in->spec();
   if (spec.width < 1 || spec.height < 1 || spec.nchannels < 1) return "cannot read " + path + ": it has no pixels";
-  int colours = 0, alpha = -1;
   channel_layout(spec, colours, alpha);
   out.width = spec.width;
   out.height = spec.height;
@@ -39,27 +39,31 @@ std::string read_frame_header(const std::string& path, FrameHeader& out) {
   return {};
 }
 
+}  // namespace
+
+std::string read_frame_header(const std::string& path, FrameHeader& out) {
+  std::unique_ptr<OIIO::ImageInput> in;
+  int colours = 0, alpha = -1;
+  return open_with_header(path, in, out, colours, alpha);
+}
+
 uint64_t frame_rgba_bytes(int width, int height) {
   return uint64_t(std::max(width, 1)) * uint64_t(std::max(height, 1)) * 2 * 4 * sizeof(float);
 }
 
 std::string read_frame_rgba(const std::string& path, FrameRgba& out) {
-  const std::unique_ptr<OIIO::ImageInput> in = open_frame(path);
-  if (!in) return "cannot read " + path + ": " + OIIO::geterror();
-  const OIIO::ImageSpec& spec = in->spec();
-  if (spec.width < 1 || spec.height < 1 || spec.nchannels < 1) return "cannot read " + path + ": it has no pixels";
+  std::unique_ptr<OIIO::ImageInput> in;
   int colours = 0, alpha = -1;
-  channel_layout(spec, colours, alpha);
+  FrameHeader header;
+  if (std::string why = open_with_header(path, in, header, colours, alpha); !why.empty()) return why;
+  const OIIO::ImageSpec& spec = in->spec();
   // The colour channels and alpha, as float; AOVs stay on disk.
   const int read = alpha >= 0 ? alpha + 1 : colours;
   const size_t n = size_t(spec.width) * size_t(spec.height);
   std::vector<float> pixels(n * size_t(read));
   if (!in->read_image(0, 0, 0, read, OIIO::TypeDesc::FLOAT, pixels.data()))
     return "cannot read " + path + ": " + in->geterror();
-  out.header.width = spec.width;
-  out.header.height = spec.height;
-  out.header.has_alpha = alpha >= 0;
-  out.header.linear = image_kind_for(path) == ImageKind::kLinear;
+  out.header = header;
   // A grey frame shows grey: its one channel in all three.
   const int order[3] = {0, colours > 1 ? 1 : 0, colours > 2 ? 2 : 0};
   out.rgba.assign(n * 4, 1.0f);

@@ -475,6 +475,20 @@ std::string encode_gif(const MovieJob& job, MovieEncoder& encoder) {
                                   "/" + std::to_string(job.rate.num) + ":pixel_aspect=1/1";
   std::vector<uint8_t> rgba;
   std::string why;
+  // Every frame through the graph from `source` to `sink`, then its end;
+  // `take` gets what comes out. Both passes read the frames again, so only
+  // one is in memory.
+  auto filter_every_frame = [&](AVFilterContext* source, AVFilterContext* sink, auto&& take) -> std::string {
+    int64_t pts = 0;
+    for (const std::string& path : job.frames) {
+      if (job.cancelled()) return kInterrupted;
+      FramePtr frame;
+      if (std::string err = bgra_frame(job, path, rgba, frame); !err.empty()) return err;
+      frame->pts = pts++;
+      if (std::string err = filter_frame(source, sink, frame.get(), take); !err.empty()) return err;
+    }
+    return filter_frame(source, sink, nullptr, take);
+  };
   FramePtr palette;
   {
     std::unique_ptr<AVFilterGraph, FreeGraph> graph(avfilter_graph_alloc());
@@ -493,15 +507,7 @@ std::string encode_gif(const MovieJob& job, MovieEncoder& encoder) {
       palette = std::move(f);
       return std::string();
     };
-    int64_t pts = 0;
-    for (const std::string& path : job.frames) {
-      if (job.cancelled()) return kInterrupted;
-      FramePtr frame;
-      if (!(why = bgra_frame(job, path, rgba, frame)).empty()) return why;
-      frame->pts = pts++;
-      if (!(why = filter_frame(source, sink, frame.get(), keep)).empty()) return why;
-    }
-    if (!(why = filter_frame(source, sink, nullptr, keep)).empty()) return why;
+    if (!(why = filter_every_frame(source, sink, keep)).empty()) return why;
     if (!palette) return "libavfilter's palettegen gave no palette";
   }
 
@@ -533,15 +539,7 @@ std::string encode_gif(const MovieJob& job, MovieEncoder& encoder) {
   if (const int err = av_buffersrc_add_frame_flags(colours, nullptr, 0); err < 0)
     return "cannot filter the palette: " + av_error(err);
   auto encode = [&encoder](FramePtr& f) { return encoder.add(f.get()); };
-  int64_t pts = 0;
-  for (const std::string& path : job.frames) {
-    if (job.cancelled()) return kInterrupted;
-    FramePtr frame;
-    if (!(why = bgra_frame(job, path, rgba, frame)).empty()) return why;
-    frame->pts = pts++;
-    if (!(why = filter_frame(source, sink, frame.get(), encode)).empty()) return why;
-  }
-  if (!(why = filter_frame(source, sink, nullptr, encode)).empty()) return why;
+  if (!(why = filter_every_frame(source, sink, encode)).empty()) return why;
   return encoder.finish();
 }
 
