@@ -35,10 +35,15 @@ median3() { printf '%s\n' "$@" | sort -g | sed -n 2p; }
 
 echo "== machine: $(nproc) cores; $bin"
 echo "== 1. wasp walk, 1280x720, 16 spp, every layer, $frames frames"
+# On all cores, and with one core left to the writer (--threads N-1): where
+# render and write both fill every core, overlapping them cannot help.
+threads_list=(0)
+(($(nproc) > 1)) && threads_list+=($(($(nproc) - 1)))
+for threads in "${threads_list[@]}"; do
 for mode in pipeline no-pipeline; do
-  extra=()
-  [ "$mode" = no-pipeline ] && extra=(--no-pipeline)
-  out="$work/$mode"
+  extra=(--threads "$threads")
+  [ "$mode" = no-pipeline ] && extra+=(--no-pipeline)
+  out="$work/$mode-$threads"
   line=$("$bin" render "$data/wasp.skel" --anim "$data/wasp_walk.anim" --skin "$data/wasp.skin" \
     -o "$out/w.####.exr" --width 1280 --height 720 --spp 16 --aov all --frames "0-$((frames - 1))" \
     "${extra[@]}" 2>&1 | tail -1)
@@ -46,8 +51,9 @@ for mode in pipeline no-pipeline; do
   render=$(sed -E 's/.*render ([0-9.]+) s, write.*/\1/' <<< "$line")
   write=$(sed -E 's/.*write ([0-9.]+) s.*/\1/' <<< "$line")
   per=$(calc "$total / $frames")
-  printf '%-12s %.3f s per frame (render alone %.3f s, write %.3f s): %.2fx the render\n' \
-    "$mode" "$per" "$render" "$write" "$(calc "$per / $render")"
+  printf '%-12s --threads %d: %.3f s per frame (render alone %.3f s, write %.3f s): %.2fx the render\n' \
+    "$mode" "$threads" "$per" "$render" "$write" "$(calc "$per / $render")"
+done
 done
 
 echo "== 2. start-up"

@@ -19,7 +19,6 @@
 #include "tracer/output/contact_sheet.h"
 #include "tracer/output/cryptomatte.h"
 #include "tracer/output/exr_camera.h"
-#include "tracer/output/media.h"
 #include "tracer/output/movie.h"
 #include "tracer/sequence/follow_camera.h"
 #include "tracer/sequence/frame_pattern.h"
@@ -755,9 +754,6 @@ int run_render_job(const RenderJob& job, const RenderInputs& in, StopRequest& st
   if (!planned) return exit;
   const FramePlan& plan = *planned;
   const bool sequence = plan.sequence;
-  // Every run from here on reads or writes image files: the codecs load
-  // beside the scene build and the first frame's render.
-  preload_media();
   JsonProgress events(job.json_progress);
   events.start(plan.frames.size(), plan.selected, job.chunk, job.chunks);
   int rendered = 0, skipped = 0, elsewhere = 0;

@@ -1,11 +1,9 @@
-// Loading the media module (dlopen, once, perhaps ahead on a thread) and the program's forwarding definitions of its functions.
+// Loading the media module (dlopen, once, on first use) and the program's forwarding definitions of its functions.
 #include "tracer/output/media.h"
 
 #include <dlfcn.h>
 
 #include <filesystem>
-#include <future>
-#include <mutex>
 
 namespace tracer {
 namespace {
@@ -58,20 +56,10 @@ Loaded load_module() {
   return loaded;
 }
 
-std::once_flag started;
-std::shared_future<Loaded> loading;
-
-void start(std::launch how) {
-  std::call_once(started, [how] { loading = std::async(how, load_module).share(); });
-}
-
 }  // namespace
 
-void preload_media() { start(std::launch::async); }
-
 const MediaCodecs* media_codecs(std::string& error) {
-  start(std::launch::deferred);
-  const Loaded& loaded = loading.get();
+  static const Loaded loaded = load_module();  // once, whichever thread asks first
   if (!loaded.codecs) error = loaded.error;
   return loaded.codecs;
 }

@@ -54,12 +54,13 @@ constexpr unsigned kMediaAbi =
 // then where the build put it.
 constexpr const char* kMediaModuleName = "libskelray_media.so";
 
-// Starts loading the module on a thread of its own, so a render's scene and
-// first frame proceed while it loads; the first call that needs it waits.
-void preload_media();
-
-// The module's functions, loading it on first use; null, with `error`
-// naming the module and why, if it cannot be loaded.
+// The module's functions, loading it on first use (thread-safe: one load);
+// null, with `error` naming the module and why, if it cannot be loaded.
+// Not loaded ahead on a thread: dlopen holds the loader's lock while it
+// maps the 250 libraries, and the render's own start (TBB, Embree) waits
+// on that lock, so a head start delayed the first tile from 0.06 s to
+// 0.4 s. A sequence's first write runs beside its second frame's render
+// anyway (the write pipeline), so the load overlaps the render there.
 const MediaCodecs* media_codecs(std::string& error);
 
 }  // namespace tracer
