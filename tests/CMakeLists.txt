@@ -51,6 +51,8 @@ add_dependencies(skin_render_test skelray)
 skelray_test(adaptive_test tracer/adaptive_test.cpp)
 skelray_test(bounces_test tracer/bounces_test.cpp)
 skelray_test(sky_sampling_test tracer/sky_sampling_test.cpp)
+# The denoiser against hand-made images (issue 18).
+skelray_test(denoise_test tracer/denoise_test.cpp)
 add_dependencies(bounces_test skelray)
 add_dependencies(adaptive_test skelray)
 skelray_test(malformed_input_test tracer/malformed_input_test.cpp)

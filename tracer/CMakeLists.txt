@@ -6,6 +6,7 @@ add_library(tracer STATIC
   kernel/memory_size.cpp
   kernel/sampler.cpp
   kernel/render.cpp
+  kernel/denoise.cpp
   kernel/texture.cpp
   output/atomic_file.cpp
   output/image_output.cpp

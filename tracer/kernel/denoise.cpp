@@ -1,0 +1,377 @@
+// The edge-avoiding à-trous denoiser (Dammertz et al. 2010) with SVGF's variance-guided weights (Schied et al. 2017).
+#include "tracer/kernel/denoise.h"
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+
+#if defined(__SSE__) || defined(__x86_64__)
+#include <xmmintrin.h>
+#endif
+
+#include <tbb/blocked_range.h>
+
+#include "scene/parallel.h"
+#include "tracer/kernel/target_clones.h"
+
+namespace tracer {
+namespace {
+
+// The B3-spline's taps; the 5×5 kernel is their outer product.
+constexpr float kB3[5] = {1.0f / 16, 1.0f / 4, 3.0f / 8, 1.0f / 4, 1.0f / 16};
+constexpr float kLumR = 0.2126f, kLumG = 0.7152f, kLumB = 0.0722f;
+// The key of a pixel that covers nothing: equal to no joint ID.
+constexpr float kEmptyKey = -std::numeric_limits<float>::infinity();
+constexpr int kMaxLevels = 16;
+constexpr int kMaxNormalPower = 1 << 16;
+
+// Flush-to-zero and denormals-are-zero while a chunk of rows runs, on
+// whichever thread (as the render's tiles do), so that tiny weights
+// (a normal power of a wide angle) round alike everywhere.
+struct FlushDenormals {
+#if defined(__SSE__) || defined(__x86_64__)
+  FlushDenormals() : saved(_mm_getcsr()) { _mm_setcsr(saved | kFlushToZero | kDenormalsAreZero); }
+  ~FlushDenormals() { _mm_setcsr(saved); }
+  static constexpr unsigned kFlushToZero = 0x8000, kDenormalsAreZero = 0x0040;
+  unsigned saved;
+#endif
+};
+
+// exp(-e) for e >= 0 (NaN and beyond 80 as 80: a weight of about 1e-35),
+// by 2^-e·log2(e) split into a power of two and a degree-6 Taylor
+// polynomial on [-1/2, 1/2] (relative error below 2e-7). Only adds,
+// multiplies and conversions, so the lane loops vectorise and every clone
+// gives the same bits.
+inline float exp_neg(float e) {
+  e = e < 80.0f ? e : 80.0f;
+  const float t = -e * 1.44269504f;
+  const int i = int(t - 0.5f);  // toward zero: t rounded, ties up
+  const float f = (t - float(i)) * 0.693147181f;  // in [-ln2/2, ln2/2]
+  float p = 1.0f / 720;
+  p = p * f + 1.0f / 120;
+  p = p * f + 1.0f / 24;
+  p = p * f + 1.0f / 6;
+  p = p * f + 0.5f;
+  p = p * f + 1.0f;
+  p = p * f + 1.0f;
+  return p * std::bit_cast<float>(uint32_t(i + 127) << 23);
+}
+
+// One level's image: colour divided by its albedo (the irradiance) and the
+// variance of its luminance, one plane each, so the lane loops read
+// consecutive floats.
+struct Planes {
+  std::vector<float> r, g, b, var;
+  void resize(size_t n) {
+    r.resize(n);
+    g.resize(n);
+    b.resize(n);
+    var.resize(n);
+  }
+};
+
+// The guides as planes, made once: the key (joint ID, or 0, or kEmptyKey),
+// the normal (and `lone` = 1 where it is 0, so two such pixels match), the
+// depth with its slope per pixel and its epsilon, and what the colour was
+// divided by.
+struct Guides {
+  bool normals = false, depth = false;
+  std::vector<float> key;
+  std::vector<float> nx, ny, nz, lone;
+  std::vector<float> z, zdx, zdy, zeps;
+  std::vector<float> ar, ag, ab;
+};
+
+// The slope of one row's (or column's) depth at i: the one-sided difference
+// of smaller size, so a pixel at an occluding edge takes the slope of its
+// own surface.
+inline float one_sided_slope(const float* z, ptrdiff_t stride, int i, int n) {
+  const bool has_prev = i > 0, has_next = i + 1 < n;
+  if (!has_prev && !has_next) return 0.0f;
+  const float prev = has_prev ? z[0] - z[-stride] : std::numeric_limits<float>::infinity();
+  const float next = has_next ? z[stride] - z[0] : std::numeric_limits<float>::infinity();
+  return std::abs(prev) <= std::abs(next) ? prev : next;
+}
+
+Guides make_guides(const DenoiseInput& in, const DenoiseParams& params, Planes& level0) {
+  const int w = in.width, h = in.height;
+  const size_t n = size_t(w) * size_t(h);
+  Guides g;
+  g.normals = !in.normal.empty();
+  g.depth = !in.depth.empty();
+  g.key.resize(n);
+  g.ar.resize(n);
+  g.ag.resize(n);
+  g.ab.resize(n);
+  if (g.normals) {
+    g.nx.resize(n);
+    g.ny.resize(n);
+    g.nz.resize(n);
+    g.lone.resize(n);
+  }
+  if (g.depth) {
+    g.z.assign(in.depth.begin(), in.depth.end());
+    g.zdx.resize(n);
+    g.zdy.resize(n);
+    g.zeps.resize(n);
+  }
+  level0.resize(n);
+  const bool ids = params.match_joint && !in.joint_id.empty();
+  const bool albedo = !in.albedo.empty();
+  scene::parallel_for(tbb::blocked_range<int>(0, h), [&](const tbb::blocked_range<int>& rows) {
+    for (int y = rows.begin(); y != rows.end(); ++y) {
+      for (int x = 0; x < w; ++x) {
+        const size_t i = size_t(y) * size_t(w) + size_t(x);
+        const glm::vec4 c = in.rgba[i];
+        g.key[i] = !(c.a > 0.0f) ? kEmptyKey : ids ? in.joint_id[i] : 0.0f;
+        const glm::vec3 a = albedo ? in.albedo[i] : glm::vec3(c.a);
+        g.ar[i] = std::max(a.r, kAlbedoFloor);
+        g.ag[i] = std::max(a.g, kAlbedoFloor);
+        g.ab[i] = std::max(a.b, kAlbedoFloor);
+        level0.r[i] = c.r / g.ar[i];
+        level0.g[i] = c.g / g.ag[i];
+        level0.b[i] = c.b / g.ab[i];
+        // The variance of the irradiance's luminance, taking the albedo as
+        // the grey of its luminance (the first-order error of a ratio).
+        const float la = kLumR * g.ar[i] + kLumG * g.ag[i] + kLumB * g.ab[i];
+        // Empty pixels never lend colour, nor variance to the 3×3 blur.
+        level0.var[i] = g.key[i] == kEmptyKey ? 0.0f : std::max(in.variance[i], 0.0f) / (la * la);
+        if (g.normals) {
+          const glm::vec3 nv = in.normal[i];
+          const bool none = nv.x == 0.0f && nv.y == 0.0f && nv.z == 0.0f;
+          g.nx[i] = nv.x;
+          g.ny[i] = nv.y;
+          g.nz[i] = nv.z;
+          g.lone[i] = none ? 1.0f : 0.0f;
+        }
+        if (g.depth) {
+          const float* zp = in.depth.data() + i;
+          g.zdx[i] = one_sided_slope(zp, 1, x, w);
+          g.zdy[i] = one_sided_slope(zp, w, y, h);
+          g.zeps[i] = std::max(params.depth_epsilon * std::abs(zp[0]), 1e-20f);
+        }
+      }
+    }
+  });
+  return g;
+}
+
+// Row scratch of one chunk of rows: the sums and what the normal weight is
+// built in. Made once per chunk, never per pixel.
+struct RowScratch {
+  std::vector<float> sw, sr, sg, sb, sv, inv_sigma, base, power;
+  explicit RowScratch(int w)
+      : sw(w), sr(w), sg(w), sb(w), sv(w), inv_sigma(w), base(w), power(w) {}
+};
+
+struct LevelArgs {
+  const Guides* g;
+  const Planes* src;
+  Planes* dst;
+  int width, height, step;
+  float colour_sigma, depth_sigma;
+  int normal_power;
+};
+
+// One row of one tap: neighbours q = p + (dx, dy) for p in [x0, x1) of row
+// y, weighed by h and the guides, added to the row's sums.
+SKELRAY_TARGET_CLONES("arch=x86-64-v4", "avx2", "default")
+void add_tap(const LevelArgs& a, RowScratch& s, int y, int dx, int dy, float h, int x0, int x1) {
+  const size_t p0 = size_t(y) * size_t(a.width);
+  const ptrdiff_t off = ptrdiff_t(dy) * a.width + dx;
+  const Guides& g = *a.g;
+  const Planes& src = *a.src;
+  const float* __restrict kp = g.key.data() + p0;
+  const float* __restrict kq = kp + off;
+  const float* __restrict rp = src.r.data() + p0;
+  const float* __restrict gp = src.g.data() + p0;
+  const float* __restrict bp = src.b.data() + p0;
+  const float* __restrict vq = src.var.data() + p0 + off;
+  const float* __restrict inv = s.inv_sigma.data();
+  float* __restrict power = s.power.data();
+  float* __restrict sw = s.sw.data();
+  float* __restrict sr = s.sr.data();
+  float* __restrict sg = s.sg.data();
+  float* __restrict sb = s.sb.data();
+  float* __restrict sv = s.sv.data();
+
+  if (g.normals) {
+    // max(0, n_p · n_q)^normal_power by squaring, a pass over the row per bit.
+    const float *nxp = g.nx.data() + p0, *nyp = g.ny.data() + p0, *nzp = g.nz.data() + p0;
+    const float* lp = g.lone.data() + p0;
+    float* __restrict base = s.base.data();
+    for (int x = x0; x < x1; ++x) {
+      const float d = nxp[x] * nxp[x + off] + nyp[x] * nyp[x + off] + nzp[x] * nzp[x + off] + lp[x] * lp[x + off];
+      base[x] = d > 0.0f ? (d < 1.0f ? d : 1.0f) : 0.0f;
+      power[x] = 1.0f;
+    }
+    for (int e = a.normal_power; e > 0; e >>= 1) {
+      if (e & 1)
+        for (int x = x0; x < x1; ++x) power[x] *= base[x];
+      if (e > 1)
+        for (int x = x0; x < x1; ++x) base[x] *= base[x];
+    }
+  } else {
+    for (int x = x0; x < x1; ++x) power[x] = 1.0f;
+  }
+
+  const float* __restrict zp = g.depth ? g.z.data() + p0 : nullptr;
+  const float* __restrict zdx = g.depth ? g.zdx.data() + p0 : nullptr;
+  const float* __restrict zdy = g.depth ? g.zdy.data() + p0 : nullptr;
+  const float* __restrict zeps = g.depth ? g.zeps.data() + p0 : nullptr;
+  const float fdx = float(dx), fdy = float(dy), depth_sigma = a.depth_sigma;
+  for (int x = x0; x < x1; ++x) {
+    const float qr = rp[x + off], qg = gp[x + off], qb = bp[x + off];
+    const float d = kLumR * std::abs(qr - rp[x]) + kLumG * std::abs(qg - gp[x]) + kLumB * std::abs(qb - bp[x]);
+    float e = d * inv[x];
+    if (zp) {
+      const float slope = std::abs(zdx[x] * fdx + zdy[x] * fdy);
+      e += std::abs(zp[x + off] - zp[x]) / (depth_sigma * slope + zeps[x]);
+    }
+    const float same = kq[x] == kp[x] ? 1.0f : 0.0f;
+    const float wt = h * same * power[x] * exp_neg(e);
+    sw[x] += wt;
+    sr[x] += wt * qr;
+    sg[x] += wt * qg;
+    sb[x] += wt * qb;
+    sv[x] += wt * wt * vq[x];
+  }
+}
+
+// One level over rows [y0, y1): every pixel the weighted mean of its 25
+// taps at spacing `step` in `src`, its variance the mean's (sum of squared
+// weights times variances over the squared sum of weights).
+void filter_rows(const LevelArgs& a, int y0, int y1) {
+  const FlushDenormals flush;
+  const int w = a.width, hgt = a.height;
+  const Planes& src = *a.src;
+  Planes& dst = *a.dst;
+  RowScratch s(w);
+  for (int y = y0; y < y1; ++y) {
+    const size_t p0 = size_t(y) * size_t(w);
+    // The colour weight's scale from the variance blurred 3×3 (1 2 1 by
+    // 1 2 1, edges repeated): one pixel's estimate is itself noisy.
+    const float* vu = src.var.data() + size_t(std::max(y - 1, 0)) * size_t(w);
+    const float* vc = src.var.data() + p0;
+    const float* vd = src.var.data() + size_t(std::min(y + 1, hgt - 1)) * size_t(w);
+    for (int x = 0; x < w; ++x) {
+      const int xl = std::max(x - 1, 0), xr = std::min(x + 1, w - 1);
+      const float col_l = vu[xl] + 2.0f * vc[xl] + vd[xl];
+      const float col_c = vu[x] + 2.0f * vc[x] + vd[x];
+      const float col_r = vu[xr] + 2.0f * vc[xr] + vd[xr];
+      const float v = (col_l + 2.0f * col_c + col_r) * (1.0f / 16);
+      s.inv_sigma[x] = 1.0f / (a.colour_sigma * std::sqrt(std::max(v, 0.0f)) + kColourEpsilon);
+    }
+    // The centre tap weighs kB3[2]² by every guide.
+    const float hc = kB3[2] * kB3[2];
+    for (int x = 0; x < w; ++x) {
+      s.sw[x] = hc;
+      s.sr[x] = hc * src.r[p0 + x];
+      s.sg[x] = hc * src.g[p0 + x];
+      s.sb[x] = hc * src.b[p0 + x];
+      s.sv[x] = hc * hc * src.var[p0 + x];
+    }
+    for (int ky = 0; ky < 5; ++ky) {
+      const int dy = (ky - 2) * a.step;
+      if (y + dy < 0 || y + dy >= hgt) continue;
+      for (int kx = 0; kx < 5; ++kx) {
+        if (ky == 2 && kx == 2) continue;
+        const int dx = (kx - 2) * a.step;
+        const int x0 = std::max(0, -dx), x1 = std::min(w, w - dx);
+        if (x0 < x1) add_tap(a, s, y, dx, dy, kB3[ky] * kB3[kx], x0, x1);
+      }
+    }
+    for (int x = 0; x < w; ++x) {
+      const size_t i = p0 + size_t(x);
+      if (a.g->key[i] == kEmptyKey) {  // nothing covered: kept as it is
+        dst.r[i] = src.r[i];
+        dst.g[i] = src.g[i];
+        dst.b[i] = src.b[i];
+        dst.var[i] = src.var[i];
+        continue;
+      }
+      const float inv_w = 1.0f / s.sw[x];
+      dst.r[i] = s.sr[x] * inv_w;
+      dst.g[i] = s.sg[x] * inv_w;
+      dst.b[i] = s.sb[x] * inv_w;
+      dst.var[i] = s.sv[x] * inv_w * inv_w;
+    }
+  }
+}
+
+// The first fault of a span's size, or "".
+template <typename T>
+std::string size_fault(const char* name, std::span<const T> s, size_t n, bool optional) {
+  if (s.size() == n || (optional && s.empty())) return "";
+  return std::string("denoise: ") + name + " holds " + std::to_string(s.size()) + " pixels, expected " +
+         std::to_string(n) + (optional ? " (or none)" : "");
+}
+
+}  // namespace
+
+std::string denoise_error(const DenoiseInput& in, const DenoiseParams& params) {
+  if (in.width <= 0 || in.height <= 0)
+    return "denoise: expected a positive width and height, found " + std::to_string(in.width) + "x" +
+           std::to_string(in.height);
+  const size_t n = size_t(in.width) * size_t(in.height);
+  for (const std::string& fault :
+       {size_fault("rgba", in.rgba, n, false), size_fault("variance", in.variance, n, false),
+        size_fault("albedo", in.albedo, n, true), size_fault("normal", in.normal, n, true),
+        size_fault("depth", in.depth, n, true), size_fault("joint_id", in.joint_id, n, true)})
+    if (!fault.empty()) return fault;
+  if (params.levels < 0 || params.levels > kMaxLevels)
+    return "denoise: expected levels in 0.." + std::to_string(kMaxLevels) + ", found " +
+           std::to_string(params.levels);
+  if (!(params.colour_sigma > 0.0f) || !std::isfinite(params.colour_sigma))
+    return "denoise: expected a positive colour_sigma";
+  if (params.normal_power < 0 || params.normal_power > kMaxNormalPower)
+    return "denoise: expected normal_power in 0.." + std::to_string(kMaxNormalPower) + ", found " +
+           std::to_string(params.normal_power);
+  if (!(params.depth_sigma >= 0.0f) || !std::isfinite(params.depth_sigma))
+    return "denoise: expected a depth_sigma of 0 or more";
+  if (!(params.depth_epsilon > 0.0f) || !std::isfinite(params.depth_epsilon))
+    return "denoise: expected a positive depth_epsilon";
+  return "";
+}
+
+bool denoise(const DenoiseInput& in, const DenoiseParams& params, std::vector<glm::vec4>& out, std::string& error) {
+  error = denoise_error(in, params);
+  if (!error.empty()) return false;
+  const int w = in.width, h = in.height;
+  const size_t n = size_t(w) * size_t(h);
+  Planes ping, pong;
+  const Guides g = make_guides(in, params, ping);
+  pong.resize(n);
+  for (int level = 0; level < params.levels; ++level) {
+    const LevelArgs args{&g, &ping, &pong, w, h, 1 << level, params.colour_sigma, params.depth_sigma,
+                         params.normal_power};
+    scene::parallel_for(tbb::blocked_range<int>(0, h),
+                        [&](const tbb::blocked_range<int>& rows) { filter_rows(args, rows.begin(), rows.end()); });
+    std::swap(ping, pong);
+  }
+  out.resize(n);
+  scene::parallel_for(tbb::blocked_range<size_t>(0, n), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t i = r.begin(); i != r.end(); ++i) {
+      const glm::vec4 c = in.rgba[i];
+      out[i] = g.key[i] == kEmptyKey ? c : glm::vec4(ping.r[i] * g.ar[i], ping.g[i] * g.ag[i], ping.b[i] * g.ab[i], c.a);
+    }
+  });
+  return true;
+}
+
+float variance_of_mean(double sum, double sum_sq, double n) {
+  if (!(n > 1.0)) return 0.0f;  // one sample (or none) has no spread
+  const double mean = sum / n;
+  const double v = (sum_sq / n - mean * mean) / std::max(n - 1.0, 1.0);
+  return v > 0.0 ? float(v) : 0.0f;
+}
+
+void variance_of_mean(std::span<const float> sum, std::span<const float> sum_sq, std::span<const float> n,
+                      std::span<float> out) {
+  const size_t count = std::min({sum.size(), sum_sq.size(), n.size(), out.size()});
+  for (size_t i = 0; i < count; ++i) out[i] = variance_of_mean(sum[i], sum_sq[i], n[i]);
+}
+
+}  // namespace tracer

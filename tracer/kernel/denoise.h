@@ -1,0 +1,91 @@
+// The denoiser: an edge-avoiding à-trous wavelet filter of a film's noisy colour, guided by its noise-free layers.
+#pragma once
+
+#include <cstddef>
+#include <span>
+#include <string>
+#include <vector>
+
+#include <glm/vec3.hpp>
+#include <glm/vec4.hpp>
+
+namespace tracer {
+
+// What the filter reads, pixels row by row from the top-left (as in Film).
+// `rgba` and `variance` are required; every guide may be left empty, which
+// turns its weight off. Spans only: nothing is copied or kept.
+struct DenoiseInput {
+  int width = 0;
+  int height = 0;
+  // Linear, premultiplied RGBA: the mean of each pixel's samples.
+  std::span<const glm::vec4> rgba = {};
+  // The variance of that mean's luminance (Rec. 709 weights), per pixel:
+  // the samples' variance over their count (variance_of_mean below).
+  std::span<const float> variance = {};
+  // Guides, noise-free or nearly (Film's layers). `albedo` is premultiplied
+  // like the colour (a filtered mean); colour is filtered divided by it and
+  // multiplied back after, so texture and joint colours are not blurred.
+  // Without it, colour is divided by alpha instead.
+  std::span<const glm::vec3> albedo = {};
+  std::span<const glm::vec3> normal = {};  // unit, or 0 where the centre ray missed
+  std::span<const float> depth = {};       // planar depth (kDepthBackground on a miss)
+  std::span<const float> joint_id = {};    // joint index, kIdGround or kIdBackground
+};
+
+// How strongly each guide stops the filter (the names of SVGF, Schied et
+// al. 2017), with the defaults of that paper where it has one.
+struct DenoiseParams {
+  // À-trous levels; level i spaces its 5×5 B3-spline taps 2^i pixels apart,
+  // so 5 levels reach 2 * (1+2+4+8+16) = 62 pixels across.
+  int levels = 5;
+  // Colour: a neighbour whose colour differs by d is weighed by
+  // exp(-d / (colour_sigma * sqrt(variance) + kColourEpsilon)), the
+  // variance blurred 3×3 first; larger lets more noise through as signal.
+  // d is the luminance of the per-channel absolute difference (SVGF: of
+  // the difference of luminances), so two colours of one luminance differ.
+  float colour_sigma = 4.0f;
+  // Normal: max(0, n_p · n_q)^normal_power (an integer: a few multiplications).
+  int normal_power = 128;
+  // Depth: exp(-|z_p - z_q| / (depth_sigma * |∇z_p · (q - p)| + depth_epsilon * z_p)),
+  // with ∇z_p the depth's slope in pixels, so a slanted surface is one surface.
+  float depth_sigma = 1.0f;
+  float depth_epsilon = 1e-3f;
+  // Joint: neighbours of another joint (or the ground, or a miss) get weight 0.
+  bool match_joint = true;
+};
+
+// Added to the colour weight's scale so that a pixel of zero variance
+// (a clean image) takes nothing from any neighbour of a different colour.
+constexpr float kColourEpsilon = 1e-10f;
+// Albedo below this (per channel) is taken as this when dividing and
+// multiplying back, so dark or empty pixels are not amplified.
+constexpr float kAlbedoFloor = 1e-3f;
+
+// An empty string when `in` and `params` can be filtered; else what is
+// wrong, in one line (a span whose size is not width * height, where an
+// optional guide may also be empty; a parameter out of range).
+std::string denoise_error(const DenoiseInput& in, const DenoiseParams& params);
+
+// Filters `in` into `out` (resized to width * height): premultiplied RGBA,
+// alpha passed through, pixels of alpha 0 (nothing covered: the sky or a
+// transparent background) copied as they are and never mixed into others.
+// Each level's every pixel is a weighted mean of the previous level's over
+// its taps, in a fixed order, so the result is the same bits on any number
+// of threads (rows in parallel with TBB; call inside a task_arena to limit
+// them). Returns false, with `error` set and `out` untouched, where
+// denoise_error finds fault.
+bool denoise(const DenoiseInput& in, const DenoiseParams& params, std::vector<glm::vec4>& out, std::string& error);
+
+// The variance of a pixel's mean from the sums of its samples' luminance:
+// with mean = sum / n, the samples' unbiased variance is
+// n / (n - 1) * (sum_sq / n - mean²), and that of their mean is it over n:
+// (sum_sq / n - mean²) / (n - 1). Computed in double (the two terms nearly
+// cancel on smooth pixels), clamped at 0, and 0 where n <= 1 (one sample
+// says nothing of its spread: the filter then keeps the pixel as it is).
+float variance_of_mean(double sum, double sum_sq, double n);
+
+// The same for every pixel; the three spans must have out's size.
+void variance_of_mean(std::span<const float> sum, std::span<const float> sum_sq, std::span<const float> n,
+                      std::span<float> out);
+
+}  // namespace tracer
