@@ -127,61 +127,89 @@ TEST(VarianceOfMean, FillsEveryPixel) {
 
 // --- edges ---
 
-// A step from 0.2 (x < 32) to 0.8 under noise of 0.05 per pixel (a mean of
-// 16 samples of spread 0.2), the guides showing the step through `split`.
-TestImage noisy_step(const std::function<void(TestImage&, int x, int y, bool left)>& split) {
-  TestImage im(64, 48);
+// A step from 0.2 (x < 48) to 0.8 under noise of 0.3 per pixel (a mean of
+// 16 samples of spread 1.2): the step is two of the noise's standard
+// deviations, so colour alone cannot find it. `split` makes the guides
+// show it (or not).
+TestImage noisy_step(const std::function<void(TestImage&, int x, int y, bool left)>& split, float spread = 1.2f) {
+  TestImage im(96, 48);
   for (int y = 0; y < im.height; ++y)
     for (int x = 0; x < im.width; ++x) {
-      const bool left = x < 32;
-      sample_pixel(im, im.at(x, y), left ? 0.2f : 0.8f, 0.2f, 16, 11);
+      const bool left = x < 48;
+      sample_pixel(im, im.at(x, y), left ? 0.2f : 0.8f, spread, 16, 11);
       split(im, x, y, left);
     }
   return im;
 }
 
-// After filtering: pixels two or more from the edge within 0.03 of their
-// side's value (the raw noise's spread is 0.05, its extremes about 0.2),
-// and no pixel on one side past the midpoint 0.5.
-void expect_step_kept(const TestImage& im, const std::vector<glm::vec4>& out) {
-  float left_max = 0, right_min = 1, far_error = 0, raw_far_error = 0;
-  for (int y = 0; y < im.height; ++y)
-    for (int x = 0; x < im.width; ++x) {
-      const bool left = x < 32;
-      const float v = out[im.at(x, y)].r, truth = left ? 0.2f : 0.8f;
-      if (left) left_max = std::max(left_max, v);
-      else right_min = std::min(right_min, v);
-      if (x <= 29 || x >= 34) {
-        far_error = std::max(far_error, std::abs(v - truth));
-        raw_far_error = std::max(raw_far_error, std::abs(im.rgba[im.at(x, y)].r - truth));
+// How a filtered step came out: the largest pixel left of the edge and the
+// smallest right of it; over the pixels two or more from the edge, the
+// largest error of a pixel and of a column's mean (a blur across the edge
+// shifts the columns beside it), and the raw image's largest error there.
+struct StepResult {
+  float left_max = -1e9f, right_min = 1e9f;
+  float pixel_error = 0, column_error = 0, raw_pixel_error = 0;
+};
+
+StepResult measure_step(const TestImage& im, const std::vector<glm::vec4>& out) {
+  StepResult r;
+  for (int x = 0; x < im.width; ++x) {
+    const bool left = x < 48, far = x <= 45 || x >= 50;
+    const float truth = left ? 0.2f : 0.8f;
+    double column = 0;
+    for (int y = 0; y < im.height; ++y) {
+      const float v = out[im.at(x, y)].r;
+      column += v;
+      if (left) r.left_max = std::max(r.left_max, v);
+      else r.right_min = std::min(r.right_min, v);
+      if (far) {
+        r.pixel_error = std::max(r.pixel_error, std::abs(v - truth));
+        r.raw_pixel_error = std::max(r.raw_pixel_error, std::abs(im.rgba[im.at(x, y)].r - truth));
       }
     }
-  EXPECT_LT(far_error, 0.03f);
-  EXPECT_GT(raw_far_error, 0.1f);  // the input was noisy enough to tell
-  EXPECT_LT(left_max, 0.5f);
-  EXPECT_GT(right_min, 0.5f);
+    if (far) r.column_error = std::max(r.column_error, float(std::abs(column / im.height - truth)));
+  }
+  return r;
+}
+
+// The step kept: no pixel past the midpoint 0.5 on either side; two or more
+// pixels from the edge every column's mean within 0.03 of its side's value
+// and every pixel within 0.12 (the raw noise's extremes are about 1.2).
+void expect_step_kept(const TestImage& im) {
+  const StepResult r = measure_step(im, run(im));
+  EXPECT_LT(r.left_max, 0.5f);
+  EXPECT_GT(r.right_min, 0.5f);
+  EXPECT_LT(r.column_error, 0.03f);
+  EXPECT_LT(r.pixel_error, 0.12f);
+  EXPECT_GT(r.raw_pixel_error, 0.8f);  // the input was as noisy as said
 }
 
 TEST(Denoise, StepEdgeShownByJointIdsStaysAStep) {
-  const TestImage im = noisy_step([](TestImage& t, int x, int y, bool left) { t.joint_id[t.at(x, y)] = left ? 3 : 4; });
-  expect_step_kept(im, run(im));
+  expect_step_kept(noisy_step([](TestImage& t, int x, int y, bool left) { t.joint_id[t.at(x, y)] = left ? 3 : 4; }));
 }
 
 TEST(Denoise, StepEdgeShownByNormalsStaysAStep) {
   // One joint; the right side faces the camera, the left side faces x
   // (n · n = 0: a crease).
-  const TestImage im = noisy_step([](TestImage& t, int x, int y, bool left) {
+  expect_step_kept(noisy_step([](TestImage& t, int x, int y, bool left) {
     if (left) t.normal[t.at(x, y)] = glm::vec3(1, 0, 0);
-  });
-  expect_step_kept(im, run(im));
+  }));
 }
 
 TEST(Denoise, StepEdgeShownByDepthStaysAStep) {
   // One joint, one normal; the left side is a surface behind the right.
-  const TestImage im = noisy_step([](TestImage& t, int x, int y, bool left) {
+  expect_step_kept(noisy_step([](TestImage& t, int x, int y, bool left) {
     if (left) t.depth[t.at(x, y)] = 9.0f;
-  });
-  expect_step_kept(im, run(im));
+  }));
+}
+
+TEST(Denoise, StepEdgeTheGuidesDoNotShowIsBlurred) {
+  // The control: with every guide alike on both sides the same step is
+  // blurred across, so the tests above see a filter that ignores a guide.
+  const TestImage im = noisy_step([](TestImage&, int, int, bool) {});
+  const StepResult r = measure_step(im, run(im));
+  EXPECT_TRUE(r.left_max > 0.5f || r.right_min < 0.5f || r.column_error > 0.03f)
+      << r.left_max << " " << r.right_min << " " << r.column_error;
 }
 
 // --- flat fields ---
@@ -291,26 +319,63 @@ TEST(Denoise, SharpShadowEdgeWithLowVarianceStaysSharp) {
       ASSERT_NEAR(out[im.at(x, y)].r, x < 32 ? 0.8f : 0.2f, 0.03f) << "at " << x << "," << y;
 }
 
-TEST(Denoise, TextureInTheAlbedoIsKept) {
-  // 4-pixel checks of albedo 0.2 and 0.9 under light 1, noise 0.05 of the
-  // light: dividing by the albedo filters the light only, so the checks
-  // come back sharp.
+TEST(Denoise, NoisyShadowEdgeBlursOnlyAtTheEdge) {
+  // The same shadow under noise of 0.1 (the step is six times that): the
+  // first level's colour weight lets some of the other side in, but the
+  // variance is filtered along, so each later level's weight is narrower
+  // than the last and the blur stays within a pixel of the edge.
+  const TestImage im = noisy_step([](TestImage&, int, int, bool) {}, 0.4f);
+  const StepResult r = measure_step(im, run(im));
+  EXPECT_LT(r.column_error, 0.02f);
+  EXPECT_LT(r.left_max, 0.5f);
+  EXPECT_GT(r.right_min, 0.5f);
+}
+
+// 4-pixel checks of albedo 0.5 and 0.8 under light 1 whose noise (0.25 per
+// pixel) is near the checks' contrast; with or without the albedo guide.
+TestImage noisy_checks(bool albedo) {
   TestImage im(64, 64);
   for (int y = 0; y < im.height; ++y)
     for (int x = 0; x < im.width; ++x) {
       const size_t i = im.at(x, y);
-      const float a = ((x / 4 + y / 4) % 2) ? 0.9f : 0.2f;
-      sample_pixel(im, i, 1.0f, 0.2f, 16, 9);
+      const float a = ((x / 4 + y / 4) % 2) ? 0.8f : 0.5f;
+      sample_pixel(im, i, 1.0f, 1.0f, 16, 9);
       im.rgba[i] *= glm::vec4(a, a, a, 1);
       im.variance[i] *= a * a;
       im.albedo[i] = glm::vec3(a);
     }
-  const auto out = run(im);
-  const auto truth = [&](int x, int y) { return im.albedo[im.at(x, y)].r; };
+  if (!albedo) im.albedo.clear();
+  return im;
+}
+
+// The largest error of the mean over the 0.5 checks and over the 0.8 ones.
+float check_mean_error(const TestImage& im, const std::vector<glm::vec4>& out) {
+  double sum[2] = {0, 0}, count[2] = {0, 0};
   for (int y = 0; y < im.height; ++y)
-    for (int x = 0; x < im.width; ++x)
-      ASSERT_NEAR(out[im.at(x, y)].r, truth(x, y), 0.1f * truth(x, y)) << "at " << x << "," << y;
-  EXPECT_LT(rmse(out, im, truth), rmse(im.rgba, im, truth) / 3);
+    for (int x = 0; x < im.width; ++x) {
+      const int k = (x / 4 + y / 4) % 2;
+      sum[k] += out[im.at(x, y)].r;
+      count[k] += 1;
+    }
+  return float(std::max(std::abs(sum[0] / count[0] - 0.5), std::abs(sum[1] / count[1] - 0.8)));
+}
+
+TEST(Denoise, TextureInTheAlbedoIsKept) {
+  // Dividing by the albedo filters the light only, which is flat, so the
+  // checks come back sharp and clean.
+  TestImage im = noisy_checks(true);
+  const auto out = run(im);
+  EXPECT_LT(check_mean_error(im, out), 0.01f);
+  std::vector<float> truth(im.rgba.size());
+  for (size_t i = 0; i < truth.size(); ++i) truth[i] = im.albedo[i].r;
+  const auto at = [&](int x, int y) { return truth[im.at(x, y)]; };
+  EXPECT_LT(rmse(out, im, at), rmse(im.rgba, im, at) / 4);
+}
+
+TEST(Denoise, WithoutTheAlbedoTheChecksBlur) {
+  // The control: the same colours filtered as they are mix the checks.
+  const TestImage im = noisy_checks(false);
+  EXPECT_GT(check_mean_error(im, run(im)), 0.03f);
 }
 
 // --- coverage ---
