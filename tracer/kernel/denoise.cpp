@@ -44,8 +44,8 @@ struct FlushDenormals {
 // polynomial on [-1/2, 1/2] (relative error below 2e-7). Only adds,
 // multiplies and conversions, so the lane loops vectorise and every clone
 // gives the same bits.
-inline float exp_neg(float e) {
-  e = e < 80.0f ? e : 80.0f;
+inline float exp_neg(float e, float cap) {
+  e = e < cap ? e : cap;
   const float t = -e * 1.44269504f;
   const int i = int(t - 0.5f);  // toward zero: t rounded, ties up
   const float f = (t - float(i)) * 0.693147181f;  // in [-ln2/2, ln2/2]
@@ -173,7 +173,61 @@ struct LevelArgs {
   int width, height, step;
   float colour_sigma, depth_sigma;
   int normal_power;
+  float exp_cap;
 };
+
+// The pointers of one tap over one row: p's planes at p, q's at q = p + off.
+struct TapRow {
+  const float *kp, *kq, *rp, *rq, *gp, *gq, *bp, *bq, *vq;
+  const float *zp, *zq, *zdx, *zdy, *zeps;
+  const float *inv, *power;
+  float *sw, *sr, *sg, *sb, *sv;
+};
+
+// The weights of one tap for p in [x0, x1), added to the sums; kDepth: with
+// the depth weight. Branch-free, so it vectorises.
+template <bool kDepth>
+inline void weigh_tap(const TapRow& t, float h, float fdx, float fdy, float depth_sigma, float cap, ptrdiff_t x0, ptrdiff_t x1) {
+  const float* __restrict kp = t.kp;
+  const float* __restrict kq = t.kq;
+  const float* __restrict rp = t.rp;
+  const float* __restrict rq = t.rq;
+  const float* __restrict gp = t.gp;
+  const float* __restrict gq = t.gq;
+  const float* __restrict bp = t.bp;
+  const float* __restrict bq = t.bq;
+  const float* __restrict vq = t.vq;
+  const float* __restrict zp = t.zp;
+  const float* __restrict zq = t.zq;
+  const float* __restrict zdx = t.zdx;
+  const float* __restrict zdy = t.zdy;
+  const float* __restrict zeps = t.zeps;
+  const float* __restrict inv = t.inv;
+  const float* __restrict power = t.power;
+  float* __restrict sw = t.sw;
+  float* __restrict sr = t.sr;
+  float* __restrict sg = t.sg;
+  float* __restrict sb = t.sb;
+  float* __restrict sv = t.sv;
+#pragma GCC ivdep
+  for (ptrdiff_t x = x0; x < x1; ++x) {
+    const float qr = rq[x], qg = gq[x], qb = bq[x];
+    const float d = kLumR * std::abs(qr - rp[x]) + kLumG * std::abs(qg - gp[x]) + kLumB * std::abs(qb - bp[x]);
+    float e = d * inv[x];
+    if constexpr (kDepth) {
+      const float slope = std::abs(zdx[x] * fdx + zdy[x] * fdy);
+      e += std::abs(zq[x] - zp[x]) / (depth_sigma * slope + zeps[x]);
+    }
+    // Another joint: the weight\x27s bits cleared (a select would be a branch).
+    const uint32_t same = 0u - uint32_t(kq[x] == kp[x]);
+    const float wt = std::bit_cast<float>(std::bit_cast<uint32_t>(h * power[x] * exp_neg(e, cap)) & same);
+    sw[x] += wt;
+    sr[x] += wt * qr;
+    sg[x] += wt * qg;
+    sb[x] += wt * qb;
+    sv[x] += wt * wt * vq[x];
+  }
+}
 
 // One row of one tap: neighbours q = p + (dx, dy) for p in [x0, x1) of row
 // y, weighed by h and the guides, added to the row's sums.
@@ -183,60 +237,64 @@ void add_tap(const LevelArgs& a, RowScratch& s, int y, int dx, int dy, float h, 
   const ptrdiff_t off = ptrdiff_t(dy) * a.width + dx;
   const Guides& g = *a.g;
   const Planes& src = *a.src;
-  const float* __restrict kp = g.key.data() + p0;
-  const float* __restrict kq = kp + off;
-  const float* __restrict rp = src.r.data() + p0;
-  const float* __restrict gp = src.g.data() + p0;
-  const float* __restrict bp = src.b.data() + p0;
-  const float* __restrict vq = src.var.data() + p0 + off;
-  const float* __restrict inv = s.inv_sigma.data();
   float* __restrict power = s.power.data();
-  float* __restrict sw = s.sw.data();
-  float* __restrict sr = s.sr.data();
-  float* __restrict sg = s.sg.data();
-  float* __restrict sb = s.sb.data();
-  float* __restrict sv = s.sv.data();
+  const ptrdiff_t b0 = x0, b1 = x1;
 
   if (g.normals) {
     // max(0, n_p · n_q)^normal_power by squaring, a pass over the row per bit.
-    const float *nxp = g.nx.data() + p0, *nyp = g.ny.data() + p0, *nzp = g.nz.data() + p0;
-    const float* lp = g.lone.data() + p0;
+    const float* __restrict nxp = g.nx.data() + p0;
+    const float* __restrict nyp = g.ny.data() + p0;
+    const float* __restrict nzp = g.nz.data() + p0;
+    const float* __restrict lp = g.lone.data() + p0;
+    const float* __restrict nxq = nxp + off;
+    const float* __restrict nyq = nyp + off;
+    const float* __restrict nzq = nzp + off;
+    const float* __restrict lq = lp + off;
     float* __restrict base = s.base.data();
-    for (int x = x0; x < x1; ++x) {
-      const float d = nxp[x] * nxp[x + off] + nyp[x] * nyp[x + off] + nzp[x] * nzp[x + off] + lp[x] * lp[x + off];
-      base[x] = d > 0.0f ? (d < 1.0f ? d : 1.0f) : 0.0f;
+#pragma GCC ivdep
+    for (ptrdiff_t x = b0; x < b1; ++x) {
+      const float d = nxp[x] * nxq[x] + nyp[x] * nyq[x] + nzp[x] * nzq[x] + lp[x] * lq[x];
+      const float clamped = d < 1.0f ? d : 1.0f;
+      base[x] = clamped > 0.0f ? clamped : 0.0f;
       power[x] = 1.0f;
     }
     for (int e = a.normal_power; e > 0; e >>= 1) {
       if (e & 1)
-        for (int x = x0; x < x1; ++x) power[x] *= base[x];
+        for (ptrdiff_t x = b0; x < b1; ++x) power[x] *= base[x];
       if (e > 1)
-        for (int x = x0; x < x1; ++x) base[x] *= base[x];
+        for (ptrdiff_t x = b0; x < b1; ++x) base[x] *= base[x];
     }
   } else {
-    for (int x = x0; x < x1; ++x) power[x] = 1.0f;
+    for (ptrdiff_t x = b0; x < b1; ++x) power[x] = 1.0f;
   }
 
-  const float* __restrict zp = g.depth ? g.z.data() + p0 : nullptr;
-  const float* __restrict zdx = g.depth ? g.zdx.data() + p0 : nullptr;
-  const float* __restrict zdy = g.depth ? g.zdy.data() + p0 : nullptr;
-  const float* __restrict zeps = g.depth ? g.zeps.data() + p0 : nullptr;
-  const float fdx = float(dx), fdy = float(dy), depth_sigma = a.depth_sigma;
-  for (int x = x0; x < x1; ++x) {
-    const float qr = rp[x + off], qg = gp[x + off], qb = bp[x + off];
-    const float d = kLumR * std::abs(qr - rp[x]) + kLumG * std::abs(qg - gp[x]) + kLumB * std::abs(qb - bp[x]);
-    float e = d * inv[x];
-    if (zp) {
-      const float slope = std::abs(zdx[x] * fdx + zdy[x] * fdy);
-      e += std::abs(zp[x + off] - zp[x]) / (depth_sigma * slope + zeps[x]);
-    }
-    const float same = kq[x] == kp[x] ? 1.0f : 0.0f;
-    const float wt = h * same * power[x] * exp_neg(e);
-    sw[x] += wt;
-    sr[x] += wt * qr;
-    sg[x] += wt * qg;
-    sb[x] += wt * qb;
-    sv[x] += wt * wt * vq[x];
+  TapRow t;
+  t.kp = g.key.data() + p0;
+  t.kq = t.kp + off;
+  t.rp = src.r.data() + p0;
+  t.rq = t.rp + off;
+  t.gp = src.g.data() + p0;
+  t.gq = t.gp + off;
+  t.bp = src.b.data() + p0;
+  t.bq = t.bp + off;
+  t.vq = src.var.data() + p0 + off;
+  t.inv = s.inv_sigma.data();
+  t.power = power;
+  t.sw = s.sw.data();
+  t.sr = s.sr.data();
+  t.sg = s.sg.data();
+  t.sb = s.sb.data();
+  t.sv = s.sv.data();
+  if (g.depth) {
+    t.zp = g.z.data() + p0;
+    t.zq = t.zp + off;
+    t.zdx = g.zdx.data() + p0;
+    t.zdy = g.zdy.data() + p0;
+    t.zeps = g.zeps.data() + p0;
+    weigh_tap<true>(t, h, float(dx), float(dy), a.depth_sigma, a.exp_cap, b0, b1);
+  } else {
+    t.zp = t.zq = t.zdx = t.zdy = t.zeps = nullptr;
+    weigh_tap<false>(t, h, float(dx), float(dy), a.depth_sigma, a.exp_cap, b0, b1);
   }
 }
 
@@ -346,7 +404,7 @@ bool denoise(const DenoiseInput& in, const DenoiseParams& params, std::vector<gl
   pong.resize(n);
   for (int level = 0; level < params.levels; ++level) {
     const LevelArgs args{&g, &ping, &pong, w, h, 1 << level, params.colour_sigma, params.depth_sigma,
-                         params.normal_power};
+                         params.normal_power, 80.0f};
     scene::parallel_for(tbb::blocked_range<int>(0, h),
                         [&](const tbb::blocked_range<int>& rows) { filter_rows(args, rows.begin(), rows.end()); });
     std::swap(ping, pong);
