@@ -466,6 +466,26 @@ TEST(Denoise, SameBitsOnOneThreadAndOnMany) {
   }
 }
 
+TEST(Denoise, ReusedBuffersGiveTheSameBits) {
+  // One DenoiseBuffers through calls of other sizes and guides: each result
+  // is the fresh call's, bit for bit (nothing of the last call is read).
+  TestImage big(50, 40), small(20, 10);
+  for (size_t i = 0; i < big.rgba.size(); ++i) sample_pixel(big, i, 0.4f, 0.5f, 4, 21);
+  for (size_t i = 0; i < small.rgba.size(); ++i) sample_pixel(small, i, 0.7f, 0.5f, 4, 22);
+  DenoiseInput small_in = small.input();
+  small_in.normal = {};
+  small_in.albedo = {};
+  tracer::DenoiseBuffers buffers;
+  std::string error;
+  for (const DenoiseInput& in : {big.input(), small_in, big.input()}) {
+    std::vector<glm::vec4> fresh, reused;
+    ASSERT_TRUE(tracer::denoise(in, {}, fresh, error)) << error;
+    ASSERT_TRUE(tracer::denoise(in, {}, reused, error, buffers)) << error;
+    ASSERT_EQ(fresh.size(), reused.size());
+    EXPECT_EQ(std::memcmp(fresh.data(), reused.data(), fresh.size() * sizeof(glm::vec4)), 0);
+  }
+}
+
 // --- refusals ---
 
 TEST(Denoise, RefusesSpansOfTheWrongSizeAndBadParameters) {
@@ -521,17 +541,24 @@ TEST(Denoise, DISABLED_Time1280x720) {
       sample_pixel(im, i, 0.5f, 0.4f, 4, 12);
       im.joint_id[i] = float((x / 64 + y / 64) % 7);
     }
-  std::vector<glm::vec4> out;
-  std::string error;
-  tracer::denoise(im.input(), {}, out, error);  // warm up
-  double best = 1e9;
-  for (int rep = 0; rep < 5; ++rep) {
-    const auto start = std::chrono::steady_clock::now();
-    tracer::denoise(im.input(), {}, out, error);
-    best = std::min(best, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
-  }
-  std::printf("denoise 1280x720, 5 levels, %d threads: %.1f ms (best of 5)\n",
-              tbb::this_task_arena::max_concurrency(), best * 1e3);
+  const auto time_on = [&](int threads) {
+    tbb::task_arena arena(threads);
+    std::vector<glm::vec4> out;
+    std::string error;
+    tracer::DenoiseBuffers buffers;  // as the view would keep them
+    double best = 1e9;
+    arena.execute([&] {
+      tracer::denoise(im.input(), {}, out, error, buffers);  // warm up
+      for (int rep = 0; rep < 5; ++rep) {
+        const auto start = std::chrono::steady_clock::now();
+        tracer::denoise(im.input(), {}, out, error, buffers);
+        best = std::min(best, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+      }
+    });
+    std::printf("denoise 1280x720, 5 levels, %d threads: %.1f ms (best of 5)\n", threads, best * 1e3);
+  };
+  time_on(1);
+  time_on(tbb::this_task_arena::max_concurrency());
 }
 
 }  // namespace

@@ -25,6 +25,7 @@ constexpr float kLumR = 0.2126f, kLumG = 0.7152f, kLumB = 0.0722f;
 // The key of a pixel that covers nothing: equal to no joint ID.
 constexpr float kEmptyKey = -std::numeric_limits<float>::infinity();
 constexpr int kMaxLevels = 16;
+constexpr float kExpCap = 80.0f;
 constexpr int kMaxNormalPower = 1 << 16;
 
 // Flush-to-zero and denormals-are-zero while a chunk of rows runs, on
@@ -39,13 +40,13 @@ struct FlushDenormals {
 #endif
 };
 
-// exp(-e) for e >= 0 (NaN and beyond 80 as 80: a weight of about 1e-35),
+// exp(-e) for e >= 0 (beyond cap as cap; kExpCap = 80 gives about 1e-35),
 // by 2^-e·log2(e) split into a power of two and a degree-6 Taylor
 // polynomial on [-1/2, 1/2] (relative error below 2e-7). Only adds,
 // multiplies and conversions, so the lane loops vectorise and every clone
 // gives the same bits.
 inline float exp_neg(float e, float cap) {
-  e = e < cap ? e : cap;
+  e = e < cap ? e : cap;  // NaN as cap
   const float t = -e * 1.44269504f;
   const int i = int(t - 0.5f);  // toward zero: t rounded, ties up
   const float f = (t - float(i)) * 0.693147181f;  // in [-ln2/2, ln2/2]
@@ -74,15 +75,21 @@ struct Planes {
 
 // The guides as planes, made once: the key (joint ID, or 0, or kEmptyKey),
 // the normal (and `lone` = 1 where it is 0, so two such pixels match), the
-// depth with its slope per pixel and its epsilon, and what the colour was
-// divided by.
+// depth (the input's own) with its slope per pixel.
 struct Guides {
-  bool normals = false, depth = false;
+  bool normals = false;
   std::vector<float> key;
   std::vector<float> nx, ny, nz, lone;
-  std::vector<float> z, zdx, zdy, zeps;
-  std::vector<float> ar, ag, ab;
+  const float* z = nullptr;
+  std::vector<float> zdx, zdy;
 };
+
+// What pixel i's colour is divided by: its albedo, or its alpha without
+// one, at least kAlbedoFloor.
+inline glm::vec3 divisor(const DenoiseInput& in, size_t i) {
+  const glm::vec3 a = in.albedo.empty() ? glm::vec3(in.rgba[i].a) : in.albedo[i];
+  return glm::vec3(std::max(a.r, kAlbedoFloor), std::max(a.g, kAlbedoFloor), std::max(a.b, kAlbedoFloor));
+}
 
 // The slope of one row's (or column's) depth at i: the one-sided difference
 // of smaller size, so a pixel at an occluding edge takes the slope of its
@@ -95,47 +102,49 @@ inline float one_sided_slope(const float* z, ptrdiff_t stride, int i, int n) {
   return std::abs(prev) <= std::abs(next) ? prev : next;
 }
 
-Guides make_guides(const DenoiseInput& in, const DenoiseParams& params, Planes& level0) {
+}  // namespace
+
+// The planes of one call, kept in DenoiseBuffers (resized, not remade, when
+// the next call has the same size).
+struct DenoiseBuffers::Work {
+  Guides guides;
+  Planes ping, pong;
+};
+
+namespace {
+
+// Fills `g` and the first level's planes from `in`.
+void make_guides(const DenoiseInput& in, const DenoiseParams& params, Guides& g, Planes& level0) {
   const int w = in.width, h = in.height;
   const size_t n = size_t(w) * size_t(h);
-  Guides g;
   g.normals = !in.normal.empty();
-  g.depth = !in.depth.empty();
+  g.z = in.depth.empty() ? nullptr : in.depth.data();
   g.key.resize(n);
-  g.ar.resize(n);
-  g.ag.resize(n);
-  g.ab.resize(n);
   if (g.normals) {
     g.nx.resize(n);
     g.ny.resize(n);
     g.nz.resize(n);
     g.lone.resize(n);
   }
-  if (g.depth) {
-    g.z.assign(in.depth.begin(), in.depth.end());
+  if (g.z) {
     g.zdx.resize(n);
     g.zdy.resize(n);
-    g.zeps.resize(n);
   }
   level0.resize(n);
   const bool ids = params.match_joint && !in.joint_id.empty();
-  const bool albedo = !in.albedo.empty();
   scene::parallel_for(tbb::blocked_range<int>(0, h), [&](const tbb::blocked_range<int>& rows) {
     for (int y = rows.begin(); y != rows.end(); ++y) {
       for (int x = 0; x < w; ++x) {
         const size_t i = size_t(y) * size_t(w) + size_t(x);
         const glm::vec4 c = in.rgba[i];
         g.key[i] = !(c.a > 0.0f) ? kEmptyKey : ids ? in.joint_id[i] : 0.0f;
-        const glm::vec3 a = albedo ? in.albedo[i] : glm::vec3(c.a);
-        g.ar[i] = std::max(a.r, kAlbedoFloor);
-        g.ag[i] = std::max(a.g, kAlbedoFloor);
-        g.ab[i] = std::max(a.b, kAlbedoFloor);
-        level0.r[i] = c.r / g.ar[i];
-        level0.g[i] = c.g / g.ag[i];
-        level0.b[i] = c.b / g.ab[i];
+        const glm::vec3 a = divisor(in, i);
+        level0.r[i] = c.r / a.r;
+        level0.g[i] = c.g / a.g;
+        level0.b[i] = c.b / a.b;
         // The variance of the irradiance's luminance, taking the albedo as
         // the grey of its luminance (the first-order error of a ratio).
-        const float la = kLumR * g.ar[i] + kLumG * g.ag[i] + kLumB * g.ab[i];
+        const float la = kLumR * a.r + kLumG * a.g + kLumB * a.b;
         // Empty pixels never lend colour, nor variance to the 3×3 blur.
         level0.var[i] = g.key[i] == kEmptyKey ? 0.0f : std::max(in.variance[i], 0.0f) / (la * la);
         if (g.normals) {
@@ -146,16 +155,13 @@ Guides make_guides(const DenoiseInput& in, const DenoiseParams& params, Planes& 
           g.nz[i] = nv.z;
           g.lone[i] = none ? 1.0f : 0.0f;
         }
-        if (g.depth) {
-          const float* zp = in.depth.data() + i;
-          g.zdx[i] = one_sided_slope(zp, 1, x, w);
-          g.zdy[i] = one_sided_slope(zp, w, y, h);
-          g.zeps[i] = std::max(params.depth_epsilon * std::abs(zp[0]), 1e-20f);
+        if (g.z) {
+          g.zdx[i] = one_sided_slope(g.z + i, 1, x, w);
+          g.zdy[i] = one_sided_slope(g.z + i, w, y, h);
         }
       }
     }
   });
-  return g;
 }
 
 // Row scratch of one chunk of rows: the sums and what the normal weight is
@@ -166,20 +172,24 @@ struct RowScratch {
       : sw(w), sr(w), sg(w), sb(w), sv(w), inv_sigma(w), base(w), power(w) {}
 };
 
+// What one level reads and writes, and its settings.
 struct LevelArgs {
   const Guides* g;
   const Planes* src;
   Planes* dst;
   int width, height, step;
-  float colour_sigma, depth_sigma;
+  float colour_sigma, depth_sigma, depth_epsilon;
   int normal_power;
+  // exp_neg's clamp, kExpCap, passed as a value the compiler cannot see:
+  // against a constant it turns the clamp into a branch (the clamped lane's
+  // weight is a constant) and the tap loop no longer vectorises.
   float exp_cap;
 };
 
 // The pointers of one tap over one row: p's planes at p, q's at q = p + off.
 struct TapRow {
   const float *kp, *kq, *rp, *rq, *gp, *gq, *bp, *bq, *vq;
-  const float *zp, *zq, *zdx, *zdy, *zeps;
+  const float *zp, *zq, *zdx, *zdy;
   const float *inv, *power;
   float *sw, *sr, *sg, *sb, *sv;
 };
@@ -187,7 +197,8 @@ struct TapRow {
 // The weights of one tap for p in [x0, x1), added to the sums; kDepth: with
 // the depth weight. Branch-free, so it vectorises.
 template <bool kDepth>
-inline void weigh_tap(const TapRow& t, float h, float fdx, float fdy, float depth_sigma, float cap, ptrdiff_t x0, ptrdiff_t x1) {
+inline void weigh_tap(const TapRow& t, float h, float fdx, float fdy, float depth_sigma, float depth_epsilon, float cap,
+                      ptrdiff_t x0, ptrdiff_t x1) {
   const float* __restrict kp = t.kp;
   const float* __restrict kq = t.kq;
   const float* __restrict rp = t.rp;
@@ -201,7 +212,6 @@ inline void weigh_tap(const TapRow& t, float h, float fdx, float fdy, float dept
   const float* __restrict zq = t.zq;
   const float* __restrict zdx = t.zdx;
   const float* __restrict zdy = t.zdy;
-  const float* __restrict zeps = t.zeps;
   const float* __restrict inv = t.inv;
   const float* __restrict power = t.power;
   float* __restrict sw = t.sw;
@@ -216,7 +226,7 @@ inline void weigh_tap(const TapRow& t, float h, float fdx, float fdy, float dept
     float e = d * inv[x];
     if constexpr (kDepth) {
       const float slope = std::abs(zdx[x] * fdx + zdy[x] * fdy);
-      e += std::abs(zq[x] - zp[x]) / (depth_sigma * slope + zeps[x]);
+      e += std::abs(zq[x] - zp[x]) / (depth_sigma * slope + depth_epsilon * std::abs(zp[x]) + 1e-20f);
     }
     // Another joint: the weight\x27s bits cleared (a select would be a branch).
     const uint32_t same = 0u - uint32_t(kq[x] == kp[x]);
@@ -285,16 +295,15 @@ void add_tap(const LevelArgs& a, RowScratch& s, int y, int dx, int dy, float h, 
   t.sg = s.sg.data();
   t.sb = s.sb.data();
   t.sv = s.sv.data();
-  if (g.depth) {
-    t.zp = g.z.data() + p0;
+  if (g.z) {
+    t.zp = g.z + p0;
     t.zq = t.zp + off;
     t.zdx = g.zdx.data() + p0;
     t.zdy = g.zdy.data() + p0;
-    t.zeps = g.zeps.data() + p0;
-    weigh_tap<true>(t, h, float(dx), float(dy), a.depth_sigma, a.exp_cap, b0, b1);
+    weigh_tap<true>(t, h, float(dx), float(dy), a.depth_sigma, a.depth_epsilon, a.exp_cap, b0, b1);
   } else {
-    t.zp = t.zq = t.zdx = t.zdy = t.zeps = nullptr;
-    weigh_tap<false>(t, h, float(dx), float(dy), a.depth_sigma, a.exp_cap, b0, b1);
+    t.zp = t.zq = t.zdx = t.zdy = nullptr;
+    weigh_tap<false>(t, h, float(dx), float(dy), a.depth_sigma, a.depth_epsilon, a.exp_cap, b0, b1);
   }
 }
 
@@ -394,29 +403,44 @@ std::string denoise_error(const DenoiseInput& in, const DenoiseParams& params) {
   return "";
 }
 
-bool denoise(const DenoiseInput& in, const DenoiseParams& params, std::vector<glm::vec4>& out, std::string& error) {
+DenoiseBuffers::DenoiseBuffers() = default;
+DenoiseBuffers::~DenoiseBuffers() = default;
+DenoiseBuffers::DenoiseBuffers(DenoiseBuffers&&) noexcept = default;
+DenoiseBuffers& DenoiseBuffers::operator=(DenoiseBuffers&&) noexcept = default;
+
+bool denoise(const DenoiseInput& in, const DenoiseParams& params, std::vector<glm::vec4>& out, std::string& error,
+             DenoiseBuffers& buffers) {
   error = denoise_error(in, params);
   if (!error.empty()) return false;
   const int w = in.width, h = in.height;
   const size_t n = size_t(w) * size_t(h);
-  Planes ping, pong;
-  const Guides g = make_guides(in, params, ping);
-  pong.resize(n);
+  if (!buffers.work_) buffers.work_ = std::make_unique<DenoiseBuffers::Work>();
+  DenoiseBuffers::Work& work = *buffers.work_;
+  make_guides(in, params, work.guides, work.ping);
+  work.pong.resize(n);
   for (int level = 0; level < params.levels; ++level) {
-    const LevelArgs args{&g, &ping, &pong, w, h, 1 << level, params.colour_sigma, params.depth_sigma,
-                         params.normal_power, 80.0f};
+    const LevelArgs args{&work.guides, &work.ping, &work.pong, w, h, 1 << level, params.colour_sigma,
+                         params.depth_sigma, params.depth_epsilon, params.normal_power, kExpCap};
     scene::parallel_for(tbb::blocked_range<int>(0, h),
                         [&](const tbb::blocked_range<int>& rows) { filter_rows(args, rows.begin(), rows.end()); });
-    std::swap(ping, pong);
+    std::swap(work.ping, work.pong);
   }
   out.resize(n);
+  const Planes& last = work.ping;
+  const std::vector<float>& key = work.guides.key;
   scene::parallel_for(tbb::blocked_range<size_t>(0, n), [&](const tbb::blocked_range<size_t>& r) {
     for (size_t i = r.begin(); i != r.end(); ++i) {
       const glm::vec4 c = in.rgba[i];
-      out[i] = g.key[i] == kEmptyKey ? c : glm::vec4(ping.r[i] * g.ar[i], ping.g[i] * g.ag[i], ping.b[i] * g.ab[i], c.a);
+      const glm::vec3 a = divisor(in, i);
+      out[i] = key[i] == kEmptyKey ? c : glm::vec4(last.r[i] * a.r, last.g[i] * a.g, last.b[i] * a.b, c.a);
     }
   });
   return true;
+}
+
+bool denoise(const DenoiseInput& in, const DenoiseParams& params, std::vector<glm::vec4>& out, std::string& error) {
+  DenoiseBuffers buffers;
+  return denoise(in, params, out, error, buffers);
 }
 
 float variance_of_mean(double sum, double sum_sq, double n) {

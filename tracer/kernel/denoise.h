@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstddef>
+#include <memory>
 #include <span>
 #include <string>
 #include <vector>
@@ -75,6 +76,28 @@ std::string denoise_error(const DenoiseInput& in, const DenoiseParams& params);
 // them). Returns false, with `error` set and `out` untouched, where
 // denoise_error finds fault.
 bool denoise(const DenoiseInput& in, const DenoiseParams& params, std::vector<glm::vec4>& out, std::string& error);
+
+// The planes the filter works in (about 50 bytes a pixel). One kept across
+// calls (the view's passes, a sequence's frames) is allocated and first
+// touched once: at 1280×720 that was a third of a call's time. Holds no
+// result: the output depends on the input only.
+class DenoiseBuffers {
+ public:
+  DenoiseBuffers();
+  ~DenoiseBuffers();
+  DenoiseBuffers(DenoiseBuffers&&) noexcept;
+  DenoiseBuffers& operator=(DenoiseBuffers&&) noexcept;
+
+ private:
+  struct Work;
+  std::unique_ptr<Work> work_;
+  friend bool denoise(const DenoiseInput&, const DenoiseParams&, std::vector<glm::vec4>&, std::string&,
+                      DenoiseBuffers&);
+};
+
+// The same, working in `buffers`.
+bool denoise(const DenoiseInput& in, const DenoiseParams& params, std::vector<glm::vec4>& out, std::string& error,
+             DenoiseBuffers& buffers);
 
 // The variance of a pixel's mean from the sums of its samples' luminance:
 // with mean = sum / n, the samples' unbiased variance is
