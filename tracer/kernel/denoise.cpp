@@ -41,14 +41,15 @@ struct FlushDenormals {
 };
 
 // exp(-e) for e >= 0 (beyond cap as cap; kExpCap = 80 gives about 1e-35),
-// by 2^-e·log2(e) split into a power of two and a degree-6 Taylor
-// polynomial on [-1/2, 1/2] (relative error below 2e-7). Only adds,
+// as 2^t, t = -e·log2(e), split into 2^i for the integer i nearest t and
+// a degree-6 Taylor polynomial for the rest, 2^(t - i) with |t - i| <= 1/2
+// (relative error below 2e-7). Only adds,
 // multiplies and conversions, so the lane loops vectorise and every clone
 // gives the same bits.
 inline float exp_neg(float e, float cap) {
   e = e < cap ? e : cap;  // NaN as cap
   const float t = -e * 1.44269504f;
-  const int i = int(t - 0.5f);  // toward zero: t rounded, ties up
+  const int i = int(t - 0.5f);  // t <= 0: truncating t - 1/2 rounds t
   const float f = (t - float(i)) * 0.693147181f;  // in [-ln2/2, ln2/2]
   float p = 1.0f / 720;
   p = p * f + 1.0f / 120;

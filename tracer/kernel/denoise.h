@@ -37,7 +37,7 @@ struct DenoiseInput {
 // al. 2017), with the defaults of that paper where it has one.
 struct DenoiseParams {
   // À-trous levels; level i spaces its 5×5 B3-spline taps 2^i pixels apart,
-  // so 5 levels reach 2 * (1+2+4+8+16) = 62 pixels across.
+  // so 5 levels reach 2 * (1+2+4+8+16) = 62 pixels out on each side.
   int levels = 5;
   // Colour: a neighbour whose colour differs by d is weighed by
   // exp(-d / (colour_sigma * sqrt(variance) + kColourEpsilon)), the
@@ -77,7 +77,7 @@ std::string denoise_error(const DenoiseInput& in, const DenoiseParams& params);
 // denoise_error finds fault.
 bool denoise(const DenoiseInput& in, const DenoiseParams& params, std::vector<glm::vec4>& out, std::string& error);
 
-// The planes the filter works in (about 50 bytes a pixel). One kept across
+// The planes the filter works in (60 bytes a pixel). One kept across
 // calls (the view's passes, a sequence's frames) is allocated and first
 // touched once: at 1280×720 that was a third of a call's time. Holds no
 // result: the output depends on the input only.
@@ -104,7 +104,8 @@ bool denoise(const DenoiseInput& in, const DenoiseParams& params, std::vector<gl
 // n / (n - 1) * (sum_sq / n - mean²), and that of their mean is it over n:
 // (sum_sq / n - mean²) / (n - 1). Computed in double (the two terms nearly
 // cancel on smooth pixels), clamped at 0, and 0 where n <= 1 (one sample
-// says nothing of its spread: the filter then keeps the pixel as it is).
+// says nothing of its spread; the filter then goes by its neighbours'
+// variance, blurred in, alone).
 float variance_of_mean(double sum, double sum_sq, double n);
 
 // The same for every pixel; the three spans must have out's size.
