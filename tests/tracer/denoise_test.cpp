@@ -381,15 +381,16 @@ TEST(Denoise, WithoutTheAlbedoTheChecksBlur) {
 // --- coverage ---
 
 TEST(Denoise, EmptyPixelsStayAndLendNothing) {
-  // The left half covers nothing (alpha 0) but shows a bright sky; the
-  // right half is a noisy joint of 0.3 beside it, with no ID to tell them
-  // apart: the sky stays bit for bit and none of it reaches the joint.
+  // The left half covers nothing (alpha 0) but shows a bright sky, a
+  // gradient; the right half is a noisy joint of 0.3 beside it, with no ID
+  // to tell them apart: the sky stays bit for bit and none of it reaches
+  // the joint.
   TestImage im(64, 32);
   for (int y = 0; y < im.height; ++y)
     for (int x = 0; x < im.width; ++x) {
       const size_t i = im.at(x, y);
       if (x < 32) {
-        im.rgba[i] = glm::vec4(4.0f, 5.0f, 6.0f, 0.0f);
+        im.rgba[i] = glm::vec4(4.0f + 0.01f * float(x), 5.0f, 6.0f + 0.013f * float(y), 0.0f);
         im.variance[i] = 1.0f;
         im.albedo[i] = glm::vec3(0);
         im.normal[i] = glm::vec3(0);
