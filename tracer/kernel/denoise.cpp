@@ -7,13 +7,10 @@
 #include <cstdint>
 #include <limits>
 
-#if defined(__SSE__) || defined(__x86_64__)
-#include <xmmintrin.h>
-#endif
-
 #include <tbb/blocked_range.h>
 
 #include "scene/parallel.h"
+#include "tracer/kernel/flush_denormals.h"
 #include "tracer/kernel/target_clones.h"
 
 namespace tracer {
@@ -27,18 +24,6 @@ constexpr float kEmptyKey = -std::numeric_limits<float>::infinity();
 constexpr int kMaxLevels = 16;
 constexpr float kExpCap = 80.0f;
 constexpr int kMaxNormalPower = 1 << 16;
-
-// Flush-to-zero and denormals-are-zero while a chunk of rows runs, on
-// whichever thread (as the render's tiles do), so that tiny weights
-// (a normal power of a wide angle) round alike everywhere.
-struct FlushDenormals {
-#if defined(__SSE__) || defined(__x86_64__)
-  FlushDenormals() : saved(_mm_getcsr()) { _mm_setcsr(saved | kFlushToZero | kDenormalsAreZero); }
-  ~FlushDenormals() { _mm_setcsr(saved); }
-  static constexpr unsigned kFlushToZero = 0x8000, kDenormalsAreZero = 0x0040;
-  unsigned saved;
-#endif
-};
 
 // exp(-e) for e >= 0 (beyond cap as cap; kExpCap = 80 gives about 1e-35),
 // as 2^t, t = -e·log2(e), split into 2^i for the integer i nearest t and

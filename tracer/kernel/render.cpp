@@ -24,6 +24,7 @@
 
 #include "scene/parallel.h"
 #include "tracer/kernel/sampler.h"
+#include "tracer/kernel/flush_denormals.h"
 #include "tracer/kernel/target_clones.h"
 
 namespace tracer {
@@ -1047,19 +1048,6 @@ Context make_context(const SceneView& view, const RenderSettings& st, const Sobo
   c.ghost = view.scene->skin && view.scene->has_boxes;
   return c;
 }
-
-// Flush-to-zero and denormals-are-zero for the life of the object, as
-// Embree asks of every thread that calls it (denormals make its traversal
-// slow); the thread's previous mode comes back after. Every tile runs under
-// it, on whichever thread, so the pixels do not depend on the schedule.
-struct FlushDenormals {
-#if defined(__SSE__) || defined(__x86_64__)
-  FlushDenormals() : saved(_mm_getcsr()) { _mm_setcsr(saved | kFlushToZero | kDenormalsAreZero); }
-  ~FlushDenormals() { _mm_setcsr(saved); }
-  static constexpr unsigned kFlushToZero = 0x8000, kDenormalsAreZero = 0x0040;
-  unsigned saved;
-#endif
-};
 
 // Runs `tile_fn(tile)` -> TileCounts over all tiles on `threads` threads
 // (1: the serial path) and sums the counts.
