@@ -378,6 +378,12 @@ struct FramePlan {
   scene::Camera still = {};
 };
 
+// The file frame `f` is written to: its name from the pattern in a
+// sequence, the output itself for a still.
+std::string output_file(const RenderJob& job, const FramePlan& plan, const FrameSpec& f) {
+  return plan.sequence ? frame_path(job.output, f.number) : job.output;
+}
+
 // The pose of frame time `t`: the animation's there (or the file's), with the job's settings over it.
 skel::Pose pose_at(const RenderInputs& in, double t) {
   skel::Pose pose = skel::rest_pose(in.skeleton);
@@ -496,7 +502,7 @@ std::optional<FramePlan> plan_frames(const RenderJob& job, const RenderInputs& i
         return refuse("--movie and --contact-sheet name the same file '" + job.movie + "'");
     }
     for (const FrameSpec& f : plan.frames) {
-      const std::string p = plan.sequence ? frame_path(job.output, f.number) : job.output;
+      const std::string p = output_file(job, plan, f);
       if (std::string err = clash(p); !err.empty()) return refuse(err);
       if (!job.movie.empty() && same_file(job.movie, p))
         return refuse("--movie '" + job.movie + "' is frame " + std::to_string(f.number) + " of the sequence; it would overwrite it");
@@ -658,7 +664,7 @@ int write_sheet_and_movie(const RenderJob& job, const FramePlan& plan, const Ima
                           int complete) {
   std::vector<std::string> files, labels;
   for (const FrameSpec& f : plan.frames) {
-    files.push_back(plan.sequence ? frame_path(job.output, f.number) : job.output);
+    files.push_back(output_file(job, plan, f));
     labels.push_back(std::to_string(f.number));
   }
   auto stopped = [&](const char* what) {
@@ -740,7 +746,7 @@ std::optional<FrameList> list_frames(const RenderJob& job, const RenderInputs& i
   list.sequence = plan->sequence;
   for (const FrameSpec& f : plan->frames) {
     list.numbers.push_back(f.number);
-    list.paths.push_back(plan->sequence ? frame_path(job.output, f.number) : job.output);
+    list.paths.push_back(output_file(job, *plan, f));
   }
   return list;
 }
@@ -820,7 +826,7 @@ int run_render_job(const RenderJob& job, const RenderInputs& in, StopRequest& st
   };
   for (size_t n = 0; n < plan.frames.size(); ++n) {
     const FrameSpec& f = plan.frames[n];
-    const std::string out_path = sequence ? frame_path(job.output, f.number) : job.output;
+    const std::string out_path = output_file(job, plan, f);
     // A sequence's frame is claimed before it is rendered, so renders into
     // one folder share the frames; one that exists and reads whole is kept
     // (a truncated or empty one is rendered again).

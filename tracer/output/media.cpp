@@ -4,6 +4,7 @@
 #include <dlfcn.h>
 
 #include <filesystem>
+#include <utility>
 
 namespace tracer {
 namespace {
@@ -66,30 +67,35 @@ const MediaCodecs* media_codecs(std::string& error) {
 
 // ---- the forwarding definitions ------------------------------------------------
 
-std::string write_image(const Film& film, const std::string& path, const ImageOptions& options) {
+namespace {
+
+// Calls the module's `member` with `args`, or gives why the module cannot
+// be loaded: the forwarding of every function that answers "" or an error.
+template <auto member, typename... Args>
+std::string call_module(Args&&... args) {
   std::string error;
   const MediaCodecs* m = media_codecs(error);
-  return m ? m->write_image(film, path, options) : error;
+  return m ? (m->*member)(std::forward<Args>(args)...) : error;
+}
+
+}  // namespace
+
+std::string write_image(const Film& film, const std::string& path, const ImageOptions& options) {
+  return call_module<&MediaCodecs::write_image>(film, path, options);
 }
 
 std::string write_display_pixels(const std::string& path, int width, int height, const std::vector<uint8_t>& pixels,
                                  int channels) {
-  std::string error;
-  const MediaCodecs* m = media_codecs(error);
-  return m ? m->write_display_pixels(path, width, height, pixels, channels) : error;
+  return call_module<&MediaCodecs::write_display_pixels>(path, width, height, pixels, channels);
 }
 
 std::string check_image_whole(const std::string& path) {
-  std::string error;
-  const MediaCodecs* m = media_codecs(error);
-  return m ? m->check_image_whole(path) : error;
+  return call_module<&MediaCodecs::check_image_whole>(path);
 }
 
 std::string write_contact_sheet(const std::vector<std::string>& frames, const std::string& path,
                                 const ContactSheetOptions& options) {
-  std::string error;
-  const MediaCodecs* m = media_codecs(error);
-  return m ? m->write_contact_sheet(frames, path, options) : error;
+  return call_module<&MediaCodecs::write_contact_sheet>(frames, path, options);
 }
 
 std::unique_ptr<Texture> Texture::load(const std::string& path, uint64_t max_memory, std::string& error) {
@@ -98,15 +104,11 @@ std::unique_ptr<Texture> Texture::load(const std::string& path, uint64_t max_mem
 }
 
 std::string read_frame_header(const std::string& path, FrameHeader& out) {
-  std::string error;
-  const MediaCodecs* m = media_codecs(error);
-  return m ? m->read_frame_header(path, out) : error;
+  return call_module<&MediaCodecs::read_frame_header>(path, out);
 }
 
 std::string read_frame_rgba(const std::string& path, FrameRgba& out) {
-  std::string error;
-  const MediaCodecs* m = media_codecs(error);
-  return m ? m->read_frame_rgba(path, out) : error;
+  return call_module<&MediaCodecs::read_frame_rgba>(path, out);
 }
 
 // The pure ones below need the module only because they live beside its
@@ -124,9 +126,7 @@ FrameRate movie_frame_rate(double fps) {
 }
 
 std::string check_movie_path(const std::string& path) {
-  std::string error;
-  const MediaCodecs* m = media_codecs(error);
-  return m ? m->check_movie_path(path) : error;
+  return call_module<&MediaCodecs::check_movie_path>(path);
 }
 
 uint64_t movie_bytes(const std::string& path, int width, int height) {
@@ -136,15 +136,11 @@ uint64_t movie_bytes(const std::string& path, int width, int height) {
 }
 
 std::string check_movie(const std::vector<std::string>& frames, const std::string& path, const MovieOptions& options) {
-  std::string error;
-  const MediaCodecs* m = media_codecs(error);
-  return m ? m->check_movie(frames, path, options) : error;
+  return call_module<&MediaCodecs::check_movie>(frames, path, options);
 }
 
 std::string write_movie(const std::vector<std::string>& frames, const std::string& path, const MovieOptions& options) {
-  std::string error;
-  const MediaCodecs* m = media_codecs(error);
-  return m ? m->write_movie(frames, path, options) : error;
+  return call_module<&MediaCodecs::write_movie>(frames, path, options);
 }
 
 }  // namespace tracer
