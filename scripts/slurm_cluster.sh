@@ -32,7 +32,19 @@ dir=${2:-${SKELRAY_SLURM_DIR:-${TMPDIR:-/tmp}/skelray-slurm}}
 case "$action" in start | stop | status) ;; *) usage ;; esac
 dir=$(realpath -m -- "$dir")
 conf=$dir/slurm.conf
-socket=$dir/munge/munge.socket.2
+# munged also refuses a socket below a folder others cannot pass through
+# (o+x): a DIR inside a private folder (mktemp -d makes them 0700, and a
+# checkout may live in one) gets its socket in a folder of its own in /tmp.
+socket_dir=$dir/munge
+p=$(dirname -- "$dir")
+while [ "$p" != / ]; do
+  if [ -d "$p" ] && [ -z "$(find "$p" -maxdepth 0 -perm -o+x)" ]; then
+    socket_dir=/tmp/skelray-munge-$(printf '%s' "$dir" | cksum | cut -d' ' -f1)
+    break
+  fi
+  p=$(dirname -- "$p")
+done
+socket=$socket_dir/munge.socket.2
 timeout=${SLURM_CLUSTER_TIMEOUT:-60}  # seconds start waits for the node to be idle
 
 say() { echo "slurm_cluster: $*"; }
@@ -197,7 +209,8 @@ do_start() {
   mkdir -p -- "$dir/munge" "$dir/state" "$dir/spool" "$dir/log"
   # munged refuses a key, socket folder or log that others could write,
   # and a socket folder that others cannot enter.
-  chmod 0755 -- "$dir" "$dir/munge"
+  mkdir -p -- "$socket_dir"
+  chmod 0755 -- "$dir" "$dir/munge" "$socket_dir"
   if [ ! -s "$dir/munge/munge.key" ]; then
     mungekey --create --keyfile="$dir/munge/munge.key" || die "mungekey could not create $dir/munge/munge.key"
   fi
