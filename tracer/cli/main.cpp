@@ -41,6 +41,8 @@ void add_look_options(CLI::App* cmd, tracer::LookOptions& look) {
         [&](auto member) {
           if constexpr (std::is_same_v<decltype(member), skel::JointShape tracer::LookOptions::*>) {
             add_joint_shape_option(cmd, look.*member);
+          } else if constexpr (std::is_same_v<decltype(member), bool tracer::LookOptions::*>) {
+            cmd->add_flag(option.flag, look.*member, option.help);
           } else {
             CLI::Option* added = cmd->add_option(option.flag, look.*member, option.help);
             if (option.show_default) added->capture_default_str();

@@ -42,6 +42,10 @@ const std::vector<LookOption>& look_options() {
        &LookOptions::filter_width},
       {"--skin", "Render this .skin mesh riding on the skeleton (instead of the boxes)", false, &LookOptions::skin},
       {"--joint-shape", kJointShapeHelp, false, &LookOptions::shape},
+      {"--denoise",
+       "Filter the colour guided by the albedo, normals, depth and joints, and each pixel's variance (EXR: raw "
+       "colour kept as noisy.RGB, variance as variance.Y)",
+       false, &LookOptions::denoise},
   };
   return table;
 }
@@ -73,6 +77,9 @@ std::string look_arguments(const LookOptions& look) {
             text = buf;
           } else if constexpr (std::is_same_v<T, int>) {
             text = std::to_string(value);
+          } else if constexpr (std::is_same_v<T, bool>) {
+            out += std::string(" ") + option.flag;  // a flag: no value
+            return;
           } else {
             text = skel::joint_shape_name(value);
           }
@@ -97,6 +104,7 @@ std::string make_look(const LookOptions& o, Look& out) {
     return "--filter expects box, tent, gaussian or blackman-harris, found '" + o.filter + "'";
   if (!(o.filter_width >= 0 && o.filter_width <= 16)) return "--filter-width must be between 0 and 16 pixels";
   look.filter_radius = float(o.filter_width);
+  look.denoise = o.denoise;
   if (!scene::parse_color_mode(o.colors, look.colors))
     return "--colors expects side, joint, depth or single, found '" + o.colors + "'";
   if (!scene::parse_material(o.material, look.material))
@@ -142,6 +150,7 @@ void apply_look(const Look& look, const skel::Skeleton& skeleton, const skel::Po
 void apply_look(const Look& look, RenderSettings& settings) {
   settings.filter = look.filter;
   settings.filter_radius = look.filter_radius;
+  if (look.denoise) settings.aovs = settings.variance = true;
   settings.bounces = look.bounces;
 }
 

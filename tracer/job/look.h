@@ -41,6 +41,7 @@ struct LookOptions {
   double filter_width = 0;          // filter radius in pixels; 0: the filter's default
   std::string skin = {};            // a .skin mesh on the skeleton
   skel::JointShape shape = skel::JointShape::kAuto;  // --joint-shape: boxes, bones, or bones where the file has no boxes
+  bool denoise = false;             // filter the colour, guided by the AOVs and each pixel's variance
 };
 
 // The help of --joint-shape, which info and bench take too.
@@ -55,8 +56,9 @@ struct LookOption {
   const char* flag;
   const char* help;
   bool show_default;
-  std::variant<std::string LookOptions::*, double LookOptions::*, int LookOptions::*, skel::JointShape LookOptions::*>
-      member;
+  std::variant<std::string LookOptions::*, double LookOptions::*, int LookOptions::*, skel::JointShape LookOptions::*,
+               bool LookOptions::*>
+      member;  // a bool is a flag, taking no value
 };
 const std::vector<LookOption>& look_options();
 
@@ -85,6 +87,7 @@ struct Look {
   float exposure = 1;             // of display images: the linear factor 2^EV
   FilterKind filter = FilterKind::kTent;
   float filter_radius = 0;  // pixels; 0: the filter's default
+  bool denoise = false;     // --denoise: the render keeps its guides and variance, and its colour is filtered
 };
 
 // Reads `options` into `out`: "" or what is wrong, naming the option (the
@@ -95,7 +98,8 @@ std::string make_look(const LookOptions& options, Look& out);
 // (the limits material reads `pose`), the ground's and the skin's, the
 // normals material and the environment's strength.
 void apply_look(const Look& look, const skel::Skeleton& skeleton, const skel::Pose& pose, SceneView& view);
-// Sets what a look decides of the render: the pixel filter and the bounces.
+// Sets what a look decides of the render: the pixel filter, the bounces,
+// and with --denoise the AOVs and variance the filter reads.
 void apply_look(const Look& look, RenderSettings& settings);
 // The lighting for a camera looking along `forward`: the look's sun, or
 // with the three-point rig the studio preset set from that camera.

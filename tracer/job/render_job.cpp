@@ -24,6 +24,7 @@
 #include "tracer/sequence/frame_pattern.h"
 #include "tracer/job/inputs.h"
 #include "tracer/sequence/progress.h"
+#include "tracer/kernel/denoise.h"
 #include "tracer/kernel/render.h"
 
 namespace tracer {
@@ -37,6 +38,10 @@ namespace {
 // and BVH share (~1.5 KB, per motion step).
 constexpr uint64_t kBytesPerPixel = 64;
 constexpr uint64_t kBytesPerPixelExr = 520;
+// --denoise: the guides (the film's AOVs, ~150 B), the raw colour, the
+// squared luminance and the variance kept beside the result (24 B), the
+// filter's planes (60 B) and its output before it replaces the colour (16 B).
+constexpr uint64_t kBytesPerPixelDenoise = 256;
 constexpr uint64_t kBytesPerJoint = 1536;
 // Per vertex of a skinned mesh: the parsed mesh (~130 B), skinned positions
 // and normals (24 B per motion step), the framing points and Embree's
@@ -62,7 +67,8 @@ constexpr size_t kMaxFramingPoints = size_t{1} << 22;
 
 // What the film and the image buffers of one frame take.
 uint64_t image_bytes(const RenderJob& job) {
-  return uint64_t(job.width) * uint64_t(job.height) * (job.exr ? kBytesPerPixelExr : kBytesPerPixel);
+  return uint64_t(job.width) * uint64_t(job.height) *
+         ((job.exr ? kBytesPerPixelExr : kBytesPerPixel) + (job.look.denoise ? kBytesPerPixelDenoise : 0));
 }
 
 // "" or the refusal of `what`, which with the image needs `need` bytes.
@@ -622,7 +628,7 @@ void set_up_render(const RenderJob& job, const RenderInputs& in, const scene::Sk
   apply_look(job.look, st);
   st.noise = float(job.noise);
   st.cancel = &stop.requested;
-  st.aovs = job.exr && !image.exr.aovs.empty();
+  st.aovs = st.aovs || (job.exr && !image.exr.aovs.empty());  // --denoise's guides are AOVs too
   if (!st.aovs) return;
   // Cryptomatte: joint names (made distinct), and the limb each joint belongs to.
   const std::vector<std::string> names = crypto_joint_names(in.skeleton);
@@ -639,6 +645,14 @@ void set_up_render(const RenderJob& job, const RenderInputs& in, const scene::Sk
       image.exr.crypto_names[key].push_back(kCryptoGroundName);
     }
   }
+}
+
+// ", denoised in 0.042 s" where the frame was denoised, else "".
+std::string denoise_text(double seconds) {
+  if (!(seconds > 0)) return {};
+  char buf[48];
+  std::snprintf(buf, sizeof buf, ", denoised in %.3f s", seconds);
+  return buf;
 }
 
 // --time-limit: a 16-spp pilot gives the rate; the frame is then rendered
@@ -809,6 +823,7 @@ int run_render_job(const RenderJob& job, const RenderInputs& in, StopRequest& st
   // the memory bound holds two; each film's storage is reused.
   const bool pipelined = !job.no_pipeline && plan.frames.size() > 1 && image_bytes(job) <= job.max_memory / 2;
   Film films[2];
+  DenoiseBuffers denoise_buffers;  // one for every frame: allocated and first touched once
   int slot = 0;
   std::optional<PendingWrite> pending;
   // Waits for the frame in flight; "" or why it could not be written.
@@ -902,6 +917,18 @@ int run_render_job(const RenderJob& job, const RenderInputs& in, StopRequest& st
         events.progress(f.number, fr);
       });
     }
+    // Per frame, from this frame's samples alone: no reuse across frames
+    // that could smear motion, so farm chunks stay independent.
+    double denoise_seconds = 0;
+    if (job.look.denoise && !stop.requested) {
+      const auto d0 = Clock::now();
+      std::string why;
+      if (!denoise_film(film, DenoiseParams{}, denoise_buffers, why)) {
+        finish_write();
+        return done(failure("frame " + std::to_string(f.number) + ": cannot denoise: " + why));
+      }
+      denoise_seconds = std::chrono::duration<double>(Clock::now() - d0).count();
+    }
     // The frame before this one is on disk (or failed) before this one is handed over.
     const std::string before = finish_write();
     if (stop.requested) {
@@ -941,7 +968,8 @@ int run_render_job(const RenderJob& job, const RenderInputs& in, StopRequest& st
       else
         std::snprintf(spp_text, sizeof spp_text, "%d spp", frame_st.spp);
       w.line = "skelray: wrote " + out_path + " (" + std::to_string(job.width) + "x" + std::to_string(job.height) + ", " +
-               spp_text + ", " + joints_summary(in.skeleton) + "): " + rate_summary(stats.seconds, stats.rays()) + "\n";
+               spp_text + ", " + joints_summary(in.skeleton) + "): " + rate_summary(stats.seconds, stats.rays()) +
+               denoise_text(denoise_seconds) + "\n";
     } else if (!job.quiet) {
       const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
       const double left = elapsed / double(n + 1) * double(plan.frames.size() - n - 1);
@@ -952,8 +980,9 @@ int run_render_job(const RenderJob& job, const RenderInputs& in, StopRequest& st
         skin_times = buf;
       }
       char buf[512];
-      std::snprintf(buf, sizeof buf, "skelray: frame %zu/%zu (%s): scene %.2f ms%s, render %.3f s, %.1f s left\n", n + 1,
-                    plan.frames.size(), out_path.c_str(), update * 1e3, skin_times.c_str(), stats.seconds, left);
+      std::snprintf(buf, sizeof buf, "skelray: frame %zu/%zu (%s): scene %.2f ms%s, render %.3f s%s, %.1f s left\n",
+                    n + 1, plan.frames.size(), out_path.c_str(), update * 1e3, skin_times.c_str(), stats.seconds,
+                    denoise_text(denoise_seconds).c_str(), left);
       w.line = buf;
     }
     // The claim travels with the write: another process must not take the

@@ -442,4 +442,44 @@ void variance_of_mean(std::span<const float> sum, std::span<const float> sum_sq,
   for (size_t i = 0; i < count; ++i) out[i] = variance_of_mean(sum[i], sum_sq[i], n[i]);
 }
 
+void film_variance(const Film& film, std::vector<float>& out) {
+  const size_t n = film.rgba.size();
+  out.resize(n);
+  if (film.lum_sq.size() != n || film.samples.size() != n) {
+    std::fill(out.begin(), out.end(), 0.0f);
+    return;
+  }
+  scene::parallel_for(tbb::blocked_range<size_t>(0, n), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t i = r.begin(); i != r.end(); ++i) {
+      const double count = film.samples[i];
+      out[i] = variance_of_mean(double(luminance(film.rgba[i])) * count, double(film.lum_sq[i]) * count, count);
+    }
+  });
+}
+
+bool denoise_film(Film& film, const DenoiseParams& params, DenoiseBuffers& buffers, std::string& error) {
+  const size_t n = film.rgba.size();
+  if (!film.has_aovs() || film.albedo.size() != n)
+    return error = "the film has no guides (it was rendered without AOVs)", false;
+  if (film.lum_sq.size() != n || film.samples.size() != n)
+    return error = "the film has no variance (it was rendered without RenderSettings::variance)", false;
+  std::vector<float> variance;
+  film_variance(film, variance);
+  DenoiseInput in;
+  in.width = film.width;
+  in.height = film.height;
+  in.rgba = film.rgba;
+  in.variance = variance;
+  in.albedo = film.albedo;
+  in.normal = film.normal;
+  in.depth = film.depth;
+  in.joint_id = film.joint_id;
+  std::vector<glm::vec4> out;
+  if (!denoise(in, params, out, error, buffers)) return false;
+  film.noisy = std::move(film.rgba);
+  film.rgba = std::move(out);
+  film.variance = std::move(variance);
+  return true;
+}
+
 }  // namespace tracer

@@ -10,6 +10,8 @@
 #include <glm/vec3.hpp>
 #include <glm/vec4.hpp>
 
+#include "tracer/kernel/film.h"
+
 namespace tracer {
 
 // What the filter reads, pixels row by row from the top-left (as in Film).
@@ -111,5 +113,18 @@ float variance_of_mean(double sum, double sum_sq, double n);
 // The same for every pixel; the three spans must have out's size.
 void variance_of_mean(std::span<const float> sum, std::span<const float> sum_sq, std::span<const float> n,
                       std::span<float> out);
+
+// The luminance (Rec. 709 weights) of linear RGB: what the variance is of.
+inline float luminance(const glm::vec4& c) { return 0.2126f * c.r + 0.7152f * c.g + 0.0722f * c.b; }
+
+// The variance of each pixel's mean luminance in a film rendered with
+// RenderSettings::variance, from its colour, lum_sq and samples.
+void film_variance(const Film& film, std::vector<float>& out);
+
+// Denoises a film rendered with AOVs and RenderSettings::variance (the
+// guides and the noise): `noisy` takes the colour as rendered, `variance`
+// the film's variance, and `rgba` the filtered colour. False, with `error`
+// set and the film untouched, where the film lacks what the filter needs.
+bool denoise_film(Film& film, const DenoiseParams& params, DenoiseBuffers& buffers, std::string& error);
 
 }  // namespace tracer

@@ -48,8 +48,17 @@ struct Film {
   // ranked by coverage; the coverages of a pixel sum to its alpha.
   std::vector<CryptoRank> crypto[2] = {};
 
-  // Samples each pixel took (with AOVs or adaptive sampling; else empty).
+  // Samples each pixel took (with AOVs, adaptive sampling or variance; else empty).
   std::vector<float> samples = {};
+  // The mean over a pixel's samples of their luminance squared (Rec. 709
+  // weights), with RenderSettings::variance; with `samples` and the
+  // colour's luminance it gives the variance of the mean (variance_of_mean).
+  std::vector<float> lum_sq = {};
+
+  // Filled by denoise_film: the colour as rendered (rgba then holds the
+  // denoised colour) and the variance of each pixel's mean luminance.
+  std::vector<glm::vec4> noisy = {};
+  std::vector<float> variance = {};
 
   bool has_aovs() const { return !depth.empty(); }
   size_t index(int x, int y) const { return size_t(y) * size_t(width) + size_t(x); }

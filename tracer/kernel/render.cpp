@@ -545,7 +545,7 @@ struct CryptoSlots {
 struct TileAccum {
   float beauty[4][kTile * kTile];  // RGBA, one array per channel
   uint32_t count[kTile * kTile];  // samples taken
-  float lum2[kTile * kTile];      // sum of squared luminance (adaptive sampling)
+  float lum2[kTile * kTile];      // sum of squared luminance (adaptive sampling, the film's lum_sq)
   uint8_t done[kTile * kTile];    // adaptive sampling: converged, or outside the image
   glm::vec3 albedo[kTile * kTile];
   float occlusion[kTile * kTile];
@@ -639,7 +639,7 @@ void shade(const Context& c, const TileBounds& b, const Packet& pk, TileAccum& a
   // The common case (no data layers, adaptive sampling or shadow catcher,
   // every lane finite): add the lanes without branches, invalid ones as
   // zeros (their tile slots exist: blocks never leave the tile).
-  if (!st.aovs && !(st.noise > 0) && !st.shadow_catcher) {
+  if (!st.aovs && !(st.noise > 0) && !st.variance && !st.shadow_catcher) {
     // Finite: the exponent of the lanes' sum is not all ones (tested on
     // the bits, which vectorises where std::isfinite does not).
     uint32_t nonfinite = 0;
@@ -684,7 +684,7 @@ void shade(const Context& c, const TileBounds& b, const Packet& pk, TileAccum& a
       continue;
     }
     for (int ch = 0; ch < 4; ++ch) acc.beauty[ch][ti] += sample[ch];
-    if (st.noise > 0) {
+    if (st.noise > 0 || st.variance) {
       const float l = 0.2126f * sample.r + 0.7152f * sample.g + 0.0722f * sample.b;
       acc.lum2[ti] += l * l;
     }
@@ -750,6 +750,7 @@ void resolve_tile(const Context& c, const TileBounds& b, TileAccum& acc, Film& f
       const float inv = 1.0f / float(std::max(acc.count[ti], 1u));
       film.rgba[i] = glm::vec4(acc.beauty[0][ti], acc.beauty[1][ti], acc.beauty[2][ti], acc.beauty[3][ti]) * inv;
       if (!film.samples.empty()) film.samples[i] = float(acc.count[ti]);
+      if (c.settings->variance) film.lum_sq[i] = acc.lum2[ti] * inv;
       if (!c.settings->aovs) continue;
       film.albedo[i] = acc.albedo[ti] * inv;
       film.occlusion[i] = acc.occlusion[ti] * inv;
@@ -912,10 +913,8 @@ TileCounts render_tile(const Context& c, int tile, Film& film) {
   }
   std::fill(std::begin(acc.count), std::end(acc.count), 0u);
   const bool adaptive = c.settings->noise > 0;
-  if (adaptive) {
-    std::fill(std::begin(acc.lum2), std::end(acc.lum2), 0.0f);
-    std::fill(std::begin(acc.done), std::end(acc.done), uint8_t(0));
-  }
+  if (adaptive || c.settings->variance) std::fill(std::begin(acc.lum2), std::end(acc.lum2), 0.0f);
+  if (adaptive) std::fill(std::begin(acc.done), std::end(acc.done), uint8_t(0));
   TileCounts n;
   static thread_local Packet packets[(kTile / 4) * (kTile / 4)];
   const uint32_t spp = uint32_t(c.settings->spp);
@@ -1125,8 +1124,12 @@ void render(const SceneView& view, const RenderSettings& settings, RenderStats& 
     for (auto* layer : {&film.normal, &film.position, &film.albedo}) layer->clear();
     for (auto& key : film.crypto) key.clear();
   }
-  if (settings.aovs || settings.noise > 0) film.samples.assign(pixels, 0.0f);
+  if (settings.aovs || settings.noise > 0 || settings.variance) film.samples.assign(pixels, 0.0f);
   else film.samples.clear();
+  if (settings.variance) film.lum_sq.assign(pixels, 0.0f);
+  else film.lum_sq.clear();
+  film.noisy.clear();
+  film.variance.clear();
   const SobolTable table = settings.random_sampling ? SobolTable::random(uint32_t(settings.spp), settings.seed)
                                                      : SobolTable(uint32_t(settings.spp));
   const PixelFilter filter = make_filter(settings);

@@ -35,6 +35,9 @@ struct RenderSettings {
   // the background is transparent).
   bool shadow_catcher = false;
   bool aovs = false;  // fill the film's AOVs (data layers, albedo, AO, shadow, Cryptomatte)
+  // Keep each pixel's mean squared luminance (Film::lum_sq) and sample
+  // count, from which the variance of its mean follows (the denoiser's).
+  bool variance = false;
   FilterKind filter = FilterKind::kTent;  // pixel filter, importance-sampled
   float filter_radius = 0;                // in pixels; 0: the filter's default
   // Independent random points instead of Sobol's (benchmarks: the baseline

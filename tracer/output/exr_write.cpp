@@ -39,6 +39,12 @@ std::vector<ExrChannel> make_exr(const Film& film, const ExrOptions& o, OIIO::Im
   if (wants("shadow")) add("shadow.Y", false, film.shadow, 0);
   if (wants("jointId")) add("jointId.X", false, film.joint_id, 0);
   if (wants("samples") && !film.samples.empty()) add("samples.X", false, film.samples, 0);
+  // A denoised film: the beauty above is the filter's, the colour as
+  // rendered and the variance it went by are kept for the compositor.
+  if (!film.noisy.empty())
+    for (int c = 0; c < 3; ++c)
+      add(std::string("noisy.") + "RGB"[c], !o.full_float, film.noisy, size_t(c) * sizeof(float));
+  if (!film.variance.empty()) add("variance.Y", false, film.variance, 0);
   for (int key = 0; key < 2; ++key) {
     const std::string layer = kCryptoLayerNames[key];
     if (!wants(layer.c_str())) continue;
