@@ -53,6 +53,9 @@ skelray_test(bounces_test tracer/bounces_test.cpp)
 skelray_test(sky_sampling_test tracer/sky_sampling_test.cpp)
 # The denoiser against hand-made images (issue 18).
 skelray_test(denoise_test tracer/denoise_test.cpp)
+# --denoise through the render, the EXR and the command line.
+skelray_test(denoise_render_test tracer/denoise_render_test.cpp)
+add_dependencies(denoise_render_test skelray)
 add_dependencies(bounces_test skelray)
 add_dependencies(adaptive_test skelray)
 skelray_test(malformed_input_test tracer/malformed_input_test.cpp)

@@ -563,6 +563,39 @@ void expect_converges_to_saved_still(const tracer::ViewSettings& settings) {
 
 TEST(ViewRender, TheProgressiveImageConvergesToTheSavedStill) { expect_converges_to_saved_still(small(8)); }
 
+// The mean absolute difference, in 8-bit levels, of two displays' colour.
+double display_difference(const std::vector<uint8_t>& a, const std::vector<uint8_t>& b) {
+  double total = 0;
+  for (size_t i = 0; i < a.size(); ++i)
+    if (i % 4 != 3) total += std::abs(int(a[i]) - int(b[i]));
+  return total / double(a.size() / 4 * 3);
+}
+
+TEST(ViewRender, WithDenoiseEachSweepShowsTheFilteredImageCloserToTheConvergedOne) {
+  tracer::ViewSettings converged_settings = small(256);
+  tracer::ViewSession converged(converged_settings);
+  ASSERT_TRUE(converged.load(data_file("dragon.skel")));
+  while (converged.step()) {
+  }
+  std::vector<uint8_t> shown[2];
+  for (int d = 0; d < 2; ++d) {
+    tracer::ViewSettings st = small(64);
+    st.denoise = d == 1;
+    tracer::ViewSession s(st);
+    ASSERT_TRUE(s.load(data_file("dragon.skel")));
+    while (s.samples() < 4 && s.step()) {
+    }
+    ASSERT_EQ(s.samples(), 4);
+    shown[d] = s.display();
+    // The raw mean is kept (what save and linear() give) whichever is shown.
+    EXPECT_EQ(s.linear().size(), size_t(96 * 64));
+  }
+  const double raw = display_difference(shown[0], converged.display()),
+               denoised = display_difference(shown[1], converged.display());
+  EXPECT_NE(shown[0], shown[1]) << "the filtered sweep is shown";
+  EXPECT_LT(denoised, raw) << "raw " << raw << " levels off, denoised " << denoised;
+}
+
 TEST(ViewRender, TheStudioLookConvergesToTheSavedStillToo) {
   // Three-point lights follow the camera (the orbit turns them), one bounce.
   tracer::ViewSettings st = small(4);

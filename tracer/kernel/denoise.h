@@ -33,6 +33,10 @@ struct DenoiseInput {
   std::span<const glm::vec3> normal = {};  // unit, or 0 where the centre ray missed
   std::span<const float> depth = {};       // planar depth (kDepthBackground on a miss)
   std::span<const float> joint_id = {};    // joint index, kIdGround or kIdBackground
+  // The fraction of the pixel's samples that met its most frequent surface
+  // (a joint, the ground, or nothing): 1 inside a surface, less on an edge,
+  // where the centre ray's guides speak for only part of the colour.
+  std::span<const float> purity = {};
 };
 
 // How strongly each guide stops the filter (the names of SVGF, Schied et
@@ -55,6 +59,16 @@ struct DenoiseParams {
   float depth_epsilon = 1e-3f;
   // Joint: neighbours of another joint (or the ground, or a miss) get weight 0.
   bool match_joint = true;
+  // Pixels of purity below this (edges, where samples met two surfaces)
+  // are mixed: their colour blends surfaces whose pure neighbours each
+  // show one, so they mix only with other mixed pixels (along the edge),
+  // and the albedo weight keeps each to its own blend. 1 - 1e-6 takes any
+  // mix; 0 treats no pixel as mixed.
+  float min_purity = 1.0f - 1e-6f;
+  // Albedo (mean over the samples, so it tells blends apart): a neighbour
+  // whose albedo differs by a (summed over channels) is weighed by
+  // exp(-a / albedo_sigma); 0 turns the weight off.
+  float albedo_sigma = 0.02f;
 };
 
 // Added to the colour weight's scale so that a pixel of zero variance
@@ -118,11 +132,20 @@ void variance_of_mean(std::span<const float> sum, std::span<const float> sum_sq,
 inline float luminance(const glm::vec4& c) { return 0.2126f * c.r + 0.7152f * c.g + 0.0722f * c.b; }
 
 // The variance of each pixel's mean luminance in a film rendered with
-// RenderSettings::variance, from its colour, lum_sq and samples.
+// RenderSettings::variance: from the difference of the means of its two
+// halves of samples where the film keeps them (lum_half), which follows
+// Sobol's error as it is; else from the samples' spread (lum_sq), which
+// overstates a stratified mean's error.
 void film_variance(const Film& film, std::vector<float>& out);
 
+// The purity of each pixel of a film rendered with AOVs, from its
+// Cryptomatte joint-name ranks (coverages are the fractions of its samples
+// that met each joint or the ground; the rest met nothing), then the
+// least of it over each pixel's 3×3 neighbourhood.
+void film_purity(const Film& film, std::vector<float>& out);
+
 // Denoises a film rendered with AOVs and RenderSettings::variance (the
-// guides and the noise): `noisy` takes the colour as rendered, `variance`
+// guides and the noise, the purity from its Cryptomatte): `noisy` takes the colour as rendered, `variance`
 // the film's variance, and `rgba` the filtered colour. False, with `error`
 // set and the film untouched, where the film lacks what the filter needs.
 bool denoise_film(Film& film, const DenoiseParams& params, DenoiseBuffers& buffers, std::string& error);

@@ -72,6 +72,9 @@ struct GroundSquare {
 struct Context {
   const SceneView* view;
   const RenderSettings* settings;
+  // With RenderSettings::variance: samples below this index are the first
+  // half of the range (Film::lum_half); 0 with adaptive sampling.
+  uint32_t half_end = 0;
   const SobolTable* table;
   const PixelFilter* filter;
   bool unit_tent;  // the default filter: offsets by a closed form instead of the table
@@ -546,6 +549,7 @@ struct TileAccum {
   float beauty[4][kTile * kTile];  // RGBA, one array per channel
   uint32_t count[kTile * kTile];  // samples taken
   float lum2[kTile * kTile];      // sum of squared luminance (adaptive sampling, the film's lum_sq)
+  float lum_half[kTile * kTile];  // sum of luminance over the first half of the samples (variance)
   uint8_t done[kTile * kTile];    // adaptive sampling: converged, or outside the image
   glm::vec3 albedo[kTile * kTile];
   float occlusion[kTile * kTile];
@@ -687,6 +691,7 @@ void shade(const Context& c, const TileBounds& b, const Packet& pk, TileAccum& a
     if (st.noise > 0 || st.variance) {
       const float l = 0.2126f * sample.r + 0.7152f * sample.g + 0.0722f * sample.b;
       acc.lum2[ti] += l * l;
+      if (pk.sample < c.half_end) acc.lum_half[ti] += l;
     }
     if (!st.aovs || !hit) continue;
     acc.shadow[ti] += shadow;
@@ -751,6 +756,7 @@ void resolve_tile(const Context& c, const TileBounds& b, TileAccum& acc, Film& f
       film.rgba[i] = glm::vec4(acc.beauty[0][ti], acc.beauty[1][ti], acc.beauty[2][ti], acc.beauty[3][ti]) * inv;
       if (!film.samples.empty()) film.samples[i] = float(acc.count[ti]);
       if (c.settings->variance) film.lum_sq[i] = acc.lum2[ti] * inv;
+      if (!film.lum_half.empty()) film.lum_half[i] = acc.lum_half[ti];
       if (!c.settings->aovs) continue;
       film.albedo[i] = acc.albedo[ti] * inv;
       film.occlusion[i] = acc.occlusion[ti] * inv;
@@ -914,6 +920,7 @@ TileCounts render_tile(const Context& c, int tile, Film& film) {
   std::fill(std::begin(acc.count), std::end(acc.count), 0u);
   const bool adaptive = c.settings->noise > 0;
   if (adaptive || c.settings->variance) std::fill(std::begin(acc.lum2), std::end(acc.lum2), 0.0f);
+  if (c.half_end > 0) std::fill(std::begin(acc.lum_half), std::end(acc.lum_half), 0.0f);
   if (adaptive) std::fill(std::begin(acc.done), std::end(acc.done), uint8_t(0));
   TileCounts n;
   static thread_local Packet packets[(kTile / 4) * (kTile / 4)];
@@ -1019,6 +1026,10 @@ Context make_context(const SceneView& view, const RenderSettings& st, const Sobo
   c.unit_tent = filter.kind() == FilterKind::kTent && filter.radius() == 1.0f;
   c.view = &view;
   c.settings = &st;
+  if (st.variance && !(st.noise > 0)) {
+    const SampleRange range = sample_range(st);
+    c.half_end = range.begin + (range.end - range.begin) / 2;
+  }
   std::vector<scene::Sun> lights = {view.lighting.sun};
   for (const scene::Sun& l : view.lighting.extra)
     if (int(lights.size()) < Context::kMaxLights) lights.push_back(l);
@@ -1128,6 +1139,13 @@ void render(const SceneView& view, const RenderSettings& settings, RenderStats& 
   else film.samples.clear();
   if (settings.variance) film.lum_sq.assign(pixels, 0.0f);
   else film.lum_sq.clear();
+  film.half_count = 0;
+  if (settings.variance && !(settings.noise > 0)) {
+    const SampleRange range = sample_range(settings);
+    film.half_count = (range.end - range.begin) / 2;
+  }
+  if (film.half_count > 0) film.lum_half.assign(pixels, 0.0f);
+  else film.lum_half.clear();
   film.noisy.clear();
   film.variance.clear();
   const SobolTable table = settings.random_sampling ? SobolTable::random(uint32_t(settings.spp), settings.seed)

@@ -265,6 +265,7 @@ void ViewSession::resize(int width, int height) {
   settings_.height = height;
   display_.assign(size_t(width) * size_t(height) * 4, 0);
   sum_.clear();
+  denoise_.shown.clear();
   samples_ = 0;
   band_row_ = 0;
   restart();
@@ -407,6 +408,16 @@ bool ViewSession::step() {
     pick_rows(view_.camera, 0, st.height, preview_ids_);
     ids_.assign(size_t(w) * size_t(h), -1);
     sum_.assign(size_t(w) * size_t(h), glm::vec3(0));
+    denoise_.shown.clear();
+    if (look_.denoise) {
+      const size_t pixels = size_t(w) * size_t(h);
+      denoise_.alpha.assign(pixels, 0.0f);
+      denoise_.lum_sq.assign(pixels, 0.0f);
+      denoise_.albedo.assign(pixels, glm::vec3(0));
+      denoise_.normal.assign(pixels, glm::vec3(0));
+      denoise_.depth.assign(pixels, kDepthBackground);
+      denoise_.joint_id.assign(pixels, kIdBackground);
+    }
     samples_ = 0;
     band_row_ = 0;
     dirty_ = false;
@@ -439,6 +450,17 @@ bool ViewSession::step() {
     const size_t first = size_t(st.row_begin) * size_t(w), last = size_t(st.row_end) * size_t(w);
     scene::parallel_for(tbb::blocked_range<size_t>(first, last), [&](const tbb::blocked_range<size_t>& r) {
       for (size_t i = r.begin(); i != r.end(); ++i) sum_[i] += glm::vec3(film.rgba[i]) * float(n);
+      if (!look_.denoise) return;
+      for (size_t i = r.begin(); i != r.end(); ++i) {
+        denoise_.alpha[i] += film.rgba[i].a * float(n);
+        denoise_.lum_sq[i] += film.lum_sq[i] * float(n);
+        denoise_.albedo[i] += film.albedo[i] * float(n);
+      }
+      if (samples_ > 0) return;  // the centre rays are the same every sweep
+      std::copy(film.normal.begin() + r.begin(), film.normal.begin() + r.end(), denoise_.normal.begin() + r.begin());
+      std::copy(film.depth.begin() + r.begin(), film.depth.begin() + r.end(), denoise_.depth.begin() + r.begin());
+      std::copy(film.joint_id.begin() + r.begin(), film.joint_id.begin() + r.end(),
+                denoise_.joint_id.begin() + r.begin());
     });
     band_row_ = st.row_end;
     // A row either side too: the selection's ring there depends on these rows.
@@ -446,10 +468,44 @@ bool ViewSession::step() {
     if (band_row_ >= h) {
       band_row_ = 0;
       samples_ += n;
+      if (look_.denoise) {
+        denoise_sweep();
+        update_display(0, h);
+      }
     }
   }
   last_pass_seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return true;
+}
+
+void ViewSession::denoise_sweep() {
+  const size_t pixels = sum_.size();
+  const float inv = 1.0f / float(samples_);
+  std::vector<glm::vec4> mean(pixels);
+  std::vector<glm::vec3> albedo(pixels);
+  std::vector<float> variance(pixels);
+  const double count = samples_;
+  scene::parallel_for(tbb::blocked_range<size_t>(0, pixels), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t i = r.begin(); i != r.end(); ++i) {
+      mean[i] = glm::vec4(sum_[i], denoise_.alpha[i]) * inv;
+      albedo[i] = denoise_.albedo[i] * inv;
+      variance[i] = variance_of_mean(double(luminance(glm::vec4(sum_[i], 0.0f))), double(denoise_.lum_sq[i]), count);
+    }
+  });
+  DenoiseInput in;
+  in.width = settings_.width;
+  in.height = settings_.height;
+  in.rgba = mean;
+  in.variance = variance;
+  in.albedo = albedo;
+  in.normal = denoise_.normal;
+  in.depth = denoise_.depth;
+  in.joint_id = denoise_.joint_id;
+  std::string why;
+  if (!denoise(in, DenoiseParams{}, denoise_.shown, why, denoise_.buffers)) {
+    denoise_.shown.clear();
+    error_ = "cannot denoise: " + why;
+  }
 }
 
 std::vector<glm::vec3> ViewSession::linear() const {
@@ -473,7 +529,9 @@ void ViewSession::update_display(int row_begin, int row_end) {
       const int count = samples_ + (y < band_row_ ? sweep_samples_ : 0);
       const float inv = 1.0f / float(std::max(count, 1));
       for (int x = 0; x < w; ++x) {
-        const glm::vec3 c = count > 0 ? sum_[size_t(y) * size_t(w) + size_t(x)] * inv
+        const size_t i = size_t(y) * size_t(w) + size_t(x);
+        const glm::vec3 c = !denoise_.shown.empty() ? glm::vec3(denoise_.shown[i])
+                            : count > 0            ? sum_[i] * inv
                                          : glm::vec3(preview_.at(std::min(x / s, preview_.width - 1),
                                                                  std::min(y / s, preview_.height - 1)));
         uint8_t* p = &display_[(size_t(y) * size_t(w) + size_t(x)) * 4];

@@ -24,6 +24,7 @@
 #include "tracer/job/look.h"
 #include "tracer/job/options.h"
 #include "tracer/job/render_job.h"
+#include "tracer/kernel/denoise.h"
 #include "tracer/kernel/film.h"
 #include "tracer/kernel/render.h"
 #include "tracer/kernel/texture.h"
@@ -176,7 +177,9 @@ class ViewSession {
   // The progressive render. Renders the next pass: after any change a
   // preview at 1/preview_scale of the size and 1 sample, then passes of the
   // full image adding samples of the same spp-point sequence as `skelray
-  // render`, until spp. Returns false when there is nothing left to do.
+  // render`, until spp. With --denoise, each sweep's end filters the mean
+  // of the samples so far and the display shows that until the next
+  // sweep ends. Returns false when there is nothing left to do.
   bool step();
   int samples() const { return samples_; }   // samples every pixel has (0: the preview shows)
   bool converged() const { return !dirty_ && samples_ >= settings_.spp; }
@@ -246,6 +249,18 @@ class ViewSession {
   double row_seconds_ = 0; // the last band's time per row and sample
   double last_pass_seconds_ = 0;
   std::vector<glm::vec3> sum_;
+  // --denoise: beside sum_, the sums the filter needs, the guides of the
+  // first sweep's centre rays, and the last full sweep filtered.
+  struct DenoiseState {
+    std::vector<float> alpha, lum_sq;  // sums over samples, as sum_
+    std::vector<glm::vec3> albedo;
+    std::vector<glm::vec3> normal;
+    std::vector<float> depth, joint_id;
+    std::vector<glm::vec4> shown;  // empty until a sweep is filtered
+    DenoiseBuffers buffers;
+  };
+  DenoiseState denoise_;
+  void denoise_sweep();
   Film preview_;
   std::vector<int> ids_;          // per pixel of the full image: the joint its centre sees, -1 none
   std::vector<int> preview_ids_;  // the same for the preview

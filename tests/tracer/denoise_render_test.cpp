@@ -1,0 +1,310 @@
+// Tests of --denoise through the render: the film's squared luminance against
+// one-sample renders, its variance against the spread over seeds, the filtered
+// film against a converged reference (overall and at joints' edges), the EXR's
+// noisy and variance layers, and the same pixels on any thread count.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "scene/camera.h"
+#include "scene/embree_scene.h"
+#include "scene/materials.h"
+#include "skel/forward_kinematics.h"
+#include "tests/embree_support.h"
+#include "tests/test_support.h"
+#include "tracer/kernel/denoise.h"
+#include "tracer/kernel/render.h"
+
+namespace {
+
+using Setup = test_support::RenderScene;
+using test_support::TempDir;
+
+std::unique_ptr<Setup> setup(const char* file, int w, int h) {
+  std::optional<skel::Skeleton> sk = test_support::load_sample(file);
+  if (!sk) return nullptr;
+  auto s = test_support::make_render_scene(std::move(*sk));
+  const auto world = skel::world_from_joints(s->skeleton, skel::rest_pose(s->skeleton));
+  s->view.joint_albedo = scene::joint_albedos(s->skeleton, scene::ColorMode::kSide);
+  EXPECT_EQ(scene::make_camera_frame(scene::frame_points(skel::all_box_corners(s->skeleton, world),
+                                                         scene::View::kThreeQuarter, w, h),
+                                     w, h, s->view.camera),
+            "");
+  return s;
+}
+
+tracer::RenderSettings settings(int w, int h, int spp, uint32_t seed = 0) {
+  tracer::RenderSettings st;
+  st.width = w;
+  st.height = h;
+  st.spp = spp;
+  st.seed = seed;
+  st.threads = 2;
+  st.aovs = true;
+  st.variance = true;
+  return st;
+}
+
+float lum(const glm::vec4& c) { return 0.2126f * c.r + 0.7152f * c.g + 0.0722f * c.b; }
+
+// The RMS difference of the colours of `a` and `b` over the pixels `keep` selects.
+template <class Keep>
+double rmse(const std::vector<glm::vec4>& a, const std::vector<glm::vec4>& b, Keep keep) {
+  double sum = 0;
+  size_t n = 0;
+  for (size_t i = 0; i < a.size(); ++i) {
+    if (!keep(i)) continue;
+    for (int ch = 0; ch < 3; ++ch) sum += double(a[i][ch] - b[i][ch]) * double(a[i][ch] - b[i][ch]);
+    ++n;
+  }
+  return n ? std::sqrt(sum / double(3 * n)) : 0.0;
+}
+
+// Pixels within two pixels (8-neighbourhood, twice) of a change of joint ID.
+std::vector<bool> near_joint_edges(const tracer::Film& film) {
+  const int w = film.width, h = film.height;
+  std::vector<bool> edge(film.rgba.size(), false);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const float id = film.joint_id[film.index(x, y)];
+      bool differs = false;
+      for (int dy = -2; dy <= 2 && !differs; ++dy)
+        for (int dx = -2; dx <= 2; ++dx) {
+          const int nx = x + dx, ny = y + dy;
+          if (nx < 0 || ny < 0 || nx >= w || ny >= h) continue;
+          if (film.joint_id[film.index(nx, ny)] != id) {
+            differs = true;
+            break;
+          }
+        }
+      edge[film.index(x, y)] = differs;
+    }
+  return edge;
+}
+
+TEST(DenoiseRender, TheFilmKeepsTheMeanOfEachSamplesSquaredLuminance) {
+  // Sample i alone is what a render of sample_count 1 from first_sample i
+  // holds: the mean of those squares is what the full render's lum_sq says.
+  auto s = setup("test.skel", 40, 32);
+  ASSERT_TRUE(s);
+  const int spp = 8;
+  tracer::RenderStats stats;
+  tracer::RenderSettings st = settings(40, 32, spp);
+  const tracer::Film full = tracer::render(s->view, st, stats);
+  ASSERT_EQ(full.lum_sq.size(), full.rgba.size());
+  std::vector<double> squares(full.rgba.size(), 0.0);
+  for (int i = 0; i < spp; ++i) {
+    st.first_sample = i;
+    st.sample_count = 1;
+    const tracer::Film one = tracer::render(s->view, st, stats);
+    for (size_t p = 0; p < one.rgba.size(); ++p) squares[p] += double(lum(one.rgba[p])) * lum(one.rgba[p]);
+  }
+  for (size_t p = 0; p < full.rgba.size(); ++p) {
+    ASSERT_EQ(full.samples[p], float(spp));
+    ASSERT_NEAR(full.lum_sq[p], squares[p] / spp, 1e-5 * std::max(1.0, squares[p])) << "pixel " << p;
+  }
+}
+
+TEST(DenoiseRender, TheVarianceOfTheMeanMatchesTheSpreadOverSeeds) {
+  // With independent random points (Sobol's stratified points spread less
+  // than independent ones, so less than their samples' variance says), the
+  // variance of a pixel's mean over many seeds is what one render predicts.
+  auto s = setup("test.skel", 48, 32);
+  ASSERT_TRUE(s);
+  const int seeds = 48, spp = 4;
+  const size_t pixels = 48 * 32;
+  std::vector<double> sum(pixels, 0), sum_sq(pixels, 0), predicted(pixels, 0);
+  for (int seed = 0; seed < seeds; ++seed) {
+    tracer::RenderSettings st = settings(48, 32, spp, uint32_t(seed) * 7919u + 1u);
+    st.random_sampling = true;
+    tracer::RenderStats stats;
+    const tracer::Film f = tracer::render(s->view, st, stats);
+    std::vector<float> v;
+    tracer::film_variance(f, v);
+    for (size_t p = 0; p < pixels; ++p) {
+      const double l = lum(f.rgba[p]);
+      sum[p] += l;
+      sum_sq[p] += l * l;
+      predicted[p] += v[p];
+    }
+  }
+  double observed_total = 0, predicted_total = 0;
+  for (size_t p = 0; p < pixels; ++p) {
+    const double mean = sum[p] / seeds;
+    observed_total += (sum_sq[p] / seeds - mean * mean) * seeds / (seeds - 1);
+    predicted_total += predicted[p] / seeds;
+  }
+  ASSERT_GT(predicted_total, 0);
+  // Summed over 1536 pixels of 48 renders each, both sums are within a few
+  // per cent of the true total; 15 % leaves room for the pixels whose few
+  // bright samples dominate.
+  EXPECT_NEAR(observed_total / predicted_total, 1.0, 0.15)
+      << "observed " << observed_total << ", predicted " << predicted_total;
+}
+
+// The error of raw and denoised `spp`-sample films of `file` against a
+// 1024-sample reference: over the image, and within two pixels of a joint's edge.
+struct Errors {
+  double raw = 0, denoised = 0, raw_edge = 0, denoised_edge = 0, raw_inner = 0, denoised_inner = 0;
+};
+
+Errors errors_at(const Setup& s, const tracer::Film& reference, int spp) {
+  tracer::RenderStats stats;
+  tracer::Film f = tracer::render(s.view, settings(reference.width, reference.height, spp, 99), stats);
+  const std::vector<glm::vec4> raw = f.rgba;
+  tracer::DenoiseBuffers buffers;
+  std::string error;
+  EXPECT_TRUE(tracer::denoise_film(f, tracer::DenoiseParams{}, buffers, error)) << error;
+  EXPECT_EQ(f.noisy, raw) << "the colour as rendered is kept";
+  const std::vector<bool> edge = near_joint_edges(reference);
+  Errors e;
+  auto all = [](size_t) { return true; };
+  auto at_edge = [&](size_t i) { return bool(edge[i]); };
+  e.raw = rmse(raw, reference.rgba, all);
+  e.denoised = rmse(f.rgba, reference.rgba, all);
+  e.raw_edge = rmse(raw, reference.rgba, at_edge);
+  e.denoised_edge = rmse(f.rgba, reference.rgba, at_edge);
+  auto inner = [&](size_t i) { return !edge[i]; };
+  e.raw_inner = rmse(raw, reference.rgba, inner);
+  e.denoised_inner = rmse(f.rgba, reference.rgba, inner);
+  std::printf("%d spp: raw %.5f denoised %.5f; within 2 px of a joint's edge raw %.5f denoised %.5f; elsewhere raw "
+              "%.5f denoised %.5f\n",
+              spp, e.raw, e.denoised, e.raw_edge, e.denoised_edge, e.raw_inner, e.denoised_inner);
+  return e;
+}
+
+TEST(DenoiseRender, ADenoisedFilmIsCloserToTheReferenceAwayFromEdgesAndNoWorseAtThemAtFewSamples) {
+  // What the filter achieves on these scenes (see the README's Denoising
+  // section): Sobol's samples leave little noise at 16 spp and the small
+  // images are mostly edges, so the gains are at few samples and away from
+  // the joints' edges; at the edges the mixed pixels are kept as rendered.
+  for (const char* file : {"test.skel", "dragon.skel"}) {
+    const int W = 192, H = 108;
+    auto s = setup(file, W, H);
+    ASSERT_TRUE(s) << file;
+    tracer::RenderStats stats;
+    const tracer::Film reference = tracer::render(s->view, settings(W, H, 1024, 7), stats);
+    std::printf("%s, %dx%d, against 1024 spp:\n", file, W, H);
+    const Errors at4 = errors_at(*s, reference, 4), at16 = errors_at(*s, reference, 16);
+    EXPECT_LT(at4.denoised_inner, 0.85 * at4.raw_inner) << file;
+    EXPECT_LT(at16.denoised_inner, at16.raw_inner) << file;
+    EXPECT_LT(at4.denoised, 0.95 * at4.raw) << file;
+    EXPECT_LE(at4.denoised_edge, 1.05 * at4.raw_edge) << file;
+  }
+}
+
+TEST(DenoiseRender, AFilmWithoutGuidesOrVarianceIsRefusedAndLeftAsItIs) {
+  auto s = setup("test.skel", 16, 16);
+  ASSERT_TRUE(s);
+  tracer::RenderStats stats;
+  tracer::RenderSettings st = settings(16, 16, 4);
+  st.aovs = false;
+  tracer::Film f = tracer::render(s->view, st, stats);
+  const std::vector<glm::vec4> before = f.rgba;
+  tracer::DenoiseBuffers buffers;
+  std::string error;
+  EXPECT_FALSE(tracer::denoise_film(f, tracer::DenoiseParams{}, buffers, error));
+  EXPECT_NE(error.find("guides"), std::string::npos) << error;
+  EXPECT_EQ(f.rgba, before);
+  EXPECT_TRUE(f.noisy.empty());
+  st.aovs = true;
+  st.variance = false;
+  f = tracer::render(s->view, st, stats);
+  EXPECT_FALSE(tracer::denoise_film(f, tracer::DenoiseParams{}, buffers, error));
+  EXPECT_NE(error.find("variance"), std::string::npos) << error;
+}
+
+TEST(DenoiseRender, WithoutDenoiseTheBeautyIsTheSameBitsWithOrWithoutVariance) {
+  // Keeping the squared luminance moves the render off its fast path; the
+  // colour it sums must not change.
+  auto s = setup("dragon.skel", 64, 40);
+  ASSERT_TRUE(s);
+  tracer::RenderStats stats;
+  tracer::RenderSettings st = settings(64, 40, 8);
+  st.aovs = false;
+  st.variance = false;
+  const tracer::Film plain = tracer::render(s->view, st, stats);
+  st.variance = true;
+  const tracer::Film kept = tracer::render(s->view, st, stats);
+  EXPECT_EQ(plain.rgba, kept.rgba);
+}
+
+// ---- through the command line ------------------------------------------------------
+
+TEST(DenoiseCli, TheExrKeepsTheRawColourAndTheVarianceBesideTheDenoisedBeauty) {
+  TempDir dir("denoise_exr");
+  const std::vector<std::string> common = {"render", test_support::data_file("test.skel"), "--width", "64",
+                                           "--height", "40", "--spp", "8", "--quiet"};
+  auto with = [&](std::vector<std::string> extra) {
+    std::vector<std::string> a = common;
+    a.insert(a.end(), extra.begin(), extra.end());
+    return a;
+  };
+  ASSERT_EQ(test_support::run_skelray(with({"-o", dir.file("plain.exr"), "--aov", "none"}), dir).exit_code, 0);
+  ASSERT_EQ(test_support::run_skelray(with({"-o", dir.file("dn.exr"), "--denoise", "--aov", "none"}), dir).exit_code,
+            0);
+  const test_support::Exr plain = test_support::read_exr(dir.file("plain.exr"));
+  const test_support::Exr dn = test_support::read_exr(dir.file("dn.exr"));
+  ASSERT_TRUE(plain.ok && dn.ok);
+  for (const char* name : {"R", "G", "B", "A", "noisy.R", "noisy.G", "noisy.B", "variance.Y"})
+    ASSERT_TRUE(dn.has(name)) << name;
+  EXPECT_FALSE(plain.has("noisy.R"));
+  EXPECT_EQ(dn.format("noisy.R"), OIIO::TypeDesc::HALF) << "as the beauty";
+  EXPECT_EQ(dn.format("variance.Y"), OIIO::TypeDesc::FLOAT);
+  int changed = 0;
+  for (int y = 0; y < 40; ++y)
+    for (int x = 0; x < 64; ++x) {
+      for (int c = 0; c < 3; ++c) {
+        const std::string ch(1, "RGB"[c]);
+        // The same samples as the render without --denoise, bit for bit.
+        ASSERT_EQ(dn.at(x, y, "noisy." + ch), plain.at(x, y, ch)) << x << "," << y;
+        changed += dn.at(x, y, ch) != plain.at(x, y, ch);
+      }
+      ASSERT_EQ(dn.at(x, y, "A"), plain.at(x, y, "A")) << "alpha passes through";
+      const float v = dn.at(x, y, "variance.Y");
+      ASSERT_TRUE(std::isfinite(v) && v >= 0) << x << "," << y;
+    }
+  EXPECT_GT(changed, 64 * 40 / 4) << "the beauty is the filtered colour";
+}
+
+TEST(DenoiseCli, DenoisedPixelsAreTheSameOnAnyThreadCount) {
+  TempDir dir("denoise_threads");
+  for (const char* ext : {".png", ".exr"}) {
+    std::string files[2];
+    for (int t = 0; t < 2; ++t) {
+      files[t] = dir.file(std::string("t") + std::to_string(t) + ext);
+      ASSERT_EQ(test_support::run_skelray({"render", test_support::data_file("dragon.skel"), "-o", files[t], "--width",
+                                           "96", "--height", "64", "--spp", "4", "--denoise", "--threads",
+                                           t == 0 ? "1" : "3", "--quiet"},
+                                          dir)
+                    .exit_code,
+                0);
+    }
+    const test_support::Image a = test_support::read_image(files[0]), b = test_support::read_image(files[1]);
+    ASSERT_TRUE(a.ok && b.ok);
+    EXPECT_EQ(a.pixels, b.pixels) << ext;
+  }
+}
+
+TEST(DenoiseCli, ASequenceDenoisesEveryFrameAndSaysSo) {
+  TempDir dir("denoise_sequence");
+  const test_support::RunResult r =
+      test_support::run_skelray({"render", test_support::data_file("test.skel"), "-o", dir.file("f_####.exr"),
+                                 "--turntable", "3", "--width", "32", "--height", "24", "--spp", "4", "--denoise"},
+                                dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (int f = 0; f < 3; ++f) {  // turntable frames count from 0
+    char name[32];
+    std::snprintf(name, sizeof name, "f_%04d.exr", f);
+    const test_support::Exr e = test_support::read_exr(dir.file(name));
+    ASSERT_TRUE(e.ok) << name;
+    EXPECT_TRUE(e.has("noisy.R") && e.has("variance.Y")) << name;
+  }
+  EXPECT_NE(r.err.find("denoised in"), std::string::npos) << r.err;
+}
+
+}  // namespace
