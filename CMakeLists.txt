@@ -21,6 +21,11 @@ find_package(TBB REQUIRED)
 find_package(CLI11 REQUIRED)
 # Camera-path JSON (header-only; replaces a hand-written parser).
 find_package(nlohmann_json 3 REQUIRED)
+# glTF 2.0 files (`skelray export`): tinygltf, Debian's libtinygltf-dev,
+# used header-only (its shared library would bring stb's image code, which
+# an export of boxes and a mesh never needs); it parses and writes JSON with
+# nlohmann-json above.
+find_path(TINYGLTF_INCLUDE_DIR tiny_gltf.h REQUIRED)
 # OpenEXR's core library (OpenImageIO reads and writes through OpenEXR): whether a frame
 # on disk is complete, from its chunk table, without decoding its pixels.
 find_package(OpenEXR 3 REQUIRED CONFIG)
@@ -51,6 +56,7 @@ if(SKELRAY_SANITIZE)
 endif()
 message(STATUS "  sample data: ${SKELRAY_DATA_DIR}")
 message(STATUS "  embree ${embree_VERSION}, TBB ${TBB_VERSION}, OpenImageIO ${OIIO_VERSION}")
+message(STATUS "  tinygltf: ${TINYGLTF_INCLUDE_DIR}/tiny_gltf.h")
 message(STATUS "  libavcodec ${FFMPEG_libavcodec_VERSION}, libavformat ${FFMPEG_libavformat_VERSION}")
 
 # Warnings on for our targets; the source root is the include root

@@ -87,6 +87,15 @@ skelray_test(blender_exr_test tracer/blender_exr_test.cpp)
 add_dependencies(blender_exr_test skelray)
 target_compile_definitions(blender_exr_test PRIVATE
   SKELRAY_BLENDER_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/tracer/blender_exr_layers.py")
+# `skelray export`'s glTF files in Blender's glTF importer (skipped where no `blender` runs).
+skelray_test(blender_gltf_test tracer/blender_gltf_test.cpp)
+target_link_libraries(blender_gltf_test PRIVATE nlohmann_json::nlohmann_json)
+add_dependencies(blender_gltf_test skelray)
+target_compile_definitions(blender_gltf_test PRIVATE
+  SKELRAY_BLENDER_GLTF_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/tracer/blender_gltf.py")
+# The glTF document in process: accessors, buffer views, skins, animation (tinygltf reads it back).
+skelray_test(gltf_export_test tracer/gltf_export_test.cpp)
+add_dependencies(gltf_export_test skelray)
 # Frames read back for showing (straight alpha, the display transform), and
 # contact sheets of them.
 skelray_test(display_frame_test tracer/display_frame_test.cpp)

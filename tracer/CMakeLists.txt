@@ -16,6 +16,8 @@ add_library(tracer STATIC
   output/cryptomatte.cpp
   output/contact_sheet.cpp
   output/json_text.cpp
+  output/gltf_export.cpp
+  output/gltf_library.cpp
   sequence/frame_pattern.cpp
   sequence/camera_path.cpp
   sequence/sequence.cpp
@@ -34,6 +36,7 @@ add_library(tracer STATIC
   cli/generate.cpp
   cli/generate_command.cpp
   cli/movie_command.cpp
+  cli/export_command.cpp
   cli/scale_bench.cpp
   view/viewer.cpp
   view/view_script.cpp
@@ -43,6 +46,8 @@ target_link_libraries(tracer PUBLIC scene TBB::tbb PRIVATE nlohmann_json::nlohma
 # The headers only (OpenImageIO's types appear in no tracer header the
 # program compiles against, but exr_write.h and the module's files use them).
 target_include_directories(tracer SYSTEM PRIVATE ${OIIO_INCLUDE_DIRS} ${FFMPEG_INCLUDE_DIRS})
+# tinygltf (`skelray export`): header-only, compiled once in output/gltf_library.cpp.
+target_include_directories(tracer SYSTEM PUBLIC ${TINYGLTF_INCLUDE_DIR})
 target_compile_definitions(tracer PRIVATE SKELRAY_MEDIA_MODULE="$<TARGET_FILE:skelray_media>")
 
 # The media module (output/media.h): everything that links OpenImageIO or FFmpeg,

@@ -103,4 +103,22 @@ struct MovieCommandOptions {
 // failed encode or write kExitFailure, any existing movie untouched.
 int run_movie(const MovieCommandOptions& options);
 
+struct ExportOptions {
+  std::string file = {};
+  std::string anim = {};    // its frames become the file's animation
+  std::string skin = {};    // a skinned mesh too
+  std::string output = {};  // .glb or .gltf
+  skel::JointShape shape = skel::JointShape::kAuto;  // --joint-shape: what each joint's mesh is
+  std::string colors = "side";  // as render's --colors
+  double fps = 24;              // frames sampled per second of the animation
+  bool strict = false;
+  bool quiet = false;
+};
+
+// `skelray export`: the skeleton (posed by --anim's frames, sampled as the
+// render samples them) and its skin as one glTF 2.0 file, written
+// atomically. Bad input exits kExitBadInput with nothing written; a failed
+// write kExitFailure, any existing file untouched.
+int run_export(const ExportOptions& options);
+
 }  // namespace tracer

@@ -1,4 +1,4 @@
-// The skelray program: info, render, view, bench, generate and movie subcommands.
+// The skelray program: info, render, view, bench, generate, movie and export subcommands.
 #include <algorithm>
 #include <cctype>
 #include <csignal>
@@ -248,6 +248,20 @@ int main(int argc, char** argv) {
   movie_cmd->add_option("--max-memory", m.max_memory, "Refuse movies needing more memory than this (e.g. 1G; default 3/4 of RAM)");
   movie_cmd->add_flag("-q,--quiet", m.quiet, "No summary on stderr");
 
+  tracer::ExportOptions x;
+  CLI::App* export_cmd = app.add_subcommand("export", "Write a skeleton, its animation and skin as glTF 2.0 (.glb or .gltf)");
+  export_cmd->add_option("file", x.file, ".skel file")->required();
+  export_cmd->add_option("-o,--output", x.output, "The file: .glb (binary) or .gltf (JSON, buffer embedded); written atomically")
+      ->required();
+  export_cmd->add_option("--anim", x.anim, "A .anim whose frames become the file's animation");
+  export_cmd->add_option("--skin", x.skin, "A .skin mesh, exported as a skinned mesh");
+  export_cmd->add_option("--fps", x.fps, "Frames per second sampled from --anim (LINEAR keys)")->capture_default_str();
+  export_cmd->add_option("--colors", x.colors, "side|joint|depth|single: the joints' material colours, as render's")
+      ->capture_default_str();
+  add_joint_shape_option(export_cmd, x.shape);
+  export_cmd->add_flag("--strict", x.strict, "Treat warnings as errors");
+  export_cmd->add_flag("-q,--quiet", x.quiet, "No summary line on stderr");
+
   tracer::ViewOptions v;
   CLI::App* view_cmd = app.add_subcommand("view", "Show a .skel file in a window, ray-traced progressively; orbit, pose, save");
   view_cmd->add_option("files", v.files, ".skel files, shown one after another (N / P)")->required();
@@ -325,6 +339,7 @@ int main(int argc, char** argv) {
     if (*view_cmd) return tracer::run_view(v);
     if (*generate_cmd) return tracer::run_generate(g);
     if (*movie_cmd) return tracer::run_movie(m);
+    if (*export_cmd) return tracer::run_export(x);
   } catch (const std::bad_alloc&) {
     std::fprintf(stderr, "skelray: error: out of memory (see --max-memory)\n");
     return tracer::kExitFailure;

@@ -82,6 +82,8 @@ std::string check_point_option(const char* option, const std::string& text, glm:
   return {};
 }
 
+}  // namespace
+
 // Whether writing `a` would replace `b`: the same entry of the same folder.
 // A write renames a finished file into place, which replaces the entry and
 // never writes through it: a link named `a` to `b`, or a hard link, is
@@ -96,6 +98,8 @@ bool same_file(const std::string& a, const std::string& b) {
   auto folder = [&](const std::string& p) { return fs::weakly_canonical(fs::absolute(fs::path(p), ec).parent_path(), ec); };
   return folder(a) == folder(b);
 }
+
+namespace {
 
 // What stopped the render, for its last line.
 const char* stop_text(int sig) { return sig == SIGINT ? "interrupted" : sig == SIGHUP ? "hung up" : "terminated"; }
@@ -384,6 +388,8 @@ std::string output_file(const RenderJob& job, const FramePlan& plan, const Frame
   return plan.sequence ? frame_path(job.output, f.number) : job.output;
 }
 
+}  // namespace
+
 // The pose of frame time `t`: the animation's there (or the file's), with the job's settings over it.
 skel::Pose pose_at(const RenderInputs& in, double t) {
   skel::Pose pose = skel::rest_pose(in.skeleton);
@@ -391,6 +397,8 @@ skel::Pose pose_at(const RenderInputs& in, double t) {
   for (const PoseSetting& p : in.pose) skel::set_dof(pose, in.skeleton, p.joint, p.dof, p.value);
   return pose;
 }
+
+namespace {
 
 // The world matrices of frame `index` over its shutter (several steps for motion blur).
 scene::PoseSteps pose_steps(const RenderJob& job, const RenderInputs& in, const FramePlan& plan, int index) {

@@ -192,4 +192,13 @@ struct StopRequest {
 // on stdout); returns the exit code.
 int run_render_job(const RenderJob& job, const RenderInputs& inputs, StopRequest& stop);
 
+// The pose of animation time `t` (seconds) that the render draws: the rest
+// pose, the animation sampled over it, the job's --pose settings over that.
+// `skelray export` samples its frames through it too.
+skel::Pose pose_at(const RenderInputs& inputs, double t);
+
+// Whether writing `a` would replace `b`: the same name in the same folder
+// (folders made absolute and normal), as a rename into place replaces it.
+bool same_file(const std::string& a, const std::string& b);
+
 }  // namespace tracer
