@@ -6,11 +6,11 @@ cd "$(dirname "$0")/.."
 
 packages=(build-essential cmake pkg-config libembree-dev libglm-dev libopenimageio-dev
           libopenexr-dev libtbb-dev libcli11-dev libgtest-dev
-          openexr openimageio-tools nlohmann-json3-dev
+          openexr openimageio-tools nlohmann-json3-dev libtinygltf-dev
           libglfw3-dev libgl-dev libimgui-dev
           libavcodec-dev libavformat-dev libswscale-dev libavfilter-dev ffmpeg
           xvfb xauth libgl1-mesa-dri
-          blender
+          blender python3-numpy
           slurm-wlm munge iproute2)
 # (libav*-dev: `skelray movie`'s MP4, WebM and GIF, libavfilter for the
 # GIF's palette; ffmpeg: movie_test checks the movies with ffprobe and
@@ -19,6 +19,10 @@ packages=(build-essential cmake pkg-config libembree-dev libglm-dev libopenimage
 # under Xvfb with Mesa's software OpenGL; blender: blender_exr_test loads
 # skelray's EXRs in Blender's compositor, headless: about 90 MB and no
 # recommended packages of its own; the test skips where it is missing;
+# libtinygltf-dev: `skelray export`'s glTF files, through tinygltf used
+# header-only (its image code left out, tracer/output/gltf_library.h);
+# python3-numpy: Blender's glTF importer needs it (blender_gltf_test imports
+# the exported files with it), and Debian's blender does not pull it in;
 # slurm-wlm, munge, iproute2: the single-node Slurm of scripts/slurm_cluster.sh
 # that the farm tests submit to (`ss` finds it free ports).)
 missing=()
