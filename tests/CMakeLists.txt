@@ -93,6 +93,12 @@ target_link_libraries(blender_gltf_test PRIVATE nlohmann_json::nlohmann_json)
 add_dependencies(blender_gltf_test skelray)
 target_compile_definitions(blender_gltf_test PRIVATE
   SKELRAY_BLENDER_GLTF_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/tracer/blender_gltf.py")
+# `render --camera-chan` in Blender's .chan importer against the EXRs' worldToCamera (skipped where no `blender` runs).
+skelray_test(blender_chan_test tracer/blender_chan_test.cpp)
+target_link_libraries(blender_chan_test PRIVATE nlohmann_json::nlohmann_json)
+add_dependencies(blender_chan_test skelray)
+target_compile_definitions(blender_chan_test PRIVATE
+  SKELRAY_BLENDER_CHAN_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/tracer/blender_chan.py")
 # The glTF document in process: accessors, buffer views, skins, animation (tinygltf reads it back).
 skelray_test(gltf_export_test tracer/gltf_export_test.cpp)
 add_dependencies(gltf_export_test skelray)

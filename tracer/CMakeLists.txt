@@ -13,6 +13,7 @@ add_library(tracer STATIC
   output/media.cpp
   output/exr_layers.cpp
   output/exr_camera.cpp
+  output/camera_chan.cpp
   output/cryptomatte.cpp
   output/contact_sheet.cpp
   output/json_text.cpp

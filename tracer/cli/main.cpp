@@ -182,6 +182,7 @@ int main(int argc, char** argv) {
   std::string max_memory;
   render_cmd->add_option("--max-memory", max_memory, "Refuse jobs needing more memory than this (e.g. 8G; default 3/4 of RAM)");
   render_cmd->add_option("--contact-sheet", r.contact_sheet, "Also write every frame, small, on one image");
+  render_cmd->add_option("--camera-chan", r.camera_chan, "Also write every frame's camera as Nuke .chan (frame, translation, ZXY rotation in degrees, vertical FOV)");
   render_cmd->add_option("--movie", r.movie, "Also make a movie of the frames: .mp4 (H.264), .webm (VP9, alpha with --transparent), .gif; at --fps");
   render_cmd->add_option("--shutter", r.shutter, "Motion blur: shutter open for this fraction of a frame")
       ->capture_default_str();

@@ -19,6 +19,7 @@
 #include "tracer/output/contact_sheet.h"
 #include "tracer/output/cryptomatte.h"
 #include "tracer/output/exr_camera.h"
+#include "tracer/output/camera_chan.h"
 #include "tracer/output/movie.h"
 #include "tracer/sequence/follow_camera.h"
 #include "tracer/sequence/frame_pattern.h"
@@ -290,6 +291,9 @@ std::string make_render_job(const RenderOptions& o, RenderJob& job) {
   j.output = o.output;
   j.contact_sheet = o.contact_sheet;
   j.movie = o.movie;
+  j.camera_chan = o.camera_chan;
+  if (!o.camera_chan.empty())
+    if (std::string err = check_chan_output(o.camera_chan); !err.empty()) return err;
   j.force = o.force;
   j.quiet = o.quiet;
   j.command_line = o.command_line;
@@ -504,6 +508,8 @@ std::optional<FramePlan> plan_frames(const RenderJob& job, const RenderInputs& i
     };
     if (!job.contact_sheet.empty())
       if (std::string err = clash(job.contact_sheet); !err.empty()) return refuse("--contact-sheet " + err);
+    if (!job.camera_chan.empty())
+      if (std::string err = clash(job.camera_chan); !err.empty()) return refuse("--camera-chan " + err);
     if (!job.movie.empty()) {
       if (std::string err = clash(job.movie); !err.empty()) return refuse("--movie " + err);
       if (!job.contact_sheet.empty() && same_file(job.movie, job.contact_sheet))
@@ -512,6 +518,8 @@ std::optional<FramePlan> plan_frames(const RenderJob& job, const RenderInputs& i
     for (const FrameSpec& f : plan.frames) {
       const std::string p = output_file(job, plan, f);
       if (std::string err = clash(p); !err.empty()) return refuse(err);
+      if (!job.camera_chan.empty() && same_file(job.camera_chan, p))
+        return refuse("--camera-chan '" + job.camera_chan + "' is frame " + std::to_string(f.number) + " of the sequence; it would overwrite it");
       if (!job.movie.empty() && same_file(job.movie, p))
         return refuse("--movie '" + job.movie + "' is frame " + std::to_string(f.number) + " of the sequence; it would overwrite it");
       if (!job.contact_sheet.empty() && same_file(job.contact_sheet, p))
@@ -759,6 +767,29 @@ std::optional<FrameList> list_frames(const RenderJob& job, const RenderInputs& i
   return list;
 }
 
+namespace {
+
+// --camera-chan: the camera of every frame the plan holds, as Nuke .chan
+// lines, written atomically once the frames are. A --chunk part holds
+// only its frames, so the assembly run (--assemble) writes the file, as
+// it makes the contact sheet and movie.
+int write_camera_chan(const RenderJob& job, const RenderInputs& in, const FramePlan& plan) {
+  if (job.camera_chan.empty()) return kExitOk;
+  std::string text;
+  for (const FrameSpec& f : plan.frames) {
+    const scene::Camera cam = camera_for(job, in, plan, f.index);
+    scene::CameraFrame frame;  // plan_frames made each one already
+    if (std::string err = scene::make_camera_frame(cam, job.width, job.height, frame); !err.empty())
+      return bad_option("frame " + std::to_string(f.number) + ": " + err);
+    text += chan_line(f.number, frame, cam.fov_y_deg);
+  }
+  if (std::string err = write_file_atomically(job.camera_chan, text); !err.empty()) return failure(err);
+  if (!job.quiet) std::fprintf(stderr, "skelray: wrote %s (%zu cameras)\n", job.camera_chan.c_str(), plan.frames.size());
+  return kExitOk;
+}
+
+}  // namespace
+
 int run_render_job(const RenderJob& job, const RenderInputs& in, StopRequest& stop) {
   const int64_t run_began = int64_t(std::time(nullptr));
   using Clock = std::chrono::steady_clock;
@@ -787,8 +818,11 @@ int run_render_job(const RenderJob& job, const RenderInputs& in, StopRequest& st
   const bool assembles = !job.contact_sheet.empty() || !job.movie.empty();
   if (assembles && job.chunks && !job.quiet)
     std::fprintf(stderr, "skelray: --chunk: the contact sheet and movie are left to the assembly run (--assemble)\n");
+  if (!job.camera_chan.empty() && job.chunks && !job.quiet)
+    std::fprintf(stderr, "skelray: --chunk: --camera-chan is left to the assembly run (--assemble)\n");
   if (job.assemble) {
     if (int code = check_frames_whole(job, plan); code != kExitOk) return done(code);
+    if (int code = write_camera_chan(job, in, plan); code != kExitOk) return done(code);
     return done(write_sheet_and_movie(job, plan, image, stop, 0));
   }
 
@@ -980,6 +1014,8 @@ int run_render_job(const RenderJob& job, const RenderInputs& in, StopRequest& st
     slot = pipelined ? 1 - slot : slot;
   }
   if (std::string err = finish_write(); !err.empty()) return done(failure(err));
+  if (!job.chunks)
+    if (int code = write_camera_chan(job, in, plan); code != kExitOk) return done(code);
   if (assembles && !job.chunks && elsewhere > 0) {
     // Frames another process holds may not exist yet: whoever renders the
     // last of them (or a rerun, or --assemble) makes the sheet and movie.

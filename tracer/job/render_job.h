@@ -67,6 +67,7 @@ struct RenderOptions : LookOptions {
   double shutter = 0;
   std::string contact_sheet = {};
   std::string movie = {};  // .mp4 .webm .gif of the frames, at --fps
+  std::string camera_chan = {};  // every frame's camera as Nuke .chan
   uint64_t max_memory_bytes = ~uint64_t{0};
   std::string view = "front";
   std::string camera_pos = {};
@@ -113,6 +114,7 @@ struct RenderJob {
   ImageOptions image = {};
   std::string contact_sheet = {};
   std::string movie = {};
+  std::string camera_chan = {};  // Nuke .chan of every frame's camera (a plain run or the assembly writes it)
   bool force = false;
   bool quiet = false;
   bool json_progress = false;     // one JSON object a line on stdout per event
