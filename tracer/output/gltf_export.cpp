@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <map>
 #include <sstream>
 #include <tuple>
@@ -369,7 +370,7 @@ std::string export_gltf(const GltfExport& in, bool binary, std::string& bytes, G
   // root; a forest gets an identity node above its roots), the skinned mesh
   // beside it.
   tinygltf::Scene scene;
-  scene.name = s.source.empty() ? "skeleton" : s.source;
+  scene.name = s.source.empty() ? "skeleton" : std::filesystem::path(s.source).stem().string();
   if (roots.size() > 1) {
     tinygltf::Node top;
     top.name = "skeleton";
