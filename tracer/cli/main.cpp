@@ -1,4 +1,4 @@
-// The skelray program: info, render, view, bench, generate and movie subcommands.
+// The skelray program: info, render, view, bench, generate, movie and export subcommands.
 #include <algorithm>
 #include <cctype>
 #include <csignal>
@@ -184,6 +184,7 @@ int main(int argc, char** argv) {
   std::string max_memory;
   render_cmd->add_option("--max-memory", max_memory, "Refuse jobs needing more memory than this (e.g. 8G; default 3/4 of RAM)");
   render_cmd->add_option("--contact-sheet", r.contact_sheet, "Also write every frame, small, on one image");
+  render_cmd->add_option("--camera-chan", r.camera_chan, "Also write every frame's camera as Nuke .chan (frame, translation, ZXY rotation in degrees, vertical FOV)");
   render_cmd->add_option("--movie", r.movie, "Also make a movie of the frames: .mp4 (H.264), .webm (VP9, alpha with --transparent), .gif; at --fps");
   render_cmd->add_option("--shutter", r.shutter, "Motion blur: shutter open for this fraction of a frame")
       ->capture_default_str();
@@ -249,6 +250,20 @@ int main(int argc, char** argv) {
   movie_cmd->add_option("--frames", m.frames, "Only frame numbers FIRST-LAST (each must exist)");
   movie_cmd->add_option("--max-memory", m.max_memory, "Refuse movies needing more memory than this (e.g. 1G; default 3/4 of RAM)");
   movie_cmd->add_flag("-q,--quiet", m.quiet, "No summary on stderr");
+
+  tracer::ExportOptions x;
+  CLI::App* export_cmd = app.add_subcommand("export", "Write a skeleton, its animation and skin as glTF 2.0 (.glb or .gltf)");
+  export_cmd->add_option("file", x.file, ".skel file")->required();
+  export_cmd->add_option("-o,--output", x.output, "The file: .glb (binary) or .gltf (JSON, buffer embedded); written atomically")
+      ->required();
+  export_cmd->add_option("--anim", x.anim, "A .anim whose frames become the file's animation");
+  export_cmd->add_option("--skin", x.skin, "A .skin mesh, exported as a skinned mesh");
+  export_cmd->add_option("--fps", x.fps, "Frames per second sampled from --anim (LINEAR keys)")->capture_default_str();
+  export_cmd->add_option("--colors", x.colors, "side|joint|depth|single: the joints' material colours, as render's")
+      ->capture_default_str();
+  add_joint_shape_option(export_cmd, x.shape);
+  export_cmd->add_flag("--strict", x.strict, "Treat warnings as errors");
+  export_cmd->add_flag("-q,--quiet", x.quiet, "No summary line on stderr");
 
   tracer::ViewOptions v;
   CLI::App* view_cmd = app.add_subcommand("view", "Show a .skel file in a window, ray-traced progressively; orbit, pose, save");
@@ -327,6 +342,7 @@ int main(int argc, char** argv) {
     if (*view_cmd) return tracer::run_view(v);
     if (*generate_cmd) return tracer::run_generate(g);
     if (*movie_cmd) return tracer::run_movie(m);
+    if (*export_cmd) return tracer::run_export(x);
   } catch (const std::bad_alloc&) {
     std::fprintf(stderr, "skelray: error: out of memory (see --max-memory)\n");
     return tracer::kExitFailure;

@@ -67,6 +67,7 @@ struct RenderOptions : LookOptions {
   double shutter = 0;
   std::string contact_sheet = {};
   std::string movie = {};  // .mp4 .webm .gif of the frames, at --fps
+  std::string camera_chan = {};  // every frame's camera as Nuke .chan
   uint64_t max_memory_bytes = ~uint64_t{0};
   std::string view = "front";
   std::string camera_pos = {};
@@ -113,6 +114,7 @@ struct RenderJob {
   ImageOptions image = {};
   std::string contact_sheet = {};
   std::string movie = {};
+  std::string camera_chan = {};  // Nuke .chan of every frame's camera (a plain run or the assembly writes it)
   bool force = false;
   bool quiet = false;
   bool json_progress = false;     // one JSON object a line on stdout per event
@@ -191,5 +193,14 @@ struct StopRequest {
 // reads whole first. Messages go to stderr (--progress-format json: events
 // on stdout); returns the exit code.
 int run_render_job(const RenderJob& job, const RenderInputs& inputs, StopRequest& stop);
+
+// The pose of animation time `t` (seconds) that the render draws: the rest
+// pose, the animation sampled over it, the job's --pose settings over that.
+// `skelray export` samples its frames through it too.
+skel::Pose pose_at(const RenderInputs& inputs, double t);
+
+// Whether writing `a` would replace `b`: the same name in the same folder
+// (folders made absolute and normal), as a rename into place replaces it.
+bool same_file(const std::string& a, const std::string& b);
 
 }  // namespace tracer
