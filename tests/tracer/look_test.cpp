@@ -101,15 +101,20 @@ TEST(LookTable, EveryOptionDiffersFromItsDefaultInTheArgumentsAndRegistersOnBoth
           if constexpr (std::is_same_v<T, std::string>) o.*member = "a b";
           else if constexpr (std::is_same_v<T, double>) o.*member = 0.1;
           else if constexpr (std::is_same_v<T, int>) o.*member = 2;
+          else if constexpr (std::is_same_v<T, bool>) o.*member = true;
           else o.*member = skel::JointShape::kBones;
         },
         row.member);
     const std::string args = tracer::look_arguments(o);
     const std::string flag = row.flag;
-    std::string value = args.substr(std::min(args.size(), flag.size() + 2));
-    EXPECT_EQ(args.rfind(" " + flag + " ", 0), 0u) << args;
-    EXPECT_TRUE(value == "'a b'" || value == "0.10000000000000001" || value == "2" || value == "bones")
-        << flag << ": " << value;
+    if (std::holds_alternative<bool tracer::LookOptions::*>(row.member)) {
+      EXPECT_EQ(args, " " + flag) << "a flag takes no value";
+    } else {
+      std::string value = args.substr(std::min(args.size(), flag.size() + 2));
+      EXPECT_EQ(args.rfind(" " + flag + " ", 0), 0u) << args;
+      EXPECT_TRUE(value == "'a b'" || value == "0.10000000000000001" || value == "2" || value == "bones")
+          << flag << ": " << value;
+    }
     EXPECT_NE(render_help.out.find(flag), std::string::npos) << flag;
     EXPECT_NE(view_help.out.find(flag), std::string::npos) << flag;
   }
