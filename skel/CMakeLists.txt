@@ -10,6 +10,8 @@ add_library(skel STATIC
   drawn_shape.cpp
   animation.cpp
   skin.cpp
+  bvh_parser.cpp
+  bvh_import.cpp
 )
 target_link_libraries(skel PUBLIC glm::glm skelray_warnings)
 # Position-independent, so the media module (tracer/CMakeLists.txt) can

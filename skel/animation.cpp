@@ -409,8 +409,38 @@ double evaluate_channel(const Channel& channel, double t) {
   return finite(result);
 }
 
+void sample_motion(const SampledMotion& motion, double t, Pose& pose) {
+  const size_t n = motion.targets.size();
+  if (motion.frame_count == 0 || n == 0) return;
+  const double last = double(motion.frame_count - 1);
+  double u = t / motion.frame_time;
+  if (!(u > 0)) u = 0;  // NaN too
+  if (u > last) u = last;
+  if (std::abs(u - std::round(u)) <= kFrameSnap) u = std::round(u);
+  const size_t i = std::min(size_t(u), motion.frame_count - 1);
+  const double s = u - double(i);
+  const double* a = &motion.values[i * n];
+  for (size_t k = 0; k < n; ++k) {
+    const ChannelTarget& target = motion.targets[k];
+    double v = a[k];
+    if (s > 0) {
+      double d = a[k + n] - v;
+      if (target.dof < kTransX) d = std::remainder(d, 6.283185307179586);  // 2π
+      v += s * d;
+    }
+    pose.dofs[size_t(target.joint)][target.dof] = v;
+  }
+}
+
 std::string check_animation(const Animation& animation, const Skeleton& skeleton) {
   const size_t joints = skeleton.joints.size();
+  if (animation.sampled) {
+    for (const ChannelTarget& target : animation.sampled->targets)
+      if (target.joint < 0 || size_t(target.joint) >= joints)
+        return "the motion drives joint " + std::to_string(target.joint) + ", skeleton '" + skeleton.source +
+               "' has " + std::to_string(joints) + " joints";
+    return {};
+  }
   const size_t needed = 3 + 3 * joints;
   if (animation.channels.size() == needed) return {};
   return "animation has " + std::to_string(animation.channels.size()) + " channels, skeleton '" + skeleton.source +
@@ -419,6 +449,10 @@ std::string check_animation(const Animation& animation, const Skeleton& skeleton
 }
 
 void sample_animation_unclamped(const Animation& animation, double t, const Skeleton& skeleton, Pose& pose) {
+  if (animation.sampled) {
+    sample_motion(*animation.sampled, t, pose);
+    return;
+  }
   const std::vector<Channel>& ch = animation.channels;
   if (skeleton.joints.empty()) return;
   for (int a = 0; a < 3 && a < static_cast<int>(ch.size()); ++a) pose.root_offset[a] = evaluate_channel(ch[size_t(a)], t);

@@ -38,13 +38,35 @@ struct Channel {
   SourceLoc loc = {};  // of the `channel` keyword
 };
 
-// A whole .anim file.
+// The DOF one channel of a sampled motion drives.
+struct ChannelTarget {
+  int joint = 0;
+  Dof dof = kRotX;
+};
+
+// Motion sampled every `frame_time` seconds, as a BVH file holds it: per
+// frame one value per target (radians, lengths), frame after frame; frame
+// i is at time i · frame_time.
+struct SampledMotion {
+  double frame_time = 1;
+  size_t frame_count = 0;
+  std::vector<ChannelTarget> targets = {};
+  std::vector<double> values = {};  // frame_count × targets.size()
+};
+
+// Times within this fraction of a frame of a frame's time give that frame.
+constexpr double kFrameSnap = 1e-6;
+
+// A whole .anim file, or a BVH file's motion: where `sampled` is set,
+// `channels` is empty and the range is its frames' span, 0 to
+// (frame_count − 1) · frame_time.
 struct Animation {
   std::string path = {};
   uint64_t source_hash = 0;  // FNV-1a 64 of the file's bytes as loaded
   double range_start = 0;
   double range_end = 0;
   std::vector<Channel> channels = {};
+  std::optional<SampledMotion> sampled = {};
 };
 
 // Parses .anim text (ANIM_FORMAT.md) without recursion. Unreadable input is
@@ -64,8 +86,16 @@ std::optional<Animation> load_animation(const std::string& path, const LoadOptio
 // a NaN `t` gives the first key's value, and the result is always finite.
 double evaluate_channel(const Channel& channel, double t);
 
-// Empty if `animation` fits `skeleton` (3 + 3·joints channels), else a
-// message naming both numbers.
+// Writes what `motion` gives its DOFs at time `t` into `pose`, unclamped:
+// at a frame's time (within kFrameSnap of a frame) exactly that frame's
+// values; between two frames each value linearly between theirs, a
+// rotation the shorter way round (its difference taken into [−π, π]);
+// before the first frame the first, after the last the last (a NaN `t`:
+// the first). DOFs no target names keep their values.
+void sample_motion(const SampledMotion& motion, double t, Pose& pose);
+
+// Empty if `animation` fits `skeleton` (3 + 3·joints channels; a sampled
+// motion's targets all joints of it), else a message naming both numbers.
 std::string check_animation(const Animation& animation, const Skeleton& skeleton);
 
 // Writes into `pose` what `animation` gives `skeleton` at time `t`:

@@ -74,14 +74,27 @@ DrawnShape::DrawnShape(const Skeleton& skeleton) : skeleton_(&skeleton) {
       ++length_count;
     }
   }
+  // A BVH End Site is a bone of its joint too (a .skel joint has none).
+  auto end_length = [&](size_t j) { return joints[j].end_site ? glm::length(*joints[j].end_site) : 0.0; };
+  for (size_t j = 0; j < n; ++j) {
+    if (const double length = end_length(j); length > 0) {
+      ++bones_of[j];
+      length_sum += length;
+      ++length_count;
+    }
+  }
   const double mean_length = length_count ? length_sum / double(length_count) : 0.0;
   first_.assign(n + 1, 0);
-  for (size_t j = 0; j < n; ++j) first_[j + 1] = first_[j] + (children[j] ? bones_of[j] : 1);
+  for (size_t j = 0; j < n; ++j) first_[j + 1] = first_[j] + (children[j] || bones_of[j] ? bones_of[j] : 1);
   pieces_.resize(first_[n]);
   joint_.resize(first_[n]);
   std::vector<size_t> next(first_.begin(), first_.end() - 1);
+  auto bone = [&](const glm::dvec3& to, double length) {
+    const double h = kBoneHalfWidth * std::min(length, kMaxSizingLength * mean_length);
+    return BoxPiece{{-h, 0.0, -h}, {h, length, h}, rotation_from_y(to / length)};
+  };
   for (size_t j = 0; j < n; ++j) {
-    if (children[j]) continue;
+    if (children[j] || bones_of[j]) continue;
     const double length = glm::length(joints[j].offset);
     const double h = kTipHalfSize * (length > 0 ? std::min(length, kMaxSizingLength * mean_length) : mean_length);
     BoxPiece tip = h > 0 ? BoxPiece{glm::dvec3(-h), glm::dvec3(h), glm::dmat3(1.0)}
@@ -93,9 +106,14 @@ DrawnShape::DrawnShape(const Skeleton& skeleton) : skeleton_(&skeleton) {
     const int p = joints[c].parent;
     const double length = glm::length(joints[c].offset);
     if (p < 0 || !(length > 0)) continue;
-    const double h = kBoneHalfWidth * std::min(length, kMaxSizingLength * mean_length);
-    pieces_[next[size_t(p)]] = {{-h, 0.0, -h}, {h, length, h}, rotation_from_y(joints[c].offset / length)};
+    pieces_[next[size_t(p)]] = bone(joints[c].offset, length);
     joint_[next[size_t(p)]++] = p;
+  }
+  for (size_t j = 0; j < n; ++j) {
+    if (const double length = end_length(j); length > 0) {
+      pieces_[next[j]] = bone(*joints[j].end_site, length);
+      joint_[next[j]++] = int(j);
+    }
   }
 }
 

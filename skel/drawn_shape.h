@@ -53,7 +53,8 @@ std::array<glm::dvec3, 8> piece_corners_world(const BoxPiece& piece, const glm::
 // per joint, its box turned by its orient (nothing is stored). Bones: for
 // each child with a non-zero offset, a box from the pivot to the child's
 // pivot, its local y along the offset, kBoneHalfWidth · length thick on
-// each side; a joint without children a cube of half side kTipHalfSize ·
+// each side, and one to a BVH End Site (after the children's); a joint
+// without children or End Site a cube of half side kTipHalfSize ·
 // its offset's length (or of the mean bone length, if its offset is zero);
 // both lengths at most kMaxSizingLength mean bone lengths.
 // Keeps a reference to the skeleton, which must outlive it and keep its joints.

@@ -6,28 +6,49 @@
 
 namespace skel {
 
+namespace {
+
+// The rotation about axis `axis` (0 x, 1 y, 2 z) by `angle`, in a 4x4.
+glm::dmat4 axis_rotation(int axis, double angle) {
+  const double c = std::cos(angle), s = std::sin(angle);
+  const int a = (axis + 1) % 3, b = (axis + 2) % 3;  // the plane it turns: a toward b
+  glm::dmat4 m(1.0);  // m[col][row]
+  m[a][a] = c;
+  m[a][b] = s;
+  m[b][a] = -s;
+  m[b][b] = c;
+  return m;
+}
+
+}  // namespace
+
 glm::dmat4 local_from_joint(const Skeleton& skeleton, const Pose& pose, size_t joint) {
   const std::array<double, kDofCount>& v = pose.dofs[joint];
+  const Joint& j = skeleton.joints[joint];
   // Joints are stored parent-before-child, so joint 0 is the first root:
   // the one whose offset an animation moves.
-  const glm::dvec3& offset = joint == 0 ? pose.root_offset : skeleton.joints[joint].offset;
-  const double cx = std::cos(v[kRotX]), sx = std::sin(v[kRotX]);
-  const double cy = std::cos(v[kRotY]), sy = std::sin(v[kRotY]);
-  const double cz = std::cos(v[kRotZ]), sz = std::sin(v[kRotZ]);
-  // R = Rz · Ry · Rx written out; glm is column-major: m[col][row].
+  const glm::dvec3& offset = joint == 0 ? pose.root_offset : j.offset;
   glm::dmat4 m(1.0);
-  m[0][0] = cz * cy;
-  m[0][1] = sz * cy;
-  m[0][2] = -sy;
-  m[1][0] = cz * sy * sx - sz * cx;
-  m[1][1] = sz * sy * sx + cz * cx;
-  m[1][2] = cy * sx;
-  m[2][0] = cz * sy * cx + sz * sx;
-  m[2][1] = sz * sy * cx - cz * sx;
-  m[2][2] = cy * cx;
-  m[3][0] = offset.x + v[kTransX];
-  m[3][1] = offset.y + v[kTransY];
-  m[3][2] = offset.z + v[kTransZ];
+  if (j.rotation_order == RotationOrder::kZYX) {
+    const double cx = std::cos(v[kRotX]), sx = std::sin(v[kRotX]);
+    const double cy = std::cos(v[kRotY]), sy = std::sin(v[kRotY]);
+    const double cz = std::cos(v[kRotZ]), sz = std::sin(v[kRotZ]);
+    // R = Rz · Ry · Rx written out; glm is column-major: m[col][row].
+    m[0][0] = cz * cy;
+    m[0][1] = sz * cy;
+    m[0][2] = -sy;
+    m[1][0] = cz * sy * sx - sz * cx;
+    m[1][1] = sz * sy * sx + cz * cx;
+    m[1][2] = cy * sx;
+    m[2][0] = cz * sy * cx + sz * sx;
+    m[2][1] = sz * sy * cx - cz * sx;
+    m[2][2] = cy * cx;
+  } else {
+    const std::array<int, 3> axes = rotation_axes(j.rotation_order);
+    m = axis_rotation(axes[0], v[size_t(kRotX + axes[0])]) * axis_rotation(axes[1], v[size_t(kRotX + axes[1])]) *
+        axis_rotation(axes[2], v[size_t(kRotX + axes[2])]);
+  }
+  for (int a = 0; a < 3; ++a) m[3][a] = (j.offset_replaced[size_t(a)] ? 0.0 : offset[a]) + v[size_t(kTransX + a)];
   return m;
 }
 

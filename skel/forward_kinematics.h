@@ -14,7 +14,9 @@ namespace skel {
 
 // Joint `joint`'s local matrix in `pose`, column vectors:
 // L = T(offset + t) · Rz(z) · Ry(y) · Rx(x), with the pose's DOF values and
-// the joint's offset (the pose's root_offset for joint 0). `pose` must fit
+// the joint's offset (the pose's root_offset for joint 0); the rotations
+// compose in the joint's rotation_order (kZYX as here for every .skel
+// joint), and on an axis whose offset_replaced is set t replaces the offset. `pose` must fit
 // `skeleton` (one entry per joint) and `joint` be one of its joints.
 glm::dmat4 local_from_joint(const Skeleton& skeleton, const Pose& pose, size_t joint);
 

@@ -76,6 +76,18 @@ std::string not_a_rotation(const glm::dmat3& m) {
 
 }  // namespace
 
+std::array<int, 3> rotation_axes(RotationOrder order) {
+  switch (order) {
+    case RotationOrder::kZYX: return {2, 1, 0};
+    case RotationOrder::kZXY: return {2, 0, 1};
+    case RotationOrder::kYZX: return {1, 2, 0};
+    case RotationOrder::kYXZ: return {1, 0, 2};
+    case RotationOrder::kXZY: return {0, 2, 1};
+    case RotationOrder::kXYZ: return {0, 1, 2};
+  }
+  return {2, 1, 0};
+}
+
 std::optional<Skeleton> build_skeleton(const SkelFile& file, Diagnostics& diag) {
   if (file.joints.empty()) {
     diag.error(file.path, kWholeFile, "expected at least one joint, found none");
@@ -190,6 +202,7 @@ std::string validate(const Skeleton& skeleton) {
       if (!std::isfinite(j.offset[a]) || !std::isfinite(j.box_min[a]) || !std::isfinite(j.box_max[a]))
         return "joint " + std::to_string(i) + " has a non-finite number";
       if (j.box_min[a] > j.box_max[a]) return "joint " + std::to_string(i) + " has boxmin above boxmax";
+      if (j.end_site && !std::isfinite((*j.end_site)[a])) return "joint " + std::to_string(i) + " has a non-finite end site";
     }
     for (const DofState& d : j.dofs) {
       if (!(d.min <= d.max) || !std::isfinite(d.written)) return "joint " + std::to_string(i) + " has a bad DOF";

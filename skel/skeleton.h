@@ -2,6 +2,7 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -32,6 +33,15 @@ struct DofState {
 // (and has a bone to draw).
 enum class JointShape { kAuto, kBoxes, kBones };
 
+// The order a joint's three rotations compose in, named after the product
+// as written left to right: kZYX is R = Rz · Ry · Rx (the .skel format's:
+// x turns first, in the joint's own frame), kZXY is R = Rz · Rx · Ry, and so
+// on. A BVH joint's CHANNELS line lists its rotations in this order.
+enum class RotationOrder : uint8_t { kZYX, kZXY, kYZX, kYXZ, kXZY, kXYZ };
+
+// The axes (0 x, 1 y, 2 z) of `order` left to right: R = R_a[0] · R_a[1] · R_a[2].
+std::array<int, 3> rotation_axes(RotationOrder order);
+
 // One joint of the flat skeleton. `parent` < own index, or -1 for a root.
 struct Joint {
   std::string name = {};
@@ -45,6 +55,13 @@ struct Joint {
   glm::dvec3 box_max = {0.1, 0.1, 0.1};
   glm::dmat3 orient = glm::dmat3(1.0);  // a rotation of the box about the pivot (identity if not written)
   std::array<DofState, kDofCount> dofs = {};
+  RotationOrder rotation_order = RotationOrder::kZYX;  // a .skel joint's is always kZYX
+  // Per axis: the translation DOF is the joint's position in its parent's
+  // frame, replacing the offset (a BVH position channel), rather than
+  // added to it. The offset still says where the joint rests (and its bone).
+  std::array<bool, 3> offset_replaced = {false, false, false};
+  // A BVH End Site: the point a leaf's bone reaches, in the joint's frame.
+  std::optional<glm::dvec3> end_site = {};
 };
 
 // Joints stored parent-before-child, in file order; a file with several

@@ -162,7 +162,7 @@ KindText kind_text(FileKind kind) {
       return {"a .skel skeleton", "pass it as the skeleton file"};
     case FileKind::kSkin: return {"a .skin mesh", "pass it with --skin"};
     case FileKind::kAnimation: return {"a .anim animation", "pass it with --anim"};
-    case FileKind::kBvh: return {"BVH motion capture", "skelray does not read BVH files yet"};
+    case FileKind::kBvh: return {"BVH motion capture", "pass it as the skeleton file, named with .bvh"};
     case FileKind::kUnknown: break;
   }
   return {"a file", ""};

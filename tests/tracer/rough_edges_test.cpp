@@ -95,9 +95,9 @@ TEST_F(RoughEdges, AFileOfAnotherFormatIsRecognisedAndTheOptionThatTakesItNamed)
       {{"render", "{FILE}", "-o", out}, data_file("wasp_walk.anim"),
        "{FILE}:1:1: error: expected a .skel skeleton, found a .anim animation ('animation' opens it); pass it with "
        "--anim"},
-      {{"info", "{FILE}"}, data_file("walk01.bvh"),
-       "{FILE}:1:1: error: expected a .skel skeleton, found BVH motion capture ('HIERARCHY' opens it); skelray does "
-       "not read BVH files yet"},
+      {{"render", skel, "-o", out, "--anim", "{FILE}"}, data_file("walk01.bvh"),
+       "{FILE}:1:1: error: expected a .anim animation, found BVH motion capture ('HIERARCHY' opens it); pass it as "
+       "the skeleton file, named with .bvh"},
       {{"render", skel, "-o", out, "--skin", "{FILE}"}, data_file("wasp_walk.anim"),
        "{FILE}:1:1: error: expected a .skin mesh, found a .anim animation ('animation' opens it); pass it with --anim"},
       {{"render", skel, "-o", out, "--anim", "{FILE}"}, data_file("wasp.skel"),
