@@ -29,6 +29,8 @@ struct InfoOptions {
   double time = 0;        // ...at this time (seconds)
   std::string skin = {};  // and skin this mesh on it (the JSON gets its vertices)
   skel::JointShape shape = skel::JointShape::kAuto;  // --joint-shape: what `corners` describes
+  double scale = 1;           // a BVH file's lengths times this
+  std::string up_axis = "y";  // a BVH file's up axis (z: turned to y up)
 };
 
 // `skelray info`: the joint tree, or its JSON form, on stdout.

@@ -157,12 +157,38 @@ void print_skin_summary(const skel::SkinMesh& mesh, const std::vector<glm::dmat4
 }  // namespace
 
 int run_info(const InfoOptions& o) {
+  auto bad_input = [](const std::string& message) {
+    std::fprintf(stderr, "%s\n", message.c_str());
+    return kExitBadInput;
+  };
   LoadReport skeleton_report;
-  std::optional<skel::Skeleton> s = load_skeleton_file(o.file, o.strict, ~uint64_t{0}, o.shape, skeleton_report);
+  std::optional<skel::Skeleton> s;
+  std::optional<skel::Animation> motion;  // a BVH file's own
+  if (skel::is_bvh_path(o.file)) {
+    skel::BvhImport import;
+    if (std::string err = make_bvh_import(o.scale, o.up_axis, import); !err.empty())
+      return bad_input("skelray info: error: " + err);
+    if (!o.anim.empty())
+      return bad_input("skelray info: error: --anim: '" + o.file + "' is a BVH file, which carries its own motion");
+    std::optional<skel::MotionCapture> capture =
+        load_motion_capture_file(o.file, o.strict, ~uint64_t{0}, o.shape, import, skeleton_report);
+    if (capture) {
+      s = std::move(capture->skeleton);
+      motion = std::move(capture->animation);
+    }
+  } else {
+    if (o.scale != 1 || o.up_axis != "y")
+      return bad_input("skelray info: error: --scale and --up-axis read BVH files; '" + o.file + "' is not one");
+    s = load_skeleton_file(o.file, o.strict, ~uint64_t{0}, o.shape, skeleton_report);
+  }
   print_report(skeleton_report);
   if (!s) return kExitBadInput;
   // What the file (or the animation at --time) asks, and the pose it gives.
   skel::Pose asked = skel::written_pose(*s);
+  if (motion) {
+    if (!std::isfinite(o.time)) return bad_input("skelray info: error: --time must be a finite number of seconds");
+    skel::sample_animation_unclamped(*motion, o.time, *s, asked);
+  }
   if (!o.anim.empty()) {
     LoadReport anim_report;
     std::optional<skel::Animation> anim = load_animation_file(o.anim, o.strict, *s, anim_report);

@@ -129,7 +129,10 @@ int main(int argc, char** argv) {
   info_cmd->add_flag("--json", info.json, "Machine-readable output: every joint's matrices and box corners");
   info_cmd->add_flag("--strict", info.strict, "Treat warnings as errors");
   info_cmd->add_option("--anim", info.anim, "Pose the skeleton with a .anim file");
-  info_cmd->add_option("--time", info.time, "Time in seconds at which --anim poses it")->capture_default_str();
+  info_cmd->add_option("--time", info.time, "Time in seconds at which --anim (or a BVH file's motion) poses it")->capture_default_str();
+  info_cmd->add_option("--scale", info.scale, "BVH files: multiply every length by this")->capture_default_str();
+  info_cmd->add_option("--up-axis", info.up_axis, "BVH files: the axis the file holds up, y or z (turned to y up)")
+      ->capture_default_str();
   info_cmd->add_option("--skin", info.skin, "Skin a .skin mesh on the posed skeleton (--json lists its vertices)");
   add_joint_shape_option(info_cmd, info.shape);
 
@@ -176,7 +179,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   render_cmd->add_flag("--no-pipeline", r.no_pipeline, "Write each frame before rendering the next (one film in memory, not two)");
   render_cmd->add_option("--anim", r.anim, "Play a .anim keyframe animation");
-  render_cmd->add_option("--fps", r.fps, "Frames per second")->capture_default_str();
+  render_cmd->add_option("--fps", r.fps, "Frames per second (default 24; a BVH file's own rate)");
   render_cmd->add_option("--time-range", r.time_range, "Animation span T0-T1 in seconds (default: the file's range)");
   render_cmd->add_option("--time", r.time, "With --anim: one still of the animation at this time in seconds");
   std::string max_memory;

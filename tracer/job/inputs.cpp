@@ -52,6 +52,17 @@ std::optional<skel::Skeleton> load_skeleton_file(const std::string& path, bool s
   return s;
 }
 
+std::optional<skel::MotionCapture> load_motion_capture_file(const std::string& path, bool strict, uint64_t max_memory,
+                                                            skel::JointShape shape, const skel::BvhImport& import,
+                                                            LoadReport& report) {
+  if (report.error = too_large_to_parse(path, max_memory); !report.error.empty()) return std::nullopt;
+  skel::Diagnostics diag;
+  std::optional<skel::MotionCapture> m = skel::load_motion_capture(path, {strict, shape}, import, diag);
+  add_diagnostics(diag, path, report);
+  if (!m) report.error = first_error(report, path);
+  return m;
+}
+
 std::optional<skel::SkinMesh> load_skin_file(const std::string& path, bool strict, const skel::Skeleton& skeleton,
                                              uint64_t max_memory, LoadReport& report) {
   if (report.error = too_large_to_parse(path, max_memory); !report.error.empty()) return std::nullopt;

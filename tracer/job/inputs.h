@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "skel/animation.h"
+#include "skel/bvh_import.h"
 #include "skel/diagnostic.h"
 #include "skel/skeleton.h"
 #include "skel/skin.h"
@@ -36,6 +37,12 @@ std::string too_large_to_parse(const std::string& path, uint64_t max_memory);
 // (kAuto: what the file implies).
 std::optional<skel::Skeleton> load_skeleton_file(const std::string& path, bool strict, uint64_t max_memory,
                                                  skel::JointShape shape, LoadReport& report);
+
+// Loads a .bvh file: its skeleton and its motion, read as `import` says;
+// refused unread where it would not fit `max_memory`, as a skeleton is.
+std::optional<skel::MotionCapture> load_motion_capture_file(const std::string& path, bool strict, uint64_t max_memory,
+                                                            skel::JointShape shape, const skel::BvhImport& import,
+                                                            LoadReport& report);
 
 // Loads a .skin file and checks it fits `skeleton`; too large for
 // `max_memory`, it is refused unread.

@@ -42,6 +42,9 @@ const std::vector<LookOption>& look_options() {
        &LookOptions::filter_width},
       {"--skin", "Render this .skin mesh riding on the skeleton (instead of the boxes)", false, &LookOptions::skin},
       {"--joint-shape", kJointShapeHelp, false, &LookOptions::shape},
+      {"--scale", "BVH files: multiply every length by this (0.01: centimetres to metres)", true, &LookOptions::scale},
+      {"--up-axis", "BVH files: the axis the file holds up, y or z (a z-up file is turned to y up)", true,
+       &LookOptions::up_axis},
   };
   return table;
 }
@@ -81,6 +84,14 @@ std::string look_arguments(const LookOptions& look) {
         option.member);
   }
   return out;
+}
+
+std::string make_bvh_import(double scale, const std::string& up_axis, skel::BvhImport& out) {
+  if (!(scale > 0 && scale <= 1e6)) return "--scale must be above 0 and at most 1e6";
+  if (up_axis != "y" && up_axis != "z") return "--up-axis expects y or z, found '" + up_axis + "'";
+  out.scale = scale;
+  out.up = up_axis == "z" ? skel::UpAxis::kZ : skel::UpAxis::kY;
+  return {};
 }
 
 std::string make_look(const LookOptions& o, Look& out) {

@@ -10,6 +10,7 @@
 
 #include "scene/lights.h"
 #include "scene/materials.h"
+#include "skel/bvh_import.h"
 #include "skel/pose.h"
 #include "skel/skeleton.h"
 #include "tracer/output/image_output.h"
@@ -41,7 +42,12 @@ struct LookOptions {
   double filter_width = 0;          // filter radius in pixels; 0: the filter's default
   std::string skin = {};            // a .skin mesh on the skeleton
   skel::JointShape shape = skel::JointShape::kAuto;  // --joint-shape: boxes, bones, or bones where the file has no boxes
+  double scale = 1;              // a BVH file's lengths times this
+  std::string up_axis = "y";     // a BVH file's up axis: y, or z (turned to y up)
 };
+
+// How a BVH file is read, from --scale and --up-axis: "" or what is wrong.
+std::string make_bvh_import(double scale, const std::string& up_axis, skel::BvhImport& out);
 
 // The help of --joint-shape, which info and bench take too.
 constexpr const char* kJointShapeHelp =

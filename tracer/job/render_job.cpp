@@ -208,7 +208,14 @@ std::string make_render_job(const RenderOptions& o, RenderJob& job) {
   if (o.turntable < 0) return "--turntable must be 0 (off) or a number of frames";
   if (o.turntable > 0 && !o.camera_path.empty()) return "--turntable and --camera-path exclude each other";
   if (o.turntable > 0 && j.camera) return "--turntable and --camera-pos exclude each other";
-  if (o.follow && o.anim.empty()) return "--follow needs --anim";
+  // A BVH file is a skeleton with its motion: it animates as --anim does.
+  const bool motion_file = skel::is_bvh_path(o.file);
+  const bool animated = !o.anim.empty() || motion_file;
+  if (motion_file && !o.anim.empty()) return "--anim: '" + o.file + "' is a BVH file, which carries its own motion";
+  if (std::string err = make_bvh_import(o.scale, o.up_axis, j.bvh); !err.empty()) return err;
+  if (!motion_file && (o.scale != 1 || o.up_axis != "y"))
+    return "--scale and --up-axis read BVH files; '" + o.file + "' is not one";
+  if (o.follow && !animated) return "--follow needs --anim (or a BVH file)";
   if (o.follow && (o.turntable > 0 || !o.camera_path.empty() || j.camera))
     return "--follow excludes --turntable, --camera-path and --camera-pos";
   if (std::string err = check_follow_smooth(o.follow_smooth); !err.empty()) return err;
@@ -218,22 +225,22 @@ std::string make_render_job(const RenderOptions& o, RenderJob& job) {
   if (!(std::abs(o.degrees) <= kMaxTurntableDegrees))
     return "--degrees must be a finite number of degrees, at most 1e6 either way";
   if (!(o.distance >= 0 && o.distance <= scene::kMaxCoordinate)) return "--distance must be 0 (fitted) or a length up to 1e15";
-  if (!(o.fps > 0 && o.fps <= 10000)) return "--fps must be positive";
+  if (!std::isnan(o.fps) && !(o.fps > 0 && o.fps <= 10000)) return "--fps must be positive";
   if (!(o.shutter >= 0 && o.shutter <= 1)) return "--shutter must be between 0 and 1 (a fraction of a frame)";
   if (!o.contact_sheet.empty() && image_kind_for(o.contact_sheet) != ImageKind::kDisplay)
     return "--contact-sheet expects a .png, .jpg or .tif file, found '" + o.contact_sheet + "'";
   if (!o.movie.empty())
     if (std::string err = check_movie_path(o.movie); !err.empty()) return "--movie: " + err;
-  if (o.shutter > 0 && o.anim.empty()) return "--shutter needs --anim (nothing else moves)";
+  if (o.shutter > 0 && !animated) return "--shutter needs --anim or a BVH file (nothing else moves)";
   if (o.boxes && o.skin.empty()) return "--boxes needs --skin (without a mesh the boxes are drawn anyway)";
   // --time: one still of the animation at that time, not a sequence.
   if (!std::isnan(o.time)) {
-    if (o.anim.empty()) return "--time needs --anim";
+    if (!animated) return "--time needs --anim (or a BVH file)";
     if (!std::isfinite(o.time)) return "--time must be a finite number of seconds";
     if (!o.time_range.empty()) return "--time and --time-range exclude each other";
     j.time = o.time;
   }
-  if (!o.anim.empty() && !o.time_range.empty()) {
+  if (animated && !o.time_range.empty()) {
     if (!parse_time_range(o.time_range, j.time_range[0], j.time_range[1]))
       return "--time-range expects T0-T1 in seconds, found '" + o.time_range + "'";
     j.time_range_given = true;
@@ -263,7 +270,8 @@ std::string make_render_job(const RenderOptions& o, RenderJob& job) {
   j.turntable.distance = o.distance;
   j.follow = o.follow;
   j.follow_smooth = o.follow_smooth;
-  j.fps = o.fps;
+  j.fps_given = !std::isnan(o.fps);
+  j.fps = j.fps_given ? o.fps : 24;
   j.shutter = o.shutter;
   j.frames = o.frames;
   j.frame_step = o.frame_step;
@@ -293,6 +301,11 @@ std::string make_render_job(const RenderOptions& o, RenderJob& job) {
   return {};
 }
 
+double frame_rate(const RenderJob& job, const RenderInputs& in) {
+  if (!job.fps_given && in.animation && in.animation->sampled) return 1.0 / in.animation->sampled->frame_time;
+  return job.fps;
+}
+
 std::optional<RenderInputs> load_render_inputs(const RenderJob& job, LoadReport& report) {
   RenderInputs in;
   auto fail = [&](const std::string& error) -> std::optional<RenderInputs> {
@@ -305,9 +318,18 @@ std::optional<RenderInputs> load_render_inputs(const RenderJob& job, LoadReport&
     in.environment = Texture::load(job.env, job.max_memory, why);
     if (!in.environment) return fail(job.env + ": error: --env: " + why);
   }
-  std::optional<skel::Skeleton> skeleton = load_skeleton_file(job.file, job.strict, job.max_memory, job.shape, report);
-  if (!skeleton) return std::nullopt;
-  in.skeleton = std::move(*skeleton);
+  if (skel::is_bvh_path(job.file)) {
+    if (!job.anim.empty()) return fail(job.anim + ": error: --anim: '" + job.file + "' is a BVH file, which carries its own motion");
+    std::optional<skel::MotionCapture> capture =
+        load_motion_capture_file(job.file, job.strict, job.max_memory, job.shape, job.bvh, report);
+    if (!capture) return std::nullopt;
+    in.skeleton = std::move(capture->skeleton);
+    in.animation = std::move(capture->animation);
+  } else {
+    std::optional<skel::Skeleton> skeleton = load_skeleton_file(job.file, job.strict, job.max_memory, job.shape, report);
+    if (!skeleton) return std::nullopt;
+    in.skeleton = std::move(*skeleton);
+  }
   // Bones draw up to two pieces a joint (one per child, a cube at a leaf),
   // each an instance with its matrices: counted as a joint each.
   const size_t joints = in.skeleton.joints.size();
@@ -352,7 +374,7 @@ std::optional<RenderInputs> load_render_inputs(const RenderJob& job, LoadReport&
   }
   if (!job.camera_path.empty()) {
     skel::Diagnostics diag;
-    in.camera_path = load_camera_path(job.camera_path, job.fps, diag, job.max_memory);
+    in.camera_path = load_camera_path(job.camera_path, frame_rate(job, in), diag, job.max_memory);
     add_diagnostics(diag, job.camera_path, report);
     if (!in.camera_path) return std::nullopt;
   }
@@ -738,7 +760,9 @@ struct PendingWrite {
 
 }  // namespace
 
-std::optional<FrameList> list_frames(const RenderJob& job, const RenderInputs& in, int& exit) {
+std::optional<FrameList> list_frames(const RenderJob& job_given, const RenderInputs& in, int& exit) {
+  RenderJob job = job_given;
+  job.fps = frame_rate(job_given, in);
   exit = kExitOk;
   const std::optional<FramePlan> plan = plan_frames(job, in, exit);
   if (!plan) return std::nullopt;
@@ -751,7 +775,9 @@ std::optional<FrameList> list_frames(const RenderJob& job, const RenderInputs& i
   return list;
 }
 
-int run_render_job(const RenderJob& job, const RenderInputs& in, StopRequest& stop) {
+int run_render_job(const RenderJob& job_given, const RenderInputs& in, StopRequest& stop) {
+  RenderJob job = job_given;
+  job.fps = frame_rate(job_given, in);
   const int64_t run_began = int64_t(std::time(nullptr));
   using Clock = std::chrono::steady_clock;
   const auto start = Clock::now();

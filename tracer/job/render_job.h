@@ -62,7 +62,7 @@ struct RenderOptions : LookOptions {
   bool no_pipeline = false;  // write each frame before rendering the next (one film, not two)
   bool force = false;
   std::string anim = {};
-  double fps = 24;
+  double fps = std::nan("");  // not given: 24, or a BVH file's own rate
   std::string time_range = {};
   double shutter = 0;
   std::string contact_sheet = {};
@@ -92,6 +92,7 @@ struct RenderJob {
   bool strict = false;
   uint64_t max_memory = ~uint64_t{0};
   std::vector<std::string> pose = {};  // JOINT.DOF=VALUE, read against the skeleton when it is loaded
+  skel::BvhImport bvh = {};  // how a .bvh file (the skeleton with its motion) is read
 
   // The picture.
   int width = 960;
@@ -130,7 +131,8 @@ struct RenderJob {
   double follow_smooth = 1;
 
   // Time and frames.
-  double fps = 24;
+  double fps = 24;  // where not given, run_render_job and list_frames take a BVH file's own rate
+  bool fps_given = false;
   std::optional<double> time = {};  // a still of the animation at this time
   bool time_range_given = false;
   double time_range[2] = {0, 0};
@@ -156,6 +158,10 @@ struct RenderInputs {
   std::shared_ptr<const Texture> environment = {};
   std::vector<PoseSetting> pose = {};  // the job's --pose, read against the skeleton
 };
+
+// The frames per second of a job on its inputs: --fps, or where none was
+// given a BVH file's own (1 / its frame time), else 24.
+double frame_rate(const RenderJob& job, const RenderInputs& in);
 
 // Loads the files `job` names and checks them against each other and the
 // job's memory bound, `report` receiving every warning and the first error;

@@ -133,6 +133,8 @@ std::string ViewSession::check_settings() const {
   if (std::string err = check_threads(settings_.threads); !err.empty()) return err;
   scene::View view;
   if (std::string err = parse_view_option(settings_.view, view); !err.empty()) return err;
+  skel::BvhImport import;
+  if (std::string err = make_bvh_import(settings_.scale, settings_.up_axis, import); !err.empty()) return err;
   return look_error_;
 }
 
@@ -143,6 +145,8 @@ RenderJob ViewSession::input_job(const std::string& path) const {
   job.anim = settings_.anim;
   job.env = settings_.env;
   job.shape = settings_.shape;
+  // Read as `render` reads them; a .skel file ignores them.
+  if (skel::is_bvh_path(path)) make_bvh_import(settings_.scale, settings_.up_axis, job.bvh);
   job.strict = settings_.strict;
   // The memory guard `render` has: a file too large to parse is refused unread.
   job.max_memory = default_max_memory();
@@ -519,7 +523,8 @@ std::string ViewSession::render_command(const std::string& output) const {
                     std::to_string(settings_.width) + " --height " + std::to_string(settings_.height) + " --spp " +
                     std::to_string(settings_.spp) + " --seed " + std::to_string(settings_.seed);
   cmd += look_arguments(settings_);
-  if (has_animation()) cmd += " --anim " + shell_word(settings_.anim) + " --time " + number_text(time_);
+  if (has_animation() && !settings_.anim.empty()) cmd += " --anim " + shell_word(settings_.anim);
+  if (has_animation()) cmd += " --time " + number_text(time_);
   cmd += " " + camera_options(camera_);
   if (inputs_)
     for (const std::string& p : pose_setting_texts(inputs_->skeleton, pose_edits())) cmd += " --pose " + shell_word(p);
