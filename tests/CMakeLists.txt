@@ -88,6 +88,12 @@ skelray_test(blender_exr_test tracer/blender_exr_test.cpp)
 add_dependencies(blender_exr_test skelray)
 target_compile_definitions(blender_exr_test PRIVATE
   SKELRAY_BLENDER_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/tracer/blender_exr_layers.py")
+# The real BVH files through Blender's BVH importer (skipped where no `blender` runs).
+skelray_test(blender_bvh_test tracer/blender_bvh_test.cpp)
+add_dependencies(blender_bvh_test skelray)
+target_link_libraries(blender_bvh_test PRIVATE nlohmann_json::nlohmann_json)
+target_compile_definitions(blender_bvh_test PRIVATE
+  SKELRAY_BLENDER_BVH_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/tracer/blender_bvh_heads.py")
 # Frames read back for showing (straight alpha, the display transform), and
 # contact sheets of them.
 skelray_test(display_frame_test tracer/display_frame_test.cpp)
