@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Builds the libFuzzer harnesses (tests/fuzz) in ./build-fuzz with clang and
-# runs each for a while with its dictionary and seed corpus: the .skel, .anim
-# and .skin loaders, the camera-path JSON (camera_path) and the view scripts
+# runs each for a while with its dictionary and seed corpus: the .skel, .anim,
+# .skin and .bvh loaders, the camera-path JSON (camera_path) and the view scripts
 # (view_script).
 #
 #   scripts/fuzz.sh [SECONDS_PER_FUZZER]      (default 60)
@@ -9,14 +9,14 @@
 # Needs clang and its compiler-rt (Debian 12: apt-get install clang libclang-rt-14-dev).
 # The seed corpora are copied to a temporary work folder, so a run never
 # writes into the repository; the sample files in ../shared/data (*.skel,
-# *.anim, *.skin, *.json), where present, are read as extra seeds, and so are
+# *.anim, *.skin, *.bvh, *.json), where present, are read as extra seeds, and so are
 # the past findings in tests/data/fuzz_regressions (by extension: .json for
 # camera_path, .script for view_script, the fuzzer's name otherwise). Prints executions per
 # second and total executions of each fuzzer; exits non-zero if any found a
 # crash, timeout, leak or out-of-memory, printing the reproducer's path (the
 # work folder is then kept).
 #
-# Environment: FUZZERS ("skel anim skin camera_path view_script"), FUZZ_MAX_LEN (32768), FUZZ_WORK_DIR
+# Environment: FUZZERS ("skel anim skin bvh camera_path view_script"), FUZZ_MAX_LEN (32768), FUZZ_WORK_DIR
 # (default: a new mktemp -d folder), CXX (clang++), FUZZ_JOBS (nproc),
 # SKELRAY_FUZZ_NO_CONTRACTS=1 (only sanitizer findings, no API-contract checks).
 set -euo pipefail
@@ -34,7 +34,7 @@ if ! command -v "${CXX:-clang++}" >/dev/null 2>&1 || ! dpkg-query -W -f='${Statu
   $sudo apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq clang libclang-rt-14-dev
 fi
-fuzzers=(${FUZZERS:-skel anim skin camera_path view_script})
+fuzzers=(${FUZZERS:-skel anim skin bvh camera_path view_script})
 # The file extension of a fuzzer's inputs.
 ext_of() {
   case "$1" in

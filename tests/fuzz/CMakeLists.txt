@@ -1,4 +1,4 @@
-# libFuzzer harnesses for the .skel, .anim and .skin readers, the camera-path
+# libFuzzer harnesses for the .skel, .anim, .skin and .bvh readers, the camera-path
 # JSON and the view scripts (option SKELRAY_FUZZ).
 # Needs clang with its compiler-rt (Debian 12: clang libclang-rt-14-dev).
 # Configure in a build folder of its own, e.g.
@@ -50,5 +50,6 @@ endfunction()
 skelray_fuzzer(fuzz_skel fuzz_skel.cpp)
 skelray_fuzzer(fuzz_anim fuzz_anim.cpp)
 skelray_fuzzer(fuzz_skin fuzz_skin.cpp)
+skelray_fuzzer(fuzz_bvh fuzz_bvh.cpp)
 skelray_fuzzer(fuzz_camera_path fuzz_camera_path.cpp tracer_fuzz_objs)
 skelray_fuzzer(fuzz_view_script fuzz_view_script.cpp tracer_fuzz_objs)
