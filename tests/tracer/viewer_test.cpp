@@ -272,6 +272,23 @@ TEST(ViewSession, TimeMovesWhatTheAnimationDrivesAndKeepsTheOtherEdits) {
   EXPECT_EQ(skel::rest_pose(s.skeleton()).dofs[1][skel::kRotZ], 0.0);
 }
 
+TEST(ViewSession, ABvhFilePlaysItsOwnMotionAndItsCommandSaysNoAnim) {
+  // test_simple.bvh: every channel 0 at frame 0, 1 at frame 1 (0.033333333 s).
+  tracer::ViewSettings st = small();
+  st.scale = 0.01;
+  tracer::ViewSession s(st);
+  ASSERT_TRUE(s.load(data_file("test_simple.bvh"))) << s.error();
+  ASSERT_TRUE(s.has_animation());
+  EXPECT_DOUBLE_EQ(s.time_end(), 0.033333333);
+  s.set_time(0.033333333);
+  EXPECT_DOUBLE_EQ(s.pose().dofs[0][skel::kTransX], 0.01) << "Xposition 1, times --scale";
+  EXPECT_DOUBLE_EQ(s.pose().dofs[1][skel::kRotZ], 3.14159265358979323846 / 180);
+  const std::string cmd = s.render_command("x.png");
+  EXPECT_EQ(cmd.find("--anim"), std::string::npos) << cmd;
+  EXPECT_NE(cmd.find(" --scale 0.01"), std::string::npos) << cmd;
+  EXPECT_NE(cmd.find(" --time 0.033333333"), std::string::npos) << cmd;
+}
+
 TEST(ViewSession, LabelsSitOnTheProjectedPivots) {
   TempDir dir("viewer_labels");
   const std::string path = dir.file("three.skel");
