@@ -125,7 +125,7 @@ int main(int argc, char** argv) {
 
   tracer::InfoOptions info;
   CLI::App* info_cmd = app.add_subcommand("info", "Print the joint tree of a .skel file (or --json)");
-  info_cmd->add_option("file", info.file, ".skel file")->required();
+  info_cmd->add_option("file", info.file, ".skel file, or .bvh motion capture")->required();
   info_cmd->add_flag("--json", info.json, "Machine-readable output: every joint's matrices and box corners");
   info_cmd->add_flag("--strict", info.strict, "Treat warnings as errors");
   info_cmd->add_option("--anim", info.anim, "Pose the skeleton with a .anim file");
@@ -138,7 +138,7 @@ int main(int argc, char** argv) {
 
   tracer::RenderOptions r;
   CLI::App* render_cmd = app.add_subcommand("render", "Ray-trace a .skel file to an image");
-  render_cmd->add_option("file", r.file, ".skel file")->required();
+  render_cmd->add_option("file", r.file, ".skel file, or .bvh motion capture (its skeleton and motion)")->required();
   render_cmd->add_option("-o,--output", r.output, "Output image: .png .jpg .tif (display) or .exr .hdr (linear)")
       ->required();
   render_cmd->add_option("--width", r.width, "Image width in pixels")->capture_default_str();
