@@ -22,6 +22,7 @@ skelray_test(pose_test skel/pose_test.cpp)
 skelray_test(forward_kinematics_test skel/forward_kinematics_test.cpp)
 skelray_test(drawn_shape_test skel/drawn_shape_test.cpp)
 skelray_test(animation_test skel/animation_test.cpp)
+skelray_test(bvh_parser_test skel/bvh_parser_test.cpp)
 skelray_test(skin_test skel/skin_test.cpp)
 skelray_test(fuzz_regression_test skel/fuzz_regression_test.cpp)
 skelray_test(camera_test scene/camera_test.cpp)
@@ -66,6 +67,10 @@ add_dependencies(hostile_numbers_test skelray)
 skelray_test(joint_shape_test tracer/joint_shape_test.cpp)
 target_link_libraries(joint_shape_test PRIVATE nlohmann_json::nlohmann_json)
 add_dependencies(joint_shape_test skelray)
+# BVH files on the command line: info, sequences at the file's rate, refusals.
+skelray_test(bvh_cli_test tracer/bvh_cli_test.cpp)
+target_link_libraries(bvh_cli_test PRIVATE nlohmann_json::nlohmann_json)
+add_dependencies(bvh_cli_test skelray)
 skelray_test(generate_test tracer/generate_test.cpp)
 add_dependencies(generate_test skelray)
 skelray_test(viewer_test tracer/viewer_test.cpp)
@@ -105,6 +110,12 @@ target_compile_definitions(blender_chan_test PRIVATE
 # The glTF document in process: accessors, buffer views, skins, animation (tinygltf reads it back).
 skelray_test(gltf_export_test tracer/gltf_export_test.cpp)
 add_dependencies(gltf_export_test skelray)
+# The real BVH files through Blender's BVH importer (skipped where no `blender` runs).
+skelray_test(blender_bvh_test tracer/blender_bvh_test.cpp)
+add_dependencies(blender_bvh_test skelray)
+target_link_libraries(blender_bvh_test PRIVATE nlohmann_json::nlohmann_json)
+target_compile_definitions(blender_bvh_test PRIVATE
+  SKELRAY_BLENDER_BVH_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/tracer/blender_bvh_heads.py")
 # Frames read back for showing (straight alpha, the display transform), and
 # contact sheets of them.
 skelray_test(display_frame_test tracer/display_frame_test.cpp)

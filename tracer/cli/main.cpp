@@ -127,17 +127,20 @@ int main(int argc, char** argv) {
 
   tracer::InfoOptions info;
   CLI::App* info_cmd = app.add_subcommand("info", "Print the joint tree of a .skel file (or --json)");
-  info_cmd->add_option("file", info.file, ".skel file")->required();
+  info_cmd->add_option("file", info.file, ".skel file, or .bvh motion capture")->required();
   info_cmd->add_flag("--json", info.json, "Machine-readable output: every joint's matrices and box corners");
   info_cmd->add_flag("--strict", info.strict, "Treat warnings as errors");
   info_cmd->add_option("--anim", info.anim, "Pose the skeleton with a .anim file");
-  info_cmd->add_option("--time", info.time, "Time in seconds at which --anim poses it")->capture_default_str();
+  info_cmd->add_option("--time", info.time, "Time in seconds at which --anim (or a BVH file's motion) poses it")->capture_default_str();
+  info_cmd->add_option("--scale", info.scale, "BVH files: multiply every length by this")->capture_default_str();
+  info_cmd->add_option("--up-axis", info.up_axis, "BVH files: the axis the file holds up, y or z (turned to y up)")
+      ->capture_default_str();
   info_cmd->add_option("--skin", info.skin, "Skin a .skin mesh on the posed skeleton (--json lists its vertices)");
   add_joint_shape_option(info_cmd, info.shape);
 
   tracer::RenderOptions r;
   CLI::App* render_cmd = app.add_subcommand("render", "Ray-trace a .skel file to an image");
-  render_cmd->add_option("file", r.file, ".skel file")->required();
+  render_cmd->add_option("file", r.file, ".skel file, or .bvh motion capture (its skeleton and motion)")->required();
   render_cmd->add_option("-o,--output", r.output, "Output image: .png .jpg .tif (display) or .exr .hdr (linear)")
       ->required();
   render_cmd->add_option("--width", r.width, "Image width in pixels")->capture_default_str();
@@ -178,7 +181,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   render_cmd->add_flag("--no-pipeline", r.no_pipeline, "Write each frame before rendering the next (one film in memory, not two)");
   render_cmd->add_option("--anim", r.anim, "Play a .anim keyframe animation");
-  render_cmd->add_option("--fps", r.fps, "Frames per second")->capture_default_str();
+  render_cmd->add_option("--fps", r.fps, "Frames per second (default 24; a BVH file's own rate)");
   render_cmd->add_option("--time-range", r.time_range, "Animation span T0-T1 in seconds (default: the file's range)");
   render_cmd->add_option("--time", r.time, "With --anim: one still of the animation at this time in seconds");
   std::string max_memory;
