@@ -5,6 +5,7 @@
 # by default the same pixel filter (Cycles' Blackman-Harris, 1.5 px wide).
 #
 #   scripts/cycles_compare.sh [FILE.skel] [SPP]     (default dragon.skel, 64)
+#   DENOISE=1 scripts/cycles_compare.sh ...          (skelray with --denoise)
 #
 # Needs Debian's blender (apt-get install blender: Cycles 3.4, also built on
 # Embree) and openimageio-tools. Prints, for both renderers, the render time
@@ -12,7 +13,10 @@
 # different seeds over sqrt(2) (the noise of one), relative to the image's
 # mean, so neither needs a converged reference. Then the fewest skelray
 # samples whose noise is at most Cycles' at SPP, and what that costs: the
-# time-to-equal-noise ratio.
+# time-to-equal-noise ratio. With DENOISE=1 skelray renders with --denoise
+# and its time includes the filter's; the seed-to-seed noise then measures
+# what the filter leaves, not its bias (`skelray bench --convergence
+# --denoise` measures against a reference).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 skel=${1:-../shared/data/dragon.skel}
@@ -21,6 +25,8 @@ width=${WIDTH:-1280}
 height=${HEIGHT:-720}
 threads=${THREADS:-2}
 skelray=${SKELRAY:-build/tracer/skelray}
+denoise=()
+[ "${DENOISE:-0}" = 1 ] && denoise=(--denoise)
 # The pixel filter: by default Cycles' own (Blackman-Harris 1.5 px wide), so
 # both draw the same image; FILTER="tent 1" gives skelray's default look.
 read -r filter filter_width <<< "${FILTER:-blackman-harris 0.75}"
@@ -50,13 +56,13 @@ cycles() {  # SPP SEED OUT -> seconds
     "$pos" "$look" "$fov" "$threads" 2>&1 | awk '/^cycles: render/ {print $3}'
 }
 
-skelray_render() {  # SPP SEED OUT -> seconds (the EXR's renderTime)
+skelray_render() {  # SPP SEED OUT -> seconds (the EXR's renderTime, plus denoiseTime with --denoise)
   "$skelray" render "$skel" -o "$3" --spp "$1" --seed "$2" --width "$width" --height "$height" --threads "$threads" \
-    --sun-angle 0 --filter "$filter" --filter-width "$filter_width" --color 0.7,0.66,0.6 --camera-pos "$pos" --look-at "$look" --fov "$fov" --aov none -q
-  oiiotool --info -v "$3" | awk '/renderTime/ {print $2}'
+    --sun-angle 0 --filter "$filter" --filter-width "$filter_width" --color 0.7,0.66,0.6 --camera-pos "$pos" --look-at "$look" --fov "$fov" --aov none -q "${denoise[@]}"
+  oiiotool --info -v "$3" | awk '/renderTime|skelray\/denoiseTime/ {t += $2} END {print t}'
 }
 
-echo "cycles_compare: $skel, ${width}x${height}, $spp spp, $threads threads, camera $pos -> $look (fov $fov), skelray filter $filter $filter_width"
+echo "cycles_compare: $skel, ${width}x${height}, $spp spp, $threads threads, camera $pos -> $look (fov $fov), skelray filter $filter $filter_width${denoise:+, skelray --denoise}"
 c1=$(cycles "$spp" 1 "$work/c1.exr")
 c2=$(cycles "$spp" 2 "$work/c2.exr")
 cn=$(noise "$work/c1.exr" "$work/c2.exr")

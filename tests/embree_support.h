@@ -12,7 +12,9 @@
 #include <glm/vec3.hpp>
 #include <gtest/gtest.h>
 
+#include "scene/camera.h"
 #include "scene/embree_scene.h"
+#include "scene/materials.h"
 #include "skel/forward_kinematics.h"
 #include "tracer/kernel/render.h"
 
@@ -34,6 +36,19 @@ inline std::unique_ptr<RenderScene> make_render_scene(skel::Skeleton skeleton) {
   s->skeleton = std::move(skeleton);
   EXPECT_EQ(scene::build_scene(s->device, s->skeleton, skel::world_from_joints(s->skeleton, skel::rest_pose(s->skeleton)), {}, s->scene), "");
   s->view.scene = &s->scene;
+  return s;
+}
+
+// The same, with the render's side colours, seen from the three-quarter
+// view fitted to its boxes at w × h (as `skelray render` frames a still).
+inline std::unique_ptr<RenderScene> make_three_quarter_scene(skel::Skeleton skeleton, int w, int h) {
+  auto s = make_render_scene(std::move(skeleton));
+  const auto world = skel::world_from_joints(s->skeleton, skel::rest_pose(s->skeleton));
+  s->view.joint_albedo = scene::joint_albedos(s->skeleton, scene::ColorMode::kSide);
+  EXPECT_EQ(scene::make_camera_frame(
+                scene::frame_points(skel::all_box_corners(s->skeleton, world), scene::View::kThreeQuarter, w, h), w, h,
+                s->view.camera),
+            "");
   return s;
 }
 

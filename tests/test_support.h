@@ -255,6 +255,19 @@ inline RunResult run_program(const std::string& program, const std::vector<std::
 inline RunResult run_skelray(const std::vector<std::string>& args, const TempDir& logs) {
   return run_program(SKELRAY_BINARY, args, logs);
 }
+
+// A fixture for tests that run Debian's Blender: skipped, with the reason,
+// only where `blender` is not installed; `logs_` holds the runs' output.
+class BlenderTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const RunResult v = run_program("blender", {"--version"}, logs_);
+    if (v.exit_code == 127)
+      GTEST_SKIP() << "blender is not installed (Debian package blender; scripts/bootstrap.sh installs it)";
+    ASSERT_EQ(v.exit_code, 0) << v.err;
+  }
+  TempDir logs_{"skelray_blender_logs_"};
+};
 #endif
 
 }  // namespace test_support

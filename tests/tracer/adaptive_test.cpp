@@ -28,14 +28,7 @@ using Setup = test_support::RenderScene;
 std::unique_ptr<Setup> setup(int w, int h) {
   std::optional<skel::Skeleton> sk = test_support::load_sample("test.skel");
   if (!sk) return nullptr;
-  auto s = test_support::make_render_scene(std::move(*sk));
-  const auto world = skel::world_from_joints(s->skeleton, skel::rest_pose(s->skeleton));
-  s->view.joint_albedo = scene::joint_albedos(s->skeleton, scene::ColorMode::kSide);
-  EXPECT_EQ(scene::make_camera_frame(scene::frame_points(skel::all_box_corners(s->skeleton, world),
-                                                         scene::View::kThreeQuarter, w, h),
-                                     w, h, s->view.camera),
-            "");
-  return s;
+  return test_support::make_three_quarter_scene(std::move(*sk), w, h);
 }
 
 tracer::RenderSettings settings(int w, int h, int spp, float noise, int threads) {

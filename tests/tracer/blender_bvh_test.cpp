@@ -24,15 +24,9 @@ namespace {
 using test_support::run_program;
 using test_support::RunResult;
 
-class blender_bvh : public ::testing::Test {
+class blender_bvh : public test_support::BlenderTest {
  protected:
-  void SetUp() override {
-    const RunResult v = run_program("blender", {"--version"}, logs_);
-    if (v.exit_code == 127)
-      GTEST_SKIP() << "blender is not installed (Debian package blender; scripts/bootstrap.sh installs it)";
-    ASSERT_EQ(v.exit_code, 0) << v.err;
-  }
-  test_support::TempDir dir_{"skelray_blender_bvh_test_"}, logs_{"skelray_blender_bvh_logs_"};
+  test_support::TempDir dir_{"skelray_blender_bvh_test_"};
 };
 
 struct RealFile {

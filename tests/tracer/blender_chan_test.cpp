@@ -32,15 +32,8 @@ std::vector<std::string> chan_lines(const std::string& path) {
   return out;
 }
 
-class blender_chan : public ::testing::Test {
+class blender_chan : public test_support::BlenderTest {
  protected:
-  void SetUp() override {
-    const RunResult v = run_program("blender", {"--version"}, logs_);
-    if (v.exit_code == 127)
-      GTEST_SKIP() << "blender is not installed (Debian package blender; scripts/bootstrap.sh installs it)";
-    ASSERT_EQ(v.exit_code, 0) << v.err;
-  }
-
   // Renders test.skel as EXR with --camera-chan, then checks every frame's
   // camera as Blender imports it against the frame's worldToCamera: the
   // importer's camera (looking down its -z) times worldToCamera (OpenEXR's
@@ -91,7 +84,7 @@ class blender_chan : public ::testing::Test {
     }
   }
 
-  test_support::TempDir dir_{"skelray_blender_chan_test_"}, logs_{"skelray_blender_chan_logs_"};
+  test_support::TempDir dir_{"skelray_blender_chan_test_"};
 };
 
 // A turntable of four frames numbered from 1001 (y turning 0, 90, 180, 270

@@ -43,14 +43,8 @@ Passes passes_for(const std::vector<std::string>& layers) {
 const std::vector<std::string> kAll = {"Z",      "N",       "P",           "albedo",    "AO",
                                        "shadow", "jointId", "CryptoJoint", "CryptoLimb"};
 
-class blender_exr : public ::testing::Test {
+class blender_exr : public test_support::BlenderTest {
  protected:
-  void SetUp() override {
-    const RunResult v = run_program("blender", {"--version"}, logs_);
-    if (v.exit_code == 127)
-      GTEST_SKIP() << "blender is not installed (Debian package blender; scripts/bootstrap.sh installs it)";
-    ASSERT_EQ(v.exit_code, 0) << v.err;
-  }
   // Renders test.skel at kWidth × kHeight to `name` with `args`.
   std::string render(const std::string& name, const std::vector<std::string>& args) {
     const std::string out = dir_.file(name);
@@ -61,7 +55,7 @@ class blender_exr : public ::testing::Test {
     EXPECT_EQ(r.exit_code, 0) << r.err;
     return out;
   }
-  test_support::TempDir dir_{"skelray_blender_exr_test_"}, logs_{"skelray_blender_exr_logs_"};
+  test_support::TempDir dir_{"skelray_blender_exr_test_"};
 };
 
 TEST_F(blender_exr, ImageNodeOffersEveryLayerAndReadsItsNumbers) {

@@ -49,14 +49,8 @@ std::vector<std::string> expected_names(const json& info) {
   return out;
 }
 
-class blender_gltf : public ::testing::Test {
+class blender_gltf : public test_support::BlenderTest {
  protected:
-  void SetUp() override {
-    const RunResult v = run_program("blender", {"--version"}, logs_);
-    if (v.exit_code == 127)
-      GTEST_SKIP() << "blender is not installed (Debian package blender; scripts/bootstrap.sh installs it)";
-    ASSERT_EQ(v.exit_code, 0) << v.err;
-  }
 
   std::string export_file(const std::string& name, const std::vector<std::string>& args) {
     const std::string out = dir_.file(name);
@@ -131,7 +125,7 @@ class blender_gltf : public ::testing::Test {
     EXPECT_LT(worst, tol);
   }
 
-  test_support::TempDir dir_{"skelray_blender_gltf_test_"}, logs_{"skelray_blender_gltf_logs_"};
+  test_support::TempDir dir_{"skelray_blender_gltf_test_"};
 };
 
 // The case: the wasp walking, with its skin, at four frames of 24

@@ -27,14 +27,7 @@ using test_support::TempDir;
 std::unique_ptr<Setup> setup(const char* file, int w, int h) {
   std::optional<skel::Skeleton> sk = test_support::load_sample(file);
   if (!sk) return nullptr;
-  auto s = test_support::make_render_scene(std::move(*sk));
-  const auto world = skel::world_from_joints(s->skeleton, skel::rest_pose(s->skeleton));
-  s->view.joint_albedo = scene::joint_albedos(s->skeleton, scene::ColorMode::kSide);
-  EXPECT_EQ(scene::make_camera_frame(scene::frame_points(skel::all_box_corners(s->skeleton, world),
-                                                         scene::View::kThreeQuarter, w, h),
-                                     w, h, s->view.camera),
-            "");
-  return s;
+  return test_support::make_three_quarter_scene(std::move(*sk), w, h);
 }
 
 tracer::RenderSettings settings(int w, int h, int spp, uint32_t seed = 0) {
@@ -158,7 +151,7 @@ Errors errors_at(const Setup& s, const tracer::Film& reference, int spp) {
   const std::vector<glm::vec4> raw = f.rgba;
   tracer::DenoiseBuffers buffers;
   std::string error;
-  EXPECT_TRUE(tracer::denoise_film(f, tracer::DenoiseParams{}, buffers, error)) << error;
+  EXPECT_TRUE(tracer::denoise_film(f, tracer::render_denoise_params(), buffers, error)) << error;
   EXPECT_EQ(f.noisy, raw) << "the colour as rendered is kept";
   const std::vector<bool> edge = near_joint_edges(reference);
   Errors e;
@@ -190,10 +183,14 @@ TEST(DenoiseRender, ADenoisedFilmIsCloserToTheReferenceAwayFromEdgesAndNoWorseAt
     const tracer::Film reference = tracer::render(s->view, settings(W, H, 1024, 7), stats);
     std::printf("%s, %dx%d, against 1024 spp:\n", file, W, H);
     const Errors at4 = errors_at(*s, reference, 4), at16 = errors_at(*s, reference, 16);
-    EXPECT_LT(at4.denoised_inner, 0.85 * at4.raw_inner) << file;
-    EXPECT_LT(at16.denoised_inner, at16.raw_inner) << file;
-    EXPECT_LT(at4.denoised, 0.95 * at4.raw) << file;
-    EXPECT_LE(at4.denoised_edge, 1.05 * at4.raw_edge) << file;
+    EXPECT_LT(at4.denoised_inner, 0.7 * at4.raw_inner) << file;
+    EXPECT_LT(at16.denoised_inner, 0.85 * at16.raw_inner) << file;
+    EXPECT_LT(at4.denoised, 0.85 * at4.raw) << file;
+    EXPECT_LT(at16.denoised, at16.raw) << file;
+    // At the edges: no worse at 4 spp, and within 10 % at 16 (mixed pixels
+    // stay near how they were rendered, their neighbours are filtered).
+    EXPECT_LT(at4.denoised_edge, at4.raw_edge) << file;
+    EXPECT_LT(at16.denoised_edge, 1.1 * at16.raw_edge) << file;
   }
 }
 
@@ -207,14 +204,14 @@ TEST(DenoiseRender, AFilmWithoutGuidesOrVarianceIsRefusedAndLeftAsItIs) {
   const std::vector<glm::vec4> before = f.rgba;
   tracer::DenoiseBuffers buffers;
   std::string error;
-  EXPECT_FALSE(tracer::denoise_film(f, tracer::DenoiseParams{}, buffers, error));
+  EXPECT_FALSE(tracer::denoise_film(f, tracer::render_denoise_params(), buffers, error));
   EXPECT_NE(error.find("guides"), std::string::npos) << error;
   EXPECT_EQ(f.rgba, before);
   EXPECT_TRUE(f.noisy.empty());
   st.aovs = true;
   st.variance = false;
   f = tracer::render(s->view, st, stats);
-  EXPECT_FALSE(tracer::denoise_film(f, tracer::DenoiseParams{}, buffers, error));
+  EXPECT_FALSE(tracer::denoise_film(f, tracer::render_denoise_params(), buffers, error));
   EXPECT_NE(error.find("variance"), std::string::npos) << error;
 }
 

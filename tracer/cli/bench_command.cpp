@@ -3,6 +3,10 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include <glm/geometric.hpp>
 #include <glm/gtc/matrix_transform.hpp>
@@ -11,6 +15,7 @@
 #include "tracer/cli/commands.h"
 #include "tracer/job/inputs.h"
 #include "tracer/cli/generate.h"
+#include "tracer/kernel/denoise.h"
 #include "tracer/kernel/render.h"
 
 namespace tracer {
@@ -234,6 +239,155 @@ int run_convergence_bench(const BenchOptions& o) {
   return kExitOk;
 }
 
+// The scene of `file` (with `skin_file`, the skinned mesh instead of the
+// boxes) seen from three-quarter at w × h, built in `sc`; false (reported)
+// where it cannot be loaded or built.
+struct BenchScene {
+  std::optional<skel::Skeleton> skeleton;
+  std::optional<skel::SkinMesh> skin;
+  scene::EmbreeDevice device;
+  scene::SkeletonScene sc;
+  SceneView view;
+};
+
+bool load_bench_scene(const std::string& file, const std::string& skin_file, const BenchOptions& o, int w, int h,
+                      BenchScene& out) {
+  LoadReport report;
+  out.skeleton = load_skeleton_file(file, false, ~uint64_t{0}, o.shape, report);
+  if (out.skeleton && !skin_file.empty())
+    out.skin = load_skin_file(skin_file, false, *out.skeleton, ~uint64_t{0}, report);
+  print_report(report);
+  if (!out.skeleton || (!skin_file.empty() && !out.skin)) return false;
+  const skel::Skeleton& s = *out.skeleton;
+  const std::vector<glm::dmat4> world = skel::world_from_joints(s, skel::rest_pose(s));
+  scene::SceneOptions options;
+  if (out.skin) {
+    options.skin = &*out.skin;
+    options.boxes = false;
+  }
+  if (!build_or_report(out.device, s, world, options, out.sc)) return false;
+  out.view.scene = &out.sc;
+  scene::make_camera_frame(scene::frame_points(skel::all_box_corners(s, world), scene::View::kThreeQuarter, w, h), w,
+                           h, out.view.camera);
+  out.view.joint_albedo = scene::joint_albedos(s, scene::ColorMode::kSide);
+  return true;
+}
+
+// RMSE of two films' RGB over the pixels `keep` marks.
+double rmse_where(const Film& a, const Film& b, const std::vector<bool>& keep) {
+  double sum = 0;
+  size_t n = 0;
+  for (size_t i = 0; i < a.rgba.size(); ++i) {
+    if (!keep[i]) continue;
+    for (int c = 0; c < 3; ++c) {
+      const double d = double(a.rgba[i][c]) - double(b.rgba[i][c]);
+      sum += d * d;
+    }
+    ++n;
+  }
+  return n ? std::sqrt(sum / double(3 * n)) : 0.0;
+}
+
+// The pixels within two pixels (Chebyshev) of a change of the joint ID.
+std::vector<bool> joint_edges(const Film& f) {
+  std::vector<bool> edge(f.rgba.size(), false);
+  for (int y = 0; y < f.height; ++y)
+    for (int x = 0; x < f.width; ++x) {
+      const float id = f.joint_id[f.index(x, y)];
+      for (int dy = -2; dy <= 2 && !edge[f.index(x, y)]; ++dy)
+        for (int dx = -2; dx <= 2; ++dx) {
+          const int nx = x + dx, ny = y + dy;
+          if (nx >= 0 && ny >= 0 && nx < f.width && ny < f.height && f.joint_id[f.index(nx, ny)] != id) {
+            edge[f.index(x, y)] = true;
+            break;
+          }
+        }
+    }
+  return edge;
+}
+
+// --convergence --denoise: raw and denoised RMSE against a 2 x 4096-spp
+// reference at 4..256 spp, overall and within two pixels of a joint's
+// edge, with the time of each, and the fewest denoised samples that reach
+// the raw 64- and 256-spp error.
+int run_denoise_bench(const BenchOptions& o) {
+  const int w = 320, h = 180, reference_spp = 4096;
+  std::printf("bench --convergence --denoise: %dx%d, reference 2 x %d spp (other seeds), %s threads\n", w, h,
+              reference_spp, o.threads ? std::to_string(o.threads).c_str() : "all");
+  const std::string folder = o.file.substr(0, o.file.find_last_of('/') + 1);
+  std::vector<std::pair<std::string, std::string>> cases = {{folder + "test.skel", ""}, {o.file, ""}};
+  if (!o.skin.empty()) cases.push_back({o.file, o.skin});
+  for (const auto& [file, skin] : cases) {
+    BenchScene bs;
+    if (!load_bench_scene(file, skin, o, w, h, bs)) return kExitBadInput;
+    RenderSettings st;
+    st.width = w;
+    st.height = h;
+    st.threads = o.threads;
+    st.aovs = true;  // the edge map's joint IDs
+    st.spp = reference_spp;
+    st.seed = 1000;
+    RenderStats stats;
+    Film reference = render(bs.view, st, stats);
+    st.seed = 2000;
+    const Film second = render(bs.view, st, stats);
+    const double ref_var = rmse(reference, second) * rmse(reference, second) / 4.0;
+    for (size_t i = 0; i < reference.rgba.size(); ++i) reference.rgba[i] = 0.5f * (reference.rgba[i] + second.rgba[i]);
+    const std::vector<bool> edge = joint_edges(reference);
+    size_t edge_pixels = 0;
+    for (bool e : edge) edge_pixels += e;
+    // The reference's noise is taken out of every error (independent errors add in variance).
+    auto clean = [&](double e) { return std::sqrt(std::max(e * e - ref_var, 1e-18)); };
+    std::printf("  %s%s%s: reference RMSE %.6f (removed below); %zu of %d pixels within 2 px of a joint's edge\n",
+                file.c_str(), skin.empty() ? "" : " with ", skin.c_str(), std::sqrt(ref_var), edge_pixels, w * h);
+    std::printf("    %5s | %10s %10s %8s | %10s %10s %8s %8s\n", "spp", "raw RMSE", "at edges", "seconds",
+                "denoised", "at edges", "seconds", "filter");
+    const int counts[] = {4, 8, 16, 32, 64, 128, 256};
+    constexpr int kCounts = 7;
+    double raw[kCounts], denoised[kCounts];
+    DenoiseBuffers buffers;
+    st.variance = true;
+    for (int i = 0; i < kCounts; ++i) {
+      st.spp = counts[i];
+      st.seed = 7;
+      Film f = render(bs.view, st, stats);
+      raw[i] = clean(rmse(f, reference));
+      const double raw_edge = clean(rmse_where(f, reference, edge));
+      const auto t0 = std::chrono::steady_clock::now();
+      std::string why;
+      if (!denoise_film(f, render_denoise_params(), buffers, why)) {
+        std::fprintf(stderr, "skelray bench: error: %s\n", why.c_str());
+        return kExitFailure;
+      }
+      const double filter = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      denoised[i] = clean(rmse(f, reference));
+      std::printf("    %5d | %10.6f %10.6f %8.3f | %10.6f %10.6f %8.3f %8.3f\n", counts[i], raw[i], raw_edge,
+                  stats.seconds, denoised[i], clean(rmse_where(f, reference, edge)), stats.seconds + filter, filter);
+    }
+    // The fewest denoised samples reaching a raw error, by log-log interpolation.
+    for (int target_spp : {64, 256}) {
+      const double target = raw[target_spp == 64 ? 4 : 6];
+      double reach = 0;
+      for (int i = 0; i < kCounts && reach == 0; ++i) {
+        if (denoised[i] > target) continue;
+        if (i == 0) {
+          reach = counts[0];
+        } else {
+          const double a = std::log(denoised[i - 1] / target) / std::log(denoised[i - 1] / denoised[i]);
+          reach = std::exp(std::log(double(counts[i - 1])) + a * std::log(2.0));
+        }
+      }
+      if (reach > 0)
+        std::printf("    denoised reaches the raw %d-spp RMSE %.6f at %.0f spp (%.1fx fewer)\n", target_spp, target,
+                    reach, target_spp / reach);
+      else
+        std::printf("    denoised does not reach the raw %d-spp RMSE %.6f within %d spp\n", target_spp, target,
+                    counts[kCounts - 1]);
+    }
+  }
+  return kExitOk;
+}
+
 }  // namespace
 
 int run_bench(const BenchOptions& o) {
@@ -247,6 +401,7 @@ int run_bench(const BenchOptions& o) {
   if (o.spp < 1 || o.spp > 1 << 20) return bad_option("--spp must be between 1 and 1048576");
   if (o.repeats < 1 || o.repeats > 1000) return bad_option("--repeats must be between 1 and 1000");
   if (std::string err = check_threads(o.threads); !err.empty()) return bad_option(err);
+  if (o.convergence && o.denoise) return run_denoise_bench(o);
   if (o.convergence) return run_convergence_bench(o);
   if (o.scale) return run_scale_bench(o);
   LoadReport skeleton_report;

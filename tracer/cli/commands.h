@@ -67,6 +67,7 @@ struct BenchOptions {
   int threads = 0;
   int repeats = 2;
   bool convergence = false;    // instead: RMSE against a 4096-spp reference, Sobol vs random points
+  bool denoise = false;        // with convergence: raw against --denoise, overall and at joints' edges
   std::string skin = {};       // also the skinned mesh: render and per-frame skinning/refit
   long long skin_vertices = 0; // and a generated mesh of about this many vertices
   bool scale = false;          // instead: load and scene-build times of generated skeletons (run_scale_bench)

@@ -230,6 +230,9 @@ int main(int argc, char** argv) {
   bench_cmd->add_option("--threads", b.threads, "Worker threads (0: all cores)")->capture_default_str();
   bench_cmd->add_option("--repeats", b.repeats, "Runs of each; the best is reported")->capture_default_str();
   bench_cmd->add_flag("--convergence", b.convergence, "Instead: RMSE vs a 4096-spp reference at 4..1024 spp, Sobol vs random");
+  bench_cmd->add_flag("--denoise", b.denoise,
+                      "With --convergence: raw vs --denoise RMSE at 4..256 spp, overall and near joints' edges (with "
+                      "--skin: also the skinned mesh)");
   bench_cmd->add_option("--skin", b.skin, "Also a .skin mesh: skinned vs boxes, per-frame skinning and refit");
   bench_cmd->add_option("--skin-vertices", b.skin_vertices, "With --skin: also a generated mesh of N vertices");
   add_joint_shape_option(bench_cmd, b.shape);

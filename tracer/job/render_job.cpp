@@ -991,7 +991,7 @@ int run_render_job(const RenderJob& job_given, const RenderInputs& in, StopReque
     if (job.look.denoise && !stop.requested) {
       const auto d0 = Clock::now();
       std::string why;
-      if (!denoise_film(film, DenoiseParams{}, denoise_buffers, why)) {
+      if (!denoise_film(film, render_denoise_params(), denoise_buffers, why)) {
         finish_write();
         return done(failure("frame " + std::to_string(f.number) + ": cannot denoise: " + why));
       }
@@ -1010,6 +1010,7 @@ int run_render_job(const RenderJob& job_given, const RenderInputs& in, StopReque
     ImageOptions frame_options = image;
     if (job.exr) {
       add_exr_header(job, in, cam, sv.camera, stats, frame_options.exr);
+      if (job.look.denoise) frame_options.exr.floats.push_back({"skelray/denoiseTime", float(denoise_seconds)});
       if (sequence) {
         frame_options.exr.floats.push_back({"skelray/frame", float(f.number)});
         frame_options.exr.floats.push_back({"skelray/time", float(plan.t0 + double(f.index) / job.fps)});

@@ -504,6 +504,13 @@ void variance_of_mean(std::span<const float> sum, std::span<const float> sum_sq,
   for (size_t i = 0; i < count; ++i) out[i] = variance_of_mean(sum[i], sum_sq[i], n[i]);
 }
 
+DenoiseParams render_denoise_params() {
+  DenoiseParams p;
+  p.levels = 4;
+  p.colour_sigma = 2.0f;
+  return p;
+}
+
 void film_variance(const Film& film, std::vector<float>& out) {
   const size_t n = film.rgba.size();
   out.resize(n);

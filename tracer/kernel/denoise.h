@@ -71,6 +71,15 @@ struct DenoiseParams {
   float albedo_sigma = 0.02f;
 };
 
+// What --denoise uses (the render job, the view, the benchmark): SVGF's
+// defaults suit a variance that is right for independent noise (its 5
+// levels and colour_sigma 4 pass the hand-made tests); on renders, whose
+// variance comes from the two halves of Sobol samples, 4 levels and
+// colour_sigma 2 measured best. dragon.skel at 16 spp, 192×108, against
+// 1024 spp: 0.0115 against 0.0134 with SVGF's (raw 0.0131); within two
+// pixels of a joint's edge 0.0174 against 0.0199 (raw 0.0177).
+DenoiseParams render_denoise_params();
+
 // Added to the colour weight's scale so that a pixel of zero variance
 // (a clean image) takes nothing from any neighbour of a different colour.
 constexpr float kColourEpsilon = 1e-10f;
