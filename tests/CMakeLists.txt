@@ -52,6 +52,8 @@ add_dependencies(skin_render_test skelray)
 skelray_test(adaptive_test tracer/adaptive_test.cpp)
 skelray_test(bounces_test tracer/bounces_test.cpp)
 skelray_test(sky_sampling_test tracer/sky_sampling_test.cpp)
+# The environment map's importance sampling, and its MIS with the cosine sky rays (issue 18).
+skelray_test(env_sampling_test tracer/env_sampling_test.cpp)
 # The denoiser against hand-made images (issue 18).
 skelray_test(denoise_test tracer/denoise_test.cpp)
 # --denoise through the render, the EXR and the command line.

@@ -7,6 +7,7 @@ add_library(tracer STATIC
   kernel/sampler.cpp
   kernel/render.cpp
   kernel/denoise.cpp
+  kernel/env_sampling.cpp
   kernel/texture.cpp
   output/atomic_file.cpp
   output/image_output.cpp

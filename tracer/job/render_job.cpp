@@ -331,6 +331,7 @@ std::optional<RenderInputs> load_render_inputs(const RenderJob& job, LoadReport&
     // Decoding is checked against --max-memory from the header, before any texel is read.
     in.environment = Texture::load(job.env, job.max_memory, why);
     if (!in.environment) return fail(job.env + ": error: --env: " + why);
+    in.env_distribution = std::make_shared<const EnvDistribution>(*in.environment);
   }
   if (skel::is_bvh_path(job.file)) {
     if (!job.anim.empty()) return fail(job.anim + ": error: --anim: '" + job.file + "' is a BVH file, which carries its own motion");
@@ -655,6 +656,7 @@ void set_up_render(const RenderJob& job, const RenderInputs& in, const scene::Sk
   sv.scene = &sc;
   sv.lighting = job.look.lighting;
   sv.environment = in.environment.get();
+  sv.env_distribution = in.env_distribution.get();
   sv.skin_texture = in.skin_texture.get();
   st.width = job.width;
   st.height = job.height;

@@ -20,6 +20,7 @@
 #include "tracer/job/look.h"
 #include "tracer/job/options.h"
 #include "tracer/sequence/sequence.h"
+#include "tracer/kernel/env_sampling.h"
 #include "tracer/kernel/texture.h"
 
 namespace tracer {
@@ -158,6 +159,7 @@ struct RenderInputs {
   std::optional<skel::Animation> animation = {};
   std::optional<CameraPath> camera_path = {};
   std::shared_ptr<const Texture> environment = {};
+  std::shared_ptr<const EnvDistribution> env_distribution = {};  // where its light is, to sample it (with environment)
   std::vector<PoseSetting> pose = {};  // the job's --pose, read against the skeleton
 };
 

@@ -14,6 +14,7 @@
 #include <cmath>
 #include <cstdio>
 #include <mutex>
+#include <optional>
 #include <span>
 
 #include <glm/geometric.hpp>
@@ -94,6 +95,9 @@ struct Context {
   GroundSquare ground;
   int tiles_x;
   bool ghost;  // skin drawn over the boxes: camera rays trace both, and pick one
+  // Where set (an environment map, no bounces, settings.env_importance):
+  // each hit also traces a sky ray drawn from the map (make_env_rays).
+  const EnvDistribution* env = nullptr;
 };
 
 // With the boxes drawn over the skin: where the skin covers a box, the
@@ -151,6 +155,13 @@ struct Packet {
   int sky_trace[kPacket];  // where a sky ray is traced: sky_valid, less lanes of sky_weight 0
   float sky_weight[kPacket];  // the sky ray's estimator weight (ground_twin_weight)
   float cos_sun[kPacket];
+  // Context::env: the sky ray drawn from the map, where it is traced, its
+  // estimator weight n·d / π(p_cosine + p_map), and the cosine sky ray's
+  // balance-heuristic weight p_cosine / (p_cosine + p_map).
+  RTCRay16 env;
+  int env_trace[kPacket];
+  float env_weight[kPacket];
+  float sky_mis[kPacket];
   int bx, by;
   uint32_t sample;
 };
@@ -515,6 +526,73 @@ void make_light_rays(const Context& c, const TileBounds& b, const TileScrambles&
   }
 }
 
+// π times the density with which make_light_rays draws the sky direction
+// (dx, dy, dz) at a hit (normal n, light rays from p): n·d where that is
+// positive, and, with mirror_sky, 0 where d surely meets the ground and
+// n·d plus n·m where its mirror image m does (m is drawn and mirrored onto
+// d: ground_twin_weight).
+float cosine_density(const Context& c, float nx, float ny, float nz, float px, float py, float pz, float dx, float dy,
+                     float dz) {
+  const float cos_d = std::max(0.0f, nx * dx + ny * dy + nz * dz);
+  if (!c.mirror_sky) return cos_d;
+  if (c.ground.meets(px, py, pz, dx, dy, dz) != 0.0f) return 0.0f;
+  const float cos_m = std::max(0.0f, nx * dx - ny * dy + nz * dz);
+  return cos_d + c.ground.meets(px, py, pz, dx, -dy, dz) * cos_m;
+}
+
+// The environment map's sky rays (Context::env; after make_light_rays):
+// one direction per hit drawn from the map's light, and both it and the
+// cosine sky ray weighed by the balance heuristic (Veach 1995), so that a
+// small bright sun, which the cosine rays rarely find, costs little noise
+// and the broad sky keeps the cosine rays' low noise. Where the map ray
+// surely meets the ground (mirror_sky) it is not traced: the ground hides
+// it, and the cosine strategy, which never draws such a direction, needs
+// no weight there. Scalar: the map's tables are looked up per lane.
+void make_env_rays(const Context& c, const TileBounds& b, const TileScrambles& ts, Packet& pk, TileCounts& n) {
+  const EnvDistribution& env = *c.env;
+  float eu[kPacket], ev[kPacket];
+  sample_lanes(c, b, ts, kDimEnv, pk.sample, pk.bx, pk.by, eu, ev);
+  for (int k = 0; k < kPacket; ++k) {
+    const float nx = pk.nx[k], ny = pk.ny[k], nz = pk.nz[k];
+    const float px = pk.ox[k], py = pk.oy[k], pz = pk.oz[k];
+    pk.sky_mis[k] = 1.0f;
+    pk.env_weight[k] = 0.0f;
+    pk.env_trace[k] = 0;
+    RTCRay16& r = pk.env;
+    r.org_x[k] = px;
+    r.org_y[k] = py;
+    r.org_z[k] = pz;
+    r.dir_x[k] = 0.0f;
+    r.dir_y[k] = 1.0f;
+    r.dir_z[k] = 0.0f;
+    r.tnear[k] = 0.0f;
+    r.tfar[k] = INFINITY;
+    r.time[k] = pk.primary.ray.time[k];
+    r.mask[k] = pk.light_mask[k];
+    r.id[k] = unsigned(k);
+    r.flags[k] = 0;
+    if (!pk.sky_valid[k]) continue;
+    if (pk.sky_trace[k]) {
+      const float dx = pk.sky.dir_x[k], dy = pk.sky.dir_y[k], dz = pk.sky.dir_z[k];
+      const float p_cos = cosine_density(c, nx, ny, nz, px, py, pz, dx, dy, dz);
+      const float p_map = kPi * env.pdf(glm::vec3(dx, dy, dz));
+      pk.sky_mis[k] = p_cos > 0 ? p_cos / (p_cos + p_map) : 0.0f;
+    }
+    const EnvSample e = env.sample({eu[k], ev[k]});
+    const glm::vec3 d = e.direction;
+    const float cos_e = nx * d.x + ny * d.y + nz * d.z;
+    if (!(e.pdf > 0) || !(cos_e > 0)) continue;
+    if (c.mirror_sky && c.ground.meets(px, py, pz, d.x, d.y, d.z) != 0.0f) continue;
+    const float p_cos = cosine_density(c, nx, ny, nz, px, py, pz, d.x, d.y, d.z);
+    pk.env_weight[k] = cos_e / (p_cos + kPi * e.pdf);
+    pk.env_trace[k] = -1;
+    r.dir_x[k] = d.x;
+    r.dir_y[k] = d.y;
+    r.dir_z[k] = d.z;
+    n.sky += 1;
+  }
+}
+
 // Embree contexts: camera packets coherent; occlusion packets incoherent,
 // because Embree 3.13.5's rtcOccluded16 was seen never to return under the
 // COHERENT flag.
@@ -616,8 +694,13 @@ void shade(const Context& c, const TileBounds& b, const Packet& pk, TileAccum& a
         out[1][k] = background_alpha * e.g;
         out[2][k] = background_alpha * e.b;
       } else if (!bounce) {
-        const glm::vec3 e =
-            sky_w[k] > 0 ? sky_along(view, pk.sky.dir_x[k], pk.sky.dir_y[k], pk.sky.dir_z[k]) * sky_w[k] : glm::vec3(0);
+        // With the map's own rays, the cosine ray is weighed by its share
+        // (sky_mis) and the map ray adds its own.
+        const float mis = c.env ? pk.sky_mis[k] : 1.0f;
+        glm::vec3 e = sky_w[k] > 0 ? sky_along(view, pk.sky.dir_x[k], pk.sky.dir_y[k], pk.sky.dir_z[k]) * (sky_w[k] * mis)
+                                   : glm::vec3(0);
+        if (c.env && pk.env_trace[k] && pk.env.tfar[k] >= 0)
+          e += sky_along(view, pk.env.dir_x[k], pk.env.dir_y[k], pk.env.dir_z[k]) * pk.env_weight[k];
         out[0][k] = ar[k] * (sun_r[k] * sun_w[k] + e.r);
         out[1][k] = ag[k] * (sun_g[k] * sun_w[k] + e.g);
         out[2][k] = ab[k] * (sun_b[k] * sun_w[k] + e.b);
@@ -786,8 +869,9 @@ void make_scrambles(const Context& c, const TileBounds& b, TileScrambles& ts) {
   // Whole 4×4 blocks, lanes beyond the image's edge included (their rays
   // are never traced), so every lane a packet reads is set.
   const int y_end = b.y0 + ((b.y1 - b.y0 + 3) & ~3), x_end = b.x0 + ((b.x1 - b.x0 + 3) & ~3);
-  for (uint32_t d = 0; d < kDimCount + 3 * uint32_t(st.bounces); ++d) {
-    if ((d == kDimTime && c.view->scene->time_steps == 1) || (d == kDimLayer && !c.ghost && c.light_count == 1))
+  for (uint32_t d = 0; d < kDimTotal; ++d) {
+    if ((d == kDimTime && c.view->scene->time_steps == 1) || (d == kDimLayer && !c.ghost && c.light_count == 1) ||
+        (d >= kDimCount + 3 * uint32_t(st.bounces) && d != kDimEnv) || (d == kDimEnv && !c.env))
       continue;
     for (int by = b.y0; by < y_end; by += 4)
       for (int bx = b.x0; bx < x_end; bx += 4) {
@@ -948,6 +1032,7 @@ TileCounts render_tile(const Context& c, int tile, Film& film) {
       for (Packet& pk : pks) {
         resolve_hits(c, b, ts, pk, false);
         make_light_rays(c, b, ts, pk, n);
+        if (c.env) make_env_rays(c, b, ts, pk, n);
       }
       if (c.view->normals_only) {
         for (Packet& pk : pks) shade(c, b, pk, acc, n);
@@ -965,6 +1050,7 @@ TileCounts render_tile(const Context& c, int tile, Film& film) {
         for (Packet& pk : pks) {
           rtcOccluded16(pk.shadow_valid, root, &ctx.incoherent, &pk.shadow);
           rtcOccluded16(pk.sky_trace, root, &ctx.incoherent, &pk.sky);
+          if (c.env) rtcOccluded16(pk.env_trace, root, &ctx.incoherent, &pk.env);
         }
         for (Packet& pk : pks) shade(c, b, pk, acc, n);
       }
@@ -999,11 +1085,13 @@ TileCounts trace_tile(const Context& c, int tile, double& embree_seconds) {
   for (Packet& pk : packets) {
     resolve_hits(c, b, ts, pk, false);
     make_light_rays(c, b, ts, pk, n);
+    if (c.env) make_env_rays(c, b, ts, pk, n);
   }
   t0 = Clock::now();
   for (Packet& pk : packets) {
     rtcOccluded16(pk.shadow_valid, root, &ctx.incoherent, &pk.shadow);
     rtcOccluded16(pk.sky_trace, root, &ctx.incoherent, &pk.sky);
+    if (c.env) rtcOccluded16(pk.env_trace, root, &ctx.incoherent, &pk.env);
   }
   embree_seconds += std::chrono::duration<double>(Clock::now() - t0).count();
   return n;
@@ -1103,6 +1191,18 @@ PixelFilter make_filter(const RenderSettings& st) {
   return PixelFilter(st.filter, st.filter_radius > 0 ? st.filter_radius : default_filter_radius(st.filter));
 }
 
+// The map distribution a render samples with (Context::env): the view's,
+// or one built into `own` where the view has none; null where the map's
+// rays are not drawn (no map, bounces, the normals material, a black map,
+// or settings.env_importance off).
+const EnvDistribution* env_for(const SceneView& view, const RenderSettings& st,
+                               std::optional<EnvDistribution>& own) {
+  if (!view.environment || !st.env_importance || st.bounces > 0 || view.normals_only) return nullptr;
+  const EnvDistribution* env = view.env_distribution;
+  if (!env) env = &own.emplace(*view.environment);
+  return env->empty() ? nullptr : env;
+}
+
 int thread_count(const RenderSettings& st) {
   return st.threads > 0 ? std::min(st.threads, kMaxThreads) : tbb::info::default_concurrency();
 }
@@ -1151,7 +1251,9 @@ void render(const SceneView& view, const RenderSettings& settings, RenderStats& 
   const SobolTable table = settings.random_sampling ? SobolTable::random(uint32_t(settings.spp), settings.seed)
                                                      : SobolTable(uint32_t(settings.spp));
   const PixelFilter filter = make_filter(settings);
-  const Context c = make_context(view, settings, table, filter);
+  Context c = make_context(view, settings, table, filter);
+  std::optional<EnvDistribution> own_env;
+  c.env = env_for(view, settings, own_env);
   stats = for_each_tile(c, thread_count(settings), [&](int t) { return render_tile(c, t, film); }, progress);
   const SampleRange range = sample_range(settings);
   stats.samples = uint64_t(pixels) * uint64_t(range.end - range.begin);
@@ -1165,7 +1267,9 @@ RenderStats trace_only(const SceneView& view, const RenderSettings& settings) {
   const SobolTable table = settings.random_sampling ? SobolTable::random(uint32_t(settings.spp), settings.seed)
                                                      : SobolTable(uint32_t(settings.spp));
   const PixelFilter filter = make_filter(settings);
-  const Context c = make_context(view, settings, table, filter);
+  Context c = make_context(view, settings, table, filter);
+  std::optional<EnvDistribution> own_env;
+  c.env = env_for(view, settings, own_env);
   const int threads = thread_count(settings);
   std::mutex mutex;
   double embree_seconds = 0;

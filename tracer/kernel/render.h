@@ -11,6 +11,7 @@
 #include "scene/camera.h"
 #include "scene/embree_scene.h"
 #include "scene/lights.h"
+#include "tracer/kernel/env_sampling.h"
 #include "tracer/kernel/film.h"
 #include "tracer/kernel/sampler.h"
 #include "tracer/kernel/texture.h"
@@ -43,6 +44,11 @@ struct RenderSettings {
   // Independent random points instead of Sobol's (benchmarks: the baseline
   // the sampler's convergence is measured against).
   bool random_sampling = false;
+  // With an environment map and no bounces, each shading point also draws
+  // a sky ray from the map's light (EnvDistribution), weighed against the
+  // cosine ray by the balance heuristic. False: cosine rays alone (the
+  // baseline benchmarks compare with).
+  bool env_importance = true;
   // Adaptive sampling: > 0 stops each pixel, at a power-of-two count of at
   // least 16 samples, once the standard error of its luminance is below
   // `noise` times its mean (floored at 0.01); `spp` is then the most a pixel
@@ -86,6 +92,9 @@ struct SceneView {
   // background camera rays see.
   const Texture* environment = nullptr;
   float env_strength = 1.0f;
+  // The distribution of the environment's light (env_sampling.h), built
+  // once beside the map; null: render() builds one for itself.
+  const EnvDistribution* env_distribution = nullptr;
   // Cryptomatte IDs per key (0: joint names, 1: limbs): one per joint (a
   // key left empty gets no coverage), and the ground's (used where the
   // ground is visible).

@@ -36,6 +36,8 @@ class Texture {
 
   int width() const { return width_; }
   int height() const { return height_; }
+  // The texel at column x, row y (rows top to bottom), both in range.
+  const glm::vec3& texel(int x, int y) const { return texels_[size_t(y) * size_t(width_) + size_t(x)]; }
 
  private:
   int width_;

@@ -227,6 +227,7 @@ std::string ViewSession::rebuild() {
   view_.scene = scene_.get();
   apply_look(look_, inputs_->skeleton, pose_, view_);
   view_.environment = inputs_->environment.get();
+  view_.env_distribution = inputs_->env_distribution.get();
   view_.skin_texture = inputs_->skin_texture.get();
   scene_dirty_ = false;
   return {};

@@ -1,0 +1,61 @@
+// Importance sampling of a latitude-longitude environment map: a 2-D piecewise-constant distribution over its texels.
+#pragma once
+
+#include <cstddef>
+#include <vector>
+
+#include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
+
+#include "tracer/kernel/texture.h"
+
+namespace tracer {
+
+// A direction drawn from an EnvDistribution and its density per steradian
+// (0 where nothing can be drawn: a black map).
+struct EnvSample {
+  glm::vec3 direction = {0.0f, 1.0f, 0.0f};
+  float pdf = 0.0f;
+};
+
+// Where a lat-long map's light comes from, to draw sky directions in
+// proportion to it: one cell per texel (column i covers u in [i, i+1)/W,
+// row j, counted from the top, v in (1 − (j+1)/H, 1 − j/H]), each weighed
+// by the integral over the cell of the luminance that Texture::sample
+// returns there (its bilinear lookup, which wraps: the [1 6 1]/8 filter of
+// the texels' luminance in both directions, negatives and non-finite
+// values as 0) times sin θ at the row's centre. A row is drawn by its sum
+// (the marginal), a column within it by its weight (the conditional), and
+// the point is uniform in (u, v) inside the cell, so the density per
+// steradian is p(cell)·W·H / (2π² sin θ). Directions follow latlong_uv
+// exactly: u = 0.5 + atan2(x, −z)/2π, v = 0.5 + asin(y)/π, θ = π(1 − v)
+// from the zenith. Built once per map (rows in parallel, the same bits on
+// any thread count) and never changed: tiles share it.
+class EnvDistribution {
+ public:
+  explicit EnvDistribution(const Texture& map);
+
+  // The direction for the point `u` in [0, 1)² (x picks the column, y the
+  // row, each by its inverse CDF, so strata of u stay strata of the map),
+  // with its density; pdf 0 on a black map (or exactly at a pole).
+  EnvSample sample(glm::vec2 u) const;
+
+  // The density per steradian with which sample() draws unit `direction`.
+  float pdf(const glm::vec3& direction) const;
+
+  // True when the map has no light to sample (every weight 0).
+  bool empty() const { return empty_; }
+  int width() const { return width_; }
+  int height() const { return height_; }
+  // The bytes its tables hold: 4 a texel and 4 a row.
+  size_t bytes() const { return (conditional_.size() + marginal_.size()) * sizeof(float); }
+
+ private:
+  int width_ = 0;
+  int height_ = 0;
+  bool empty_ = true;
+  std::vector<float> marginal_;     // height + 1 CDF values over rows, 0 first, 1 last
+  std::vector<float> conditional_;  // per row, width + 1 CDF values over its columns
+};
+
+}  // namespace tracer
