@@ -40,6 +40,7 @@ add_library(tracer STATIC
   cli/movie_command.cpp
   cli/export_command.cpp
   cli/scale_bench.cpp
+  cli/env_bench.cpp
   view/viewer.cpp
   view/view_script.cpp
   view/view_script_run.cpp

@@ -43,7 +43,7 @@ std::unique_ptr<Setup> one_box(const glm::vec3& albedo, float ground_albedo) {
   return s;
 }
 
-tracer::Film render(const Setup& s, int bounces, int spp, int threads = 0) {
+tracer::Film render(const Setup& s, int bounces, int spp, int threads = 0, bool env_importance = true) {
   tracer::RenderSettings st;
   st.width = 96;
   st.height = 64;
@@ -51,6 +51,7 @@ tracer::Film render(const Setup& s, int bounces, int spp, int threads = 0) {
   st.bounces = bounces;
   st.threads = threads;
   st.aovs = true;
+  st.env_importance = env_importance;
   tracer::RenderStats stats;
   return tracer::render(s.view, st, stats);
 }
@@ -179,7 +180,9 @@ TEST(Environment, LatlongMapping) {
 }
 
 // A constant map is the uniform sky: surfaces get the same light, and the
-// background shows the map's colour.
+// background shows the map's colour. Pixel for pixel with the cosine sky
+// rays alone, which both draw alike (the map's own rays, which the uniform
+// sky has not, are checked on average in env_sampling_test).
 TEST(Environment, AConstantMapIsTheUniformSky) {
   auto s = one_box(glm::vec3(0.7f, 0.5f, 0.3f), 0.6f);
   ASSERT_TRUE(s);
@@ -193,7 +196,7 @@ TEST(Environment, AConstantMapIsTheUniformSky) {
   ASSERT_EQ(scene::make_camera_frame(cam, 96, 64, s->view.camera), "");
   const tracer::Film plain = render(*s, 0, 16);
   s->view.environment = &env;
-  const tracer::Film mapped = render(*s, 0, 16);
+  const tracer::Film mapped = render(*s, 0, 16, 0, false);
   int background = 0;
   for (size_t i = 0; i < plain.rgba.size(); ++i) {
     // Only pixels whose 5×5 neighbourhood sees one surface (or only sky):

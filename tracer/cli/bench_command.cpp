@@ -404,6 +404,7 @@ int run_bench(const BenchOptions& o) {
   if (o.convergence && o.denoise) return run_denoise_bench(o);
   if (o.convergence) return run_convergence_bench(o);
   if (o.scale) return run_scale_bench(o);
+  if (o.env_sun) return run_env_bench(o);
   LoadReport skeleton_report;
   std::optional<skel::Skeleton> skeleton = load_skeleton_file(o.file, false, ~uint64_t{0}, o.shape, skeleton_report);
   print_report(skeleton_report);

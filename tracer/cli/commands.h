@@ -71,11 +71,18 @@ struct BenchOptions {
   std::string skin = {};       // also the skinned mesh: render and per-frame skinning/refit
   long long skin_vertices = 0; // and a generated mesh of about this many vertices
   bool scale = false;          // instead: load and scene-build times of generated skeletons (run_scale_bench)
+  bool env_sun = false;        // instead: an environment map with a sun, cosine sky rays vs MIS (run_env_bench)
   skel::JointShape shape = skel::JointShape::kAuto;  // --joint-shape
 };
 
 // `skelray bench`: renders and traces the same rays with plain Embree, prints both rates and their ratio.
 int run_bench(const BenchOptions& options);
+
+// `skelray bench --env-sun`: a generated environment map with a small
+// bright sun lighting `file`: RMSE against a 2×1024-spp reference and time
+// at 16, 64 and 256 spp, cosine sky rays alone against the map's importance
+// sampling with MIS (RenderSettings::env_importance). Exit code as run_bench.
+int run_env_bench(const BenchOptions& options);
 
 struct GenerateCommandOptions {
   long long joints = 100;

@@ -22,10 +22,27 @@ double luminance(const glm::vec3& c) {
   return std::isfinite(l) && l > 0 ? l : 0.0;
 }
 
-// The index of the interval of `cdf` (n + 1 values, 0 first) holding u, and
-// u's place inside it in [0, 1). Intervals of width 0 are never returned.
-int find_interval(const float* cdf, int n, float u, float& inside) {
-  const int i = std::clamp(int(std::upper_bound(cdf, cdf + n + 1, u) - cdf) - 1, 0, n - 1);
+// Fills `guide` (n entries) for `cdf` (n + 1 values, 0 first, 1 last):
+// entry g is the interval holding g/n, the last i < n with cdf[i] <= g/n.
+void make_guide(const float* cdf, int n, uint32_t* guide) {
+  int i = 0;
+  for (int g = 0; g < n; ++g) {
+    const float u = float(g) / float(n);
+    while (i + 1 < n && cdf[i + 1] <= u) ++i;
+    guide[g] = uint32_t(i);
+  }
+}
+
+// The index of the interval of `cdf` (n + 1 values, 0 first) holding u in
+// [0, 1), the last i < n with cdf[i] <= u, and u's place inside it in
+// [0, 1); intervals of width 0 are never returned. From the guide's entry
+// up (and down, where u·n rounded up past u's guide entry). std::
+// upper_bound, 9 or 10 dependent loads and unpredictable branches a draw
+// on a 512×256 map, took a tenth of such a render.
+int find_interval(const float* cdf, const uint32_t* guide, int n, float u, float& inside) {
+  int i = int(guide[std::clamp(int(u * float(n)), 0, n - 1)]);
+  while (i + 1 < n && cdf[i + 1] <= u) ++i;
+  while (i > 0 && cdf[i] > u) --i;
   const float width = cdf[i + 1] - cdf[i];
   inside = width > 0 ? std::clamp((u - cdf[i]) / width, 0.0f, kBelowOne) : 0.0f;
   return i;
@@ -37,6 +54,7 @@ EnvDistribution::EnvDistribution(const Texture& map) : width_(map.width()), heig
   const int w = width_, h = height_;
   if (w < 1 || h < 1) return;
   conditional_.assign(size_t(w + 1) * size_t(h), 0.0f);
+  conditional_guide_.assign(size_t(w) * size_t(h), 0u);
   std::vector<double> row_sum(size_t(h), 0.0);
   auto wrap = [](int i, int n) { return ((i % n) + n) % n; };
   // Each row from the three texel rows its cells' bilinear lookups reach:
@@ -63,6 +81,7 @@ EnvDistribution::EnvDistribution(const Texture& map) : width_(map.width()), heig
       for (int x = 0; x <= w; ++x)
         cdf[x] = sum > 0 ? float(running[size_t(x)] / sum) : float(double(x) / w);  // a dark row: uniform (never drawn)
       cdf[w] = 1.0f;
+      make_guide(cdf, w, &conditional_guide_[size_t(j) * size_t(w)]);
       row_sum[size_t(j)] = sum;
     }
   });
@@ -77,29 +96,31 @@ EnvDistribution::EnvDistribution(const Texture& map) : width_(map.width()), heig
     marginal_[size_t(j) + 1] = float(running / total);
   }
   marginal_[size_t(h)] = 1.0f;
+  marginal_guide_.resize(size_t(h));
+  make_guide(marginal_.data(), h, marginal_guide_.data());
 }
 
 EnvSample EnvDistribution::sample(glm::vec2 u) const {
   if (empty_) return {};
   float dv = 0, du = 0;
-  const int j = find_interval(marginal_.data(), height_, u.y, dv);
+  const int j = find_interval(marginal_.data(), marginal_guide_.data(), height_, u.y, dv);
   const float* row = &conditional_[size_t(j) * size_t(width_ + 1)];
-  const int i = find_interval(row, width_, u.x, du);
+  const int i = find_interval(row, &conditional_guide_[size_t(j) * size_t(width_)], width_, u.x, du);
   // The probabilities from the very tables drawn from, so pdf() and the
   // draws agree to the bit.
   const float p_cell = (marginal_[size_t(j) + 1] - marginal_[size_t(j)]) * (row[i + 1] - row[i]);
-  const float theta = kPi * (float(j) + dv) / float(height_);
-  const float phi = 2.0f * kPi * ((float(i) + du) / float(width_) - 0.5f);
-  const float sin_theta = std::sin(theta);
   EnvSample s;
+  s.uv = {(float(i) + du) / float(width_), 1.0f - (float(j) + dv) / float(height_)};
+  const float theta = kPi * (float(j) + dv) / float(height_);
+  const float phi = 2.0f * kPi * (s.uv.x - 0.5f);
+  const float sin_theta = std::sin(theta);
   s.direction = {sin_theta * std::sin(phi), std::cos(theta), -sin_theta * std::cos(phi)};
   s.pdf = sin_theta > 0 ? p_cell * float(width_) * float(height_) / (2.0f * kPi * kPi * sin_theta) : 0.0f;
   return s;
 }
 
-float EnvDistribution::pdf(const glm::vec3& d) const {
+float EnvDistribution::pdf(const glm::vec3& d, glm::vec2 uv) const {
   if (empty_) return 0.0f;
-  const glm::vec2 uv = latlong_uv(d);
   const int i = std::clamp(int(uv.x * float(width_)), 0, width_ - 1);
   const int j = std::clamp(int((1.0f - uv.y) * float(height_)), 0, height_ - 1);
   const float* row = &conditional_[size_t(j) * size_t(width_ + 1)];

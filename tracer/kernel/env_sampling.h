@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <vector>
 
 #include <glm/vec2.hpp>
@@ -15,6 +16,7 @@ namespace tracer {
 // (0 where nothing can be drawn: a black map).
 struct EnvSample {
   glm::vec3 direction = {0.0f, 1.0f, 0.0f};
+  glm::vec2 uv = {0.5f, 1.0f};  // the map coordinate drawn (latlong_uv of the direction, but for rounding)
   float pdf = 0.0f;
 };
 
@@ -41,14 +43,19 @@ class EnvDistribution {
   EnvSample sample(glm::vec2 u) const;
 
   // The density per steradian with which sample() draws unit `direction`.
-  float pdf(const glm::vec3& direction) const;
+  float pdf(const glm::vec3& direction) const { return pdf(direction, latlong_uv(direction)); }
+  // The same where latlong_uv(direction) is known already (`uv`).
+  float pdf(const glm::vec3& direction, glm::vec2 uv) const;
 
   // True when the map has no light to sample (every weight 0).
   bool empty() const { return empty_; }
   int width() const { return width_; }
   int height() const { return height_; }
-  // The bytes its tables hold: 4 a texel and 4 a row.
-  size_t bytes() const { return (conditional_.size() + marginal_.size()) * sizeof(float); }
+  // The bytes its tables hold: 8 a texel and 8 a row.
+  size_t bytes() const {
+    return (conditional_.size() + marginal_.size()) * sizeof(float) +
+           (conditional_guide_.size() + marginal_guide_.size()) * sizeof(uint32_t);
+  }
 
  private:
   int width_ = 0;
@@ -56,6 +63,12 @@ class EnvDistribution {
   bool empty_ = true;
   std::vector<float> marginal_;     // height + 1 CDF values over rows, 0 first, 1 last
   std::vector<float> conditional_;  // per row, width + 1 CDF values over its columns
+  // Guide tables (Chen and Asau 1974) beside each CDF of n intervals: n
+  // entries, entry g the interval holding g/n, where the search for u
+  // starts (at entry floor(u·n)) and goes up: about two steps on average
+  // whatever the distribution, against log2(n) for a binary search.
+  std::vector<uint32_t> marginal_guide_;
+  std::vector<uint32_t> conditional_guide_;
 };
 
 }  // namespace tracer

@@ -158,10 +158,13 @@ struct Packet {
   // Context::env: the sky ray drawn from the map, where it is traced, its
   // estimator weight n·d / π(p_cosine + p_map), and the cosine sky ray's
   // balance-heuristic weight p_cosine / (p_cosine + p_map).
+  // The map coordinates of both rays are kept for shading, which looks
+  // the map up there (the cosine ray's is latlong_uv of its direction).
   RTCRay16 env;
   int env_trace[kPacket];
   float env_weight[kPacket];
   float sky_mis[kPacket];
+  float sky_u[kPacket], sky_v[kPacket], env_u[kPacket], env_v[kPacket];
   int bx, by;
   uint32_t sample;
 };
@@ -573,12 +576,17 @@ void make_env_rays(const Context& c, const TileBounds& b, const TileScrambles& t
     r.flags[k] = 0;
     if (!pk.sky_valid[k]) continue;
     if (pk.sky_trace[k]) {
-      const float dx = pk.sky.dir_x[k], dy = pk.sky.dir_y[k], dz = pk.sky.dir_z[k];
-      const float p_cos = cosine_density(c, nx, ny, nz, px, py, pz, dx, dy, dz);
-      const float p_map = kPi * env.pdf(glm::vec3(dx, dy, dz));
+      const glm::vec3 d(pk.sky.dir_x[k], pk.sky.dir_y[k], pk.sky.dir_z[k]);
+      const glm::vec2 uv = latlong_uv(d);
+      const float p_cos = cosine_density(c, nx, ny, nz, px, py, pz, d.x, d.y, d.z);
+      const float p_map = kPi * env.pdf(d, uv);
       pk.sky_mis[k] = p_cos > 0 ? p_cos / (p_cos + p_map) : 0.0f;
+      pk.sky_u[k] = uv.x;
+      pk.sky_v[k] = uv.y;
     }
     const EnvSample e = env.sample({eu[k], ev[k]});
+    pk.env_u[k] = e.uv.x;
+    pk.env_v[k] = e.uv.y;
     const glm::vec3 d = e.direction;
     const float cos_e = nx * d.x + ny * d.y + nz * d.z;
     if (!(e.pdf > 0) || !(cos_e > 0)) continue;
@@ -696,11 +704,12 @@ void shade(const Context& c, const TileBounds& b, const Packet& pk, TileAccum& a
       } else if (!bounce) {
         // With the map's own rays, the cosine ray is weighed by its share
         // (sky_mis) and the map ray adds its own.
-        const float mis = c.env ? pk.sky_mis[k] : 1.0f;
-        glm::vec3 e = sky_w[k] > 0 ? sky_along(view, pk.sky.dir_x[k], pk.sky.dir_y[k], pk.sky.dir_z[k]) * (sky_w[k] * mis)
-                                   : glm::vec3(0);
+        glm::vec3 e(0);
+        if (!c.env && sky_w[k] > 0) e = sky_along(view, pk.sky.dir_x[k], pk.sky.dir_y[k], pk.sky.dir_z[k]) * sky_w[k];
+        if (c.env && sky_w[k] > 0)
+          e = view.environment->sample({pk.sky_u[k], pk.sky_v[k]}) * (view.env_strength * sky_w[k] * pk.sky_mis[k]);
         if (c.env && pk.env_trace[k] && pk.env.tfar[k] >= 0)
-          e += sky_along(view, pk.env.dir_x[k], pk.env.dir_y[k], pk.env.dir_z[k]) * pk.env_weight[k];
+          e += view.environment->sample({pk.env_u[k], pk.env_v[k]}) * (view.env_strength * pk.env_weight[k]);
         out[0][k] = ar[k] * (sun_r[k] * sun_w[k] + e.r);
         out[1][k] = ag[k] * (sun_g[k] * sun_w[k] + e.g);
         out[2][k] = ab[k] * (sun_b[k] * sun_w[k] + e.b);

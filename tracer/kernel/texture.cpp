@@ -30,7 +30,10 @@ glm::vec3 Texture::sample(glm::vec2 uv) const {
   const float y = (1.0f - (uv.y - std::floor(uv.y))) * float(height_) - 0.5f;
   const float fx = std::floor(x), fy = std::floor(y);
   const float ax = x - fx, ay = y - fy;
-  auto wrap = [](int i, int n) { return ((i % n) + n) % n; };
+  // int(fx) lies in [-1, width] (the fraction above may round up to 1), so
+  // one step wraps it: the same as ((i % n) + n) % n without its divisions,
+  // which cost a fifth of an environment-lit render.
+  auto wrap = [](int i, int n) { return i < 0 ? i + n : i >= n ? i - n : i; };
   const int x0 = wrap(int(fx), width_), x1 = wrap(int(fx) + 1, width_);
   const int y0 = wrap(int(fy), height_), y1 = wrap(int(fy) + 1, height_);
   auto at = [&](int xi, int yi) { return texels_[size_t(yi) * size_t(width_) + size_t(xi)]; };
