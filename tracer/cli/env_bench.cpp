@@ -1,5 +1,6 @@
 // `skelray bench --env-sun`: an environment map with a small bright sun, cosine sky rays alone against the map's importance sampling.
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -66,7 +67,19 @@ int run_env_bench(const BenchOptions& o) {
   }
   glm::vec3 sun_dir;
   const Texture map = sun_map(sun_dir);
+  using Clock = std::chrono::steady_clock;
+  auto t0 = Clock::now();
   const EnvDistribution env(map);
+  const double build_ms = std::chrono::duration<double>(Clock::now() - t0).count() * 1e3;
+  double big_ms = 0;
+  {
+    // What the tables of a large map cost to build (their texels do not
+    // matter, only their count).
+    const Texture big(4096, 2048, std::vector<glm::vec3>(size_t(4096) * 2048, glm::vec3(0.5f)));
+    t0 = Clock::now();
+    const EnvDistribution big_env(big);
+    big_ms = std::chrono::duration<double>(Clock::now() - t0).count() * 1e3;
+  }
   SceneView sv;
   sv.scene = &sc;
   scene::make_camera_frame(scene::frame_points(skel::all_box_corners(*s, world), scene::View::kThreeQuarter, w, h), w, h,
@@ -95,6 +108,8 @@ int run_env_bench(const BenchOptions& o) {
   reference_seconds += stats.seconds;
   const double ref_var = rgb_rmse(reference, second) * rgb_rmse(reference, second) / 4.0;
   for (size_t i = 0; i < reference.rgba.size(); ++i) reference.rgba[i] = 0.5f * (reference.rgba[i] + second.rgba[i]);
+  std::printf("  sampling tables built in %.2f ms (%zu KiB; a 4096x2048 map's in %.0f ms)\n", build_ms, env.bytes() / 1024,
+              big_ms);
   std::printf("  reference in %.1f s, its own RMSE %.5f (removed below)\n", reference_seconds, std::sqrt(ref_var));
   std::printf("    %6s | %12s %9s | %12s %9s | %s\n", "spp", "cosine RMSE", "seconds", "MIS RMSE", "seconds",
               "cosine/MIS RMSE");
