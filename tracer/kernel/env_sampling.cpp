@@ -56,23 +56,29 @@ EnvDistribution::EnvDistribution(const Texture& map) : width_(map.width()), heig
   conditional_.assign(size_t(w + 1) * size_t(h), 0.0f);
   conditional_guide_.assign(size_t(w) * size_t(h), 0u);
   std::vector<double> row_sum(size_t(h), 0.0);
-  auto wrap = [](int i, int n) { return ((i % n) + n) % n; };
+  auto wrap = [](int i, int n) { return i < 0 ? i + n : i >= n ? i - n : i; };  // for i in [-1, n]
   // Each row from the three texel rows its cells' bilinear lookups reach:
   // the cell's mean luminance is the [1 6 1]/8 filter across and down.
+  // `filter_row`: the filter across one texel row into `out`.
+  auto filter_row = [&](int y, std::vector<double>& lum, std::vector<double>& out) {
+    for (int x = 0; x < w; ++x) lum[size_t(x)] = luminance(map.texel(x, y));
+    for (int x = 0; x < w; ++x)
+      out[size_t(x)] = (lum[size_t(wrap(x - 1, w))] + 6.0 * lum[size_t(x)] + lum[size_t(wrap(x + 1, w))]) / 8.0;
+  };
   scene::parallel_for(tbb::blocked_range<int>(0, h), [&](const tbb::blocked_range<int>& rows) {
-    std::vector<double> across[3];
-    for (auto& a : across) a.resize(size_t(w));
+    // Rows j - 1, j, j + 1 filtered across; each step down filters one more.
+    const size_t n = size_t(w);
+    std::vector<double> across[3] = {std::vector<double>(n), std::vector<double>(n), std::vector<double>(n)};
+    std::vector<double> lum(n), running(n + 1);
+    for (int r = 0; r < 2; ++r) filter_row(wrap(rows.begin() + r - 1, h), lum, across[r + 1]);
     for (int j = rows.begin(); j != rows.end(); ++j) {
-      for (int r = 0; r < 3; ++r) {
-        const int y = wrap(j + r - 1, h);
-        for (int x = 0; x < w; ++x)
-          across[r][size_t(x)] = (luminance(map.texel(wrap(x - 1, w), y)) + 6.0 * luminance(map.texel(x, y)) +
-                                  luminance(map.texel(wrap(x + 1, w), y))) / 8.0;
-      }
+      std::swap(across[0], across[1]);
+      std::swap(across[1], across[2]);
+      filter_row(wrap(j + 1, h), lum, across[2]);
       const double sin_theta = std::sin(kPiD * (j + 0.5) / h);
       float* cdf = &conditional_[size_t(j) * size_t(w + 1)];
       double sum = 0;
-      std::vector<double> running(size_t(w) + 1, 0.0);
+      running[0] = 0.0;
       for (int x = 0; x < w; ++x) {
         const size_t i = size_t(x);
         sum += (across[0][i] + 6.0 * across[1][i] + across[2][i]) / 8.0 * sin_theta;
