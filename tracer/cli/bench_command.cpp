@@ -401,6 +401,7 @@ int run_bench(const BenchOptions& o) {
   if (o.spp < 1 || o.spp > 1 << 20) return bad_option("--spp must be between 1 and 1048576");
   if (o.repeats < 1 || o.repeats > 1000) return bad_option("--repeats must be between 1 and 1000");
   if (std::string err = check_threads(o.threads); !err.empty()) return bad_option(err);
+  if (!(o.noise >= 0) || o.noise > 1) return bad_option("--noise must be between 0 and 1");
   if (o.convergence && o.denoise) return run_denoise_bench(o);
   if (o.convergence) return run_convergence_bench(o);
   if (o.scale) return run_scale_bench(o);
@@ -443,6 +444,21 @@ int run_bench(const BenchOptions& o) {
       !err.empty())
     return bad_option(err);
   sv.joint_albedo = scene::joint_albedos(*skeleton, scene::ColorMode::kJoint);
+  if (o.noise > 0) {
+    // Adaptive sampling: plain Embree would trace every sample, so only
+    // the render's own rate means something.
+    st.noise = o.noise;
+    RenderStats best;
+    best.seconds = 1e300;
+    for (int r = 0; r < std::max(1, o.repeats); ++r) {
+      RenderStats s;
+      render(sv, st, s);
+      if (s.seconds < best.seconds) best = s;
+    }
+    std::printf("  adaptive (--noise %g): %.3f s, %.2f M rays/s, %.1f samples a pixel of at most %d\n", double(o.noise),
+                best.seconds, rate(best) * 1e-6, double(best.samples) / (double(o.width) * o.height), o.spp);
+    return kExitOk;
+  }
   RenderStats best_render, best_plain;
   render_and_trace(sv, st, o.repeats, best_render, best_plain);
   std::printf("  rays: %llu camera, %llu shadow, %llu sky (%.2f per sample)\n",

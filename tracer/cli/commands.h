@@ -72,6 +72,7 @@ struct BenchOptions {
   long long skin_vertices = 0; // and a generated mesh of about this many vertices
   bool scale = false;          // instead: load and scene-build times of generated skeletons (run_scale_bench)
   bool env_sun = false;        // instead: an environment map with a sun, cosine sky rays vs MIS (run_env_bench)
+  float noise = 0;             // > 0: the render alone with adaptive sampling (--noise), its rays per second
   skel::JointShape shape = skel::JointShape::kAuto;  // --joint-shape
 };
 

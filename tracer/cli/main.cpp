@@ -236,6 +236,7 @@ int main(int argc, char** argv) {
   bench_cmd->add_option("--skin", b.skin, "Also a .skin mesh: skinned vs boxes, per-frame skinning and refit");
   bench_cmd->add_option("--skin-vertices", b.skin_vertices, "With --skin: also a generated mesh of N vertices");
   add_joint_shape_option(bench_cmd, b.shape);
+  bench_cmd->add_option("--noise", b.noise, "Instead: the render alone with adaptive sampling at this noise (--spp the most), its rays/s");
   bench_cmd->add_flag("--env-sun", b.env_sun, "Instead: an environment map with a small sun, RMSE and time of cosine sky rays vs MIS");
   bench_cmd->add_flag("--scale", b.scale, "Instead: parse, build, FK and Embree times of generated 10^2..10^6-joint skeletons");
 
