@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <optional>
 #include <set>
 #include <string>
@@ -20,6 +21,7 @@
 #include "tests/embree_support.h"
 #include "tests/test_support.h"
 #include "tracer/kernel/render.h"
+#include "tracer/kernel/texture.h"
 
 namespace {
 
@@ -71,6 +73,42 @@ TEST(Adaptive, SamePixelsOnOneAndTwoThreads) {
   const tracer::Film two = tracer::render(s->view, settings(80, 48, 128, 0.02f, 2), b);
   EXPECT_EQ(one.samples, two.samples);
   EXPECT_TRUE(std::equal(one.rgba.begin(), one.rgba.end(), two.rgba.begin()));
+}
+
+// Packing the unconverged pixels into full packets (compact_packets)
+// changes which rays Embree traces together, never a pixel's numbers or
+// the order of its samples: the same bytes as the blocks with empty lanes,
+// with the data layers, with bounces and with an environment map's own
+// rays, on an image whose edge cuts blocks and tiles.
+TEST(Adaptive, CompactPacketsKeepEveryByte) {
+  auto s = setup(90, 54);
+  ASSERT_TRUE(s);
+  std::vector<glm::vec3> texels(32 * 16, glm::vec3(0.3f, 0.4f, 0.6f));
+  texels[3 * 32 + 12] = glm::vec3(30.0f);
+  const tracer::Texture map(32, 16, std::move(texels));
+  for (int variant = 0; variant < 3; ++variant) {
+    tracer::RenderSettings st = settings(90, 54, 128, variant == 2 ? 0.1f : 0.02f, 0);
+    st.aovs = variant == 0;
+    st.bounces = variant == 1 ? 1 : 0;
+    s->view.environment = variant == 2 ? &map : nullptr;
+    tracer::RenderStats a, b;
+    st.compact_packets = false;
+    const tracer::Film blocks = tracer::render(s->view, st, a);
+    st.compact_packets = true;
+    const tracer::Film packed = tracer::render(s->view, st, b);
+    EXPECT_LT(double(a.samples), 0.9 * 90 * 54 * 128) << "variant " << variant << ": pixels converge early";
+    EXPECT_EQ(a.samples, b.samples) << "variant " << variant;
+    EXPECT_EQ(blocks.samples, packed.samples) << "variant " << variant;
+    ASSERT_EQ(blocks.rgba.size(), packed.rgba.size());
+    EXPECT_EQ(std::memcmp(blocks.rgba.data(), packed.rgba.data(), blocks.rgba.size() * sizeof(glm::vec4)), 0)
+        << "variant " << variant;
+    if (st.aovs) {
+      EXPECT_EQ(std::memcmp(blocks.albedo.data(), packed.albedo.data(), blocks.albedo.size() * sizeof(glm::vec3)), 0);
+      EXPECT_EQ(blocks.occlusion, packed.occlusion);
+      EXPECT_EQ(blocks.shadow, packed.shadow);
+    }
+    EXPECT_EQ(a.rays(), b.rays()) << "variant " << variant << ": the same rays, fewer packets";
+  }
 }
 
 TEST(Adaptive, WithoutNoiseEveryPixelTakesSpp) {

@@ -165,7 +165,16 @@ struct Packet {
   float env_weight[kPacket];
   float sky_mis[kPacket];
   float sky_u[kPacket], sky_v[kPacket], env_u[kPacket], env_v[kPacket];
+  // Which pixels the lanes are: one 4×4 block, the one at (bx, by), whose
+  // lane k is the tile slot slot[0] + k (set_block); or, with adaptive
+  // sampling, the first `lanes` of up to 16 unconverged pixels of the tile
+  // packed together, the rest copies of the last, never traced
+  // (set_compact). Per lane its tile slot (block_lane) and pixel.
   int bx, by;
+  bool compact;
+  int lanes;
+  int slot[kPacket];
+  int px[kPacket], py[kPacket];
   uint32_t sample;
 };
 
@@ -183,30 +192,68 @@ inline int pixel_slot(const TileBounds& b, int x, int y) {
   return block_lane(b, x - dx, y - dy, (dy << 2) | dx);
 }
 
-// The 2-D samples of dimension `dim` for the 16 lanes of the block at
-// (bx, by), sample `s` (lanes outside the image get numbers, unused): the
-// same numbers as sample_2d, for all lanes at once (sample_block).
-void sample_lanes(const Context& c, const TileBounds& b, const TileScrambles& ts, uint32_t dim, uint32_t s, int bx,
-                  int by, float* u, float* v) {
-  const int first = block_lane(b, bx, by, 0);
-  sample_block(*c.table, s, &ts.offset[dim][first], &ts.x_mask[dim][first], &ts.y_mask[dim][first], u, v);
-}
-
-// Camera rays of sample `s` through the block at (bx, by). The lane loops
-// are kept free of calls and branches so the compiler vectorises them.
-// With `centre`, every ray goes through its pixel's centre (the data layers' ray).
-SKELRAY_TARGET_CLONES("arch=x86-64-v4", "avx2", "default")
-void make_camera_rays(const Context& c, const TileBounds& b, const TileScrambles& ts, uint32_t s, int bx, int by,
-                      Packet& pk, TileCounts& n, bool centre = false, const uint8_t* done = nullptr) {
-  const scene::CameraFrame& cam = c.view->camera;
+// Makes `pk` the 4×4 block at (bx, by) (see Packet).
+void set_block(const TileBounds& b, int bx, int by, Packet& pk) {
   pk.bx = bx;
   pk.by = by;
+  pk.compact = false;
+  pk.lanes = kPacket;
+  const int first = block_lane(b, bx, by, 0);
+  for (int k = 0; k < kPacket; ++k) {
+    pk.slot[k] = first + k;
+    pk.px[k] = bx + (k & 3);
+    pk.py[k] = by + (k >> 2);
+  }
+}
+
+// Makes `pk` the `count` (1..16) unconverged pixels whose tile slots are
+// `slot` and pixels (x[i], y[i]) (see Packet).
+void set_compact(const int* slot, const int* x, const int* y, int count, Packet& pk) {
+  pk.bx = x[0] & ~3;
+  pk.by = y[0] & ~3;
+  pk.compact = true;
+  pk.lanes = count;
+  for (int k = 0; k < kPacket; ++k) {
+    const int i = std::min(k, count - 1);
+    pk.slot[k] = slot[i];
+    pk.px[k] = x[i];
+    pk.py[k] = y[i];
+  }
+}
+
+// The 2-D samples of dimension `dim` for the 16 lanes of `pk`, its sample
+// (lanes outside the image get numbers, unused): the same numbers as
+// sample_2d, for all lanes at once (sample_block). A block's scrambles are
+// 16 neighbouring words; a compact packet's are gathered first.
+void sample_lanes(const Context& c, const TileScrambles& ts, uint32_t dim, const Packet& pk, float* u, float* v) {
+  if (!pk.compact) {
+    const int first = pk.slot[0];
+    sample_block(*c.table, pk.sample, &ts.offset[dim][first], &ts.x_mask[dim][first], &ts.y_mask[dim][first], u, v);
+    return;
+  }
+  uint32_t offset[kPacket], x_mask[kPacket], y_mask[kPacket];
+  for (int k = 0; k < kPacket; ++k) {
+    offset[k] = ts.offset[dim][pk.slot[k]];
+    x_mask[k] = ts.x_mask[dim][pk.slot[k]];
+    y_mask[k] = ts.y_mask[dim][pk.slot[k]];
+  }
+  sample_block(*c.table, pk.sample, offset, x_mask, y_mask, u, v);
+}
+
+// Camera rays of sample `s` through the pixels of `pk` (set_block,
+// set_compact). The lane loops are kept free of calls and branches so the
+// compiler vectorises them. With `centre`, every ray goes through its
+// pixel's centre (the data layers' ray).
+SKELRAY_TARGET_CLONES("arch=x86-64-v4", "avx2", "default")
+void make_camera_rays(const Context& c, const TileBounds& b, const TileScrambles& ts, uint32_t s, Packet& pk,
+                      TileCounts& n, bool centre = false, const uint8_t* done = nullptr) {
+  const scene::CameraFrame& cam = c.view->camera;
   pk.sample = s;
   float ux[kPacket], uy[kPacket], ut[kPacket];
   const bool motion = c.view->scene->time_steps > 1;
   for (int k = 0; k < kPacket; ++k) {
-    const int x = bx + (k & 3), y = by + (k >> 2);
-    const bool inside = x < b.x1 && y < b.y1 && !(done && done[block_lane(b, bx, by, k)]);
+    const int x = pk.px[k], y = pk.py[k];
+    const bool inside = k < pk.lanes && x < b.x1 && y < b.y1 && !(done && done[pk.slot[k]]);
     pk.valid[k] = inside ? -1 : 0;
     pk.shadow_valid[k] = pk.sky_valid[k] = 0;
     n.camera += inside;
@@ -215,7 +262,7 @@ void make_camera_rays(const Context& c, const TileBounds& b, const TileScrambles
     std::fill(ux, ux + kPacket, 0.5f);  // tent offset 0
     std::fill(uy, uy + kPacket, 0.5f);
   } else {
-    sample_lanes(c, b, ts, kDimPixel, s, bx, by, ux, uy);
+    sample_lanes(c, ts, kDimPixel, pk, ux, uy);
   }
   // Motion blur: each camera ray (and the light rays it spawns) at one
   // time in the shutter, stratified like the other dimensions; the data
@@ -226,7 +273,7 @@ void make_camera_rays(const Context& c, const TileBounds& b, const TileScrambles
     for (int k = 0; k < kPacket; ++k) ut[k] = pk.valid[k] ? 0.5f : 0.0f;
   } else {
     float unused[kPacket];
-    sample_lanes(c, b, ts, kDimTime, s, bx, by, ut, unused);
+    sample_lanes(c, ts, kDimTime, pk, ut, unused);
     for (int k = 0; k < kPacket; ++k) ut[k] = pk.valid[k] ? ut[k] : 0.0f;
   }
   const float sx_scale = 2.0f / float(cam.width) * cam.tan_half_fov_y * cam.aspect;
@@ -248,7 +295,7 @@ void make_camera_rays(const Context& c, const TileBounds& b, const TileScrambles
   }
   for (int k = 0; k < kPacket; ++k) {
     const float dx = off_x[k], dy = off_y[k];
-    const float fx = float(bx + (k & 3)) + 0.5f + dx, fy = float(by + (k >> 2)) + 0.5f + dy;
+    const float fx = float(pk.px[k]) + 0.5f + dx, fy = float(pk.py[k]) + 0.5f + dy;
     const float sx = fx * sx_scale - cam.tan_half_fov_y * cam.aspect;
     const float sy = cam.tan_half_fov_y - fy * sy_scale;
     float dxw = cam.forward.x + sx * cam.right.x + sy * cam.up.x;
@@ -281,14 +328,14 @@ void make_camera_rays(const Context& c, const TileBounds& b, const TileScrambles
 // the ray meets shows in kGhostBoxOpacity of the samples, one inside the
 // skin in 1 - kGhostSkinOpacity of them. With `centre` (the data layers)
 // boxes are never taken: the layers describe the character.
-void pick_layers(const TileBounds& b, const TileScrambles& ts, Packet& pk, const SobolTable& table, bool centre) {
+void pick_layers(const TileScrambles& ts, Packet& pk, const SobolTable& table, bool centre) {
   RTCHit16& h = pk.primary.hit;
   const RTCHit16& bh = pk.boxes.hit;
   for (int k = 0; k < kPacket; ++k) {
     if (centre || !pk.valid[k] || bh.geomID[k] == RTC_INVALID_GEOMETRY_ID) continue;
     const bool nearer = h.geomID[k] == RTC_INVALID_GEOMETRY_ID || pk.boxes.ray.tfar[k] < pk.primary.ray.tfar[k];
     if (!nearer && pk.kind[k] != kSkin) continue;  // a box under the ground
-    const float u = sample_2d(table, ts.at(kDimLayer, block_lane(b, pk.bx, pk.by, k)), pk.sample).x;
+    const float u = sample_2d(table, ts.at(kDimLayer, pk.slot[k]), pk.sample).x;
     const bool take = nearer ? u < kGhostBoxOpacity : u >= kGhostSkinOpacity;
     if (!take) continue;
     pk.primary.ray.tfar[k] = pk.boxes.ray.tfar[k];
@@ -310,7 +357,7 @@ void pick_layers(const TileBounds& b, const TileScrambles& ts, Packet& pk, const
 // shading-normal-curved surface (Hanika 2021, "Hacking the shadow
 // terminator") so that smooth shading shows no faceted shadow line.
 SKELRAY_TARGET_CLONES("arch=x86-64-v4", "avx2", "default")
-void resolve_hits(const Context& c, const TileBounds& b, const TileScrambles& ts, Packet& pk, bool centre,
+void resolve_hits(const Context& c, const TileScrambles& ts, Packet& pk, bool centre,
                   bool bounce = false) {
   const SceneView& view = *c.view;
   const scene::SkeletonScene& sc = *view.scene;
@@ -323,7 +370,7 @@ void resolve_hits(const Context& c, const TileBounds& b, const TileScrambles& ts
                  : geom == skin_id && sc.skin                     ? kSkin
                                                                   : kGround;
   }
-  if (c.ghost && !bounce) pick_layers(b, ts, pk, *c.table, centre);  // bounce rays see the character only
+  if (c.ghost && !bounce) pick_layers(ts, pk, *c.table, centre);  // bounce rays see the character only
   bool any_skin = false;
   for (int k = 0; k < kPacket; ++k) {  // gathers by kind
     glm::vec3 n(0, 1, 0), a(view.ground_albedo);
@@ -434,13 +481,13 @@ inline float ground_twin_weight(const GroundSquare& g, float nx, float ny, float
 // Shadow and sky rays from the camera packet's hits (after resolve_hits).
 // `depth` is the path vertex (0: the camera ray's hit), which picks the sample dimensions.
 SKELRAY_TARGET_CLONES("arch=x86-64-v4", "avx2", "default")
-void make_light_rays(const Context& c, const TileBounds& b, const TileScrambles& ts, Packet& pk, TileCounts& n,
+void make_light_rays(const Context& c, const TileScrambles& ts, Packet& pk, TileCounts& n,
                      int depth = 0) {
   float sun_u[kPacket], sun_v[kPacket], sky_u[kPacket], sky_v[kPacket];
   int hit[kPacket];
   for (int k = 0; k < kPacket; ++k) hit[k] = pk.kind[k] != kMiss;
-  sample_lanes(c, b, ts, light_dim(depth, 0), pk.sample, pk.bx, pk.by, sun_u, sun_v);
-  sample_lanes(c, b, ts, light_dim(depth, 1), pk.sample, pk.bx, pk.by, sky_u, sky_v);
+  sample_lanes(c, ts, light_dim(depth, 0), pk, sun_u, sun_v);
+  sample_lanes(c, ts, light_dim(depth, 1), pk, sky_u, sky_v);
   // Which light each lane samples (with several), and that light's frame.
   float ldx[kPacket], ldy[kPacket], ldz[kPacket], ltx[kPacket], lty[kPacket], ltz[kPacket], lbx[kPacket],
       lby[kPacket], lbz[kPacket], lcos[kPacket];
@@ -456,7 +503,7 @@ void make_light_rays(const Context& c, const TileBounds& b, const TileScrambles&
   for (int k = 0; k < kPacket && c.light_count > 1; ++k) {
     int li = 0;
     if (hit[k]) {
-      const glm::vec2 uv = sample_2d(*c.table, ts.at(light_dim(depth, 2), block_lane(b, pk.bx, pk.by, k)), pk.sample);
+      const glm::vec2 uv = sample_2d(*c.table, ts.at(light_dim(depth, 2), pk.slot[k]), pk.sample);
       const float u = depth == 0 ? uv.y : uv.x;
       while (li + 1 < c.light_count && u >= c.light_cdf[li]) ++li;
     }
@@ -551,10 +598,10 @@ float cosine_density(const Context& c, float nx, float ny, float nz, float px, f
 // surely meets the ground (mirror_sky) it is not traced: the ground hides
 // it, and the cosine strategy, which never draws such a direction, needs
 // no weight there. Scalar: the map's tables are looked up per lane.
-void make_env_rays(const Context& c, const TileBounds& b, const TileScrambles& ts, Packet& pk, TileCounts& n) {
+void make_env_rays(const Context& c, const TileScrambles& ts, Packet& pk, TileCounts& n) {
   const EnvDistribution& env = *c.env;
   float eu[kPacket], ev[kPacket];
-  sample_lanes(c, b, ts, kDimEnv, pk.sample, pk.bx, pk.by, eu, ev);
+  sample_lanes(c, ts, kDimEnv, pk, eu, ev);
   for (int k = 0; k < kPacket; ++k) {
     const float nx = pk.nx[k], ny = pk.ny[k], nz = pk.nz[k];
     const float px = pk.ox[k], py = pk.oy[k], pz = pk.oz[k];
@@ -759,7 +806,7 @@ void shade(const Context& c, const TileBounds& b, const Packet& pk, TileAccum& a
   const float sky_y = (sky.r + sky.g + sky.b) / 3.0f;
   for (int k = 0; k < kPacket; ++k) {
     if (!pk.valid[k]) continue;
-    const int ti = block_lane(b, pk.bx, pk.by, k);
+    const int ti = pk.slot[k];
     const bool hit = pk.sky_valid[k] != 0;
     const bool ground = pk.kind[k] == kGround;
     glm::vec4 sample(out[0][k], out[1][k], out[2][k], out[3][k]);
@@ -776,7 +823,7 @@ void shade(const Context& c, const TileBounds& b, const Packet& pk, TileAccum& a
     if (!std::isfinite(sample.r + sample.g + sample.b + sample.a)) {
       if (n.nonfinite++ == 0)
         std::fprintf(stderr, "skelray: warning: non-finite radiance at pixel (%d, %d) sample %u; dropped\n",
-                     pk.bx + (k & 3), pk.by + (k >> 2), pk.sample);
+                     pk.px[k], pk.py[k], pk.sample);
       continue;
     }
     for (int ch = 0; ch < 4; ++ch) acc.beauty[ch][ti] += sample[ch];
@@ -813,9 +860,10 @@ void trace_centres(const Context& c, const TileBounds& b, const TileScrambles& t
   Packet pk;
   for (int by = b.y0; by < b.y1; by += 4) {
     for (int bx = b.x0; bx < b.x1; bx += 4) {
-      make_camera_rays(c, b, ts, 0, bx, by, pk, n, true);
+      set_block(b, bx, by, pk);
+      make_camera_rays(c, b, ts, 0, pk, n, true);
       intersect_camera(c, sc.root.get(), ctx, pk);
-      resolve_hits(c, b, ts, pk, true);
+      resolve_hits(c, ts, pk, true);
       for (int k = 0; k < kPacket; ++k) {
         if (!pk.valid[k]) continue;
         const size_t i = film.index(bx + (k & 3), by + (k >> 2));
@@ -903,6 +951,11 @@ void trace_bounce(const Context& c, const TileBounds& b, const TileScrambles& ts
   Packet q;
   q.bx = pk.bx;
   q.by = pk.by;
+  q.compact = pk.compact;
+  q.lanes = pk.lanes;
+  std::copy(pk.slot, pk.slot + kPacket, q.slot);
+  std::copy(pk.px, pk.px + kPacket, q.px);
+  std::copy(pk.py, pk.py + kPacket, q.py);
   q.sample = pk.sample;
   RTCRay16& r = q.primary.ray;
   for (int k = 0; k < kPacket; ++k) {
@@ -924,8 +977,8 @@ void trace_bounce(const Context& c, const TileBounds& b, const TileScrambles& ts
     q.primary.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
   }
   rtcIntersect16(q.valid, root, &incoherent, &q.primary);
-  resolve_hits(c, b, ts, q, false, true);
-  make_light_rays(c, b, ts, q, n, depth);
+  resolve_hits(c, ts, q, false, true);
+  make_light_rays(c, ts, q, n, depth);
   rtcOccluded16(q.shadow_valid, root, &incoherent, &q.shadow);
   glm::vec3 further[kPacket];
   if (depth < c.settings->bounces) {
@@ -1021,13 +1074,33 @@ TileCounts render_tile(const Context& c, int tile, Film& film) {
   const SampleRange range = sample_range(*c.settings);
   uint32_t check = adaptive ? std::min(spp, kAdaptiveFirst) : range.end;
   for (uint32_t s = range.begin; s < range.end;) {
-    // The blocks with pixels left to sample this round.
+    // The blocks with pixels left to sample this round; with adaptive
+    // sampling, the unconverged pixels packed 16 to a packet in block
+    // order instead (the first round's are the blocks, but at the image's
+    // edge), so that converged pixels leave no lane empty. Each pixel
+    // keeps its own numbers (pixel, sample, dimension) and its samples'
+    // order: only which rays share a packet changes, never a pixel.
     int count = 0;
-    for (int by = b.y0; by < b.y1; by += 4) {
-      for (int bx = b.x0; bx < b.x1; bx += 4) {
-        if (adaptive && block_done(b, acc, bx, by)) continue;
-        packets[count].bx = bx;
-        packets[count++].by = by;
+    if (adaptive && c.settings->compact_packets) {
+      int live = 0;
+      static thread_local int slot[kTile * kTile], px[kTile * kTile], py[kTile * kTile];
+      for (int by = b.y0; by < b.y1; by += 4)
+        for (int bx = b.x0; bx < b.x1; bx += 4)
+          for (int k = 0; k < kPacket; ++k) {
+            const int x = bx + (k & 3), y = by + (k >> 2), i = block_lane(b, bx, by, k);
+            if (x >= b.x1 || y >= b.y1 || acc.done[i]) continue;
+            slot[live] = i;
+            px[live] = x;
+            py[live++] = y;
+          }
+      for (int first = 0; first < live; first += kPacket)
+        set_compact(slot + first, px + first, py + first, std::min(kPacket, live - first), packets[count++]);
+    } else {
+      for (int by = b.y0; by < b.y1; by += 4) {
+        for (int bx = b.x0; bx < b.x1; bx += 4) {
+          if (adaptive && block_done(b, acc, bx, by)) continue;
+          set_block(b, bx, by, packets[count++]);
+        }
       }
     }
     // Sample by sample, each step over all blocks before the next step, so
@@ -1036,12 +1109,12 @@ TileCounts render_tile(const Context& c, int tile, Film& film) {
     // samples in order, so the sums are the same.
     const std::span<Packet> pks(packets, size_t(count));
     for (uint32_t si = s; si < check; ++si) {
-      for (Packet& pk : pks) make_camera_rays(c, b, ts, si, pk.bx, pk.by, pk, n, false, adaptive ? acc.done : nullptr);
+      for (Packet& pk : pks) make_camera_rays(c, b, ts, si, pk, n, false, adaptive ? acc.done : nullptr);
       for (Packet& pk : pks) intersect_camera(c, root, ctx.coherent, pk);
       for (Packet& pk : pks) {
-        resolve_hits(c, b, ts, pk, false);
-        make_light_rays(c, b, ts, pk, n);
-        if (c.env) make_env_rays(c, b, ts, pk, n);
+        resolve_hits(c, ts, pk, false);
+        make_light_rays(c, ts, pk, n);
+        if (c.env) make_env_rays(c, ts, pk, n);
       }
       if (c.view->normals_only) {
         for (Packet& pk : pks) shade(c, b, pk, acc, n);
@@ -1086,15 +1159,19 @@ TileCounts trace_tile(const Context& c, int tile, double& embree_seconds) {
   packets.clear();
   for (uint32_t s = 0; s < uint32_t(c.settings->spp); ++s)
     for (int by = b.y0; by < b.y1; by += 4)
-      for (int bx = b.x0; bx < b.x1; bx += 4) make_camera_rays(c, b, ts, s, bx, by, packets.emplace_back(), n);
+      for (int bx = b.x0; bx < b.x1; bx += 4) {
+        Packet& pk = packets.emplace_back();
+        set_block(b, bx, by, pk);
+        make_camera_rays(c, b, ts, s, pk, n);
+      }
   using Clock = std::chrono::steady_clock;
   auto t0 = Clock::now();
   for (Packet& pk : packets) intersect_camera(c, root, ctx.coherent, pk);
   embree_seconds += std::chrono::duration<double>(Clock::now() - t0).count();
   for (Packet& pk : packets) {
-    resolve_hits(c, b, ts, pk, false);
-    make_light_rays(c, b, ts, pk, n);
-    if (c.env) make_env_rays(c, b, ts, pk, n);
+    resolve_hits(c, ts, pk, false);
+    make_light_rays(c, ts, pk, n);
+    if (c.env) make_env_rays(c, ts, pk, n);
   }
   t0 = Clock::now();
   for (Packet& pk : packets) {

@@ -49,6 +49,10 @@ struct RenderSettings {
   // cosine ray by the balance heuristic. False: cosine rays alone (the
   // baseline benchmarks compare with).
   bool env_importance = true;
+  // With adaptive sampling, the unconverged pixels of a tile packed into
+  // full packets each round (the same image, bit for bit). False: each 4×4
+  // block keeps its packet, converged lanes empty (tests, benchmarks).
+  bool compact_packets = true;
   // Adaptive sampling: > 0 stops each pixel, at a power-of-two count of at
   // least 16 samples, once the standard error of its luminance is below
   // `noise` times its mean (floored at 0.01); `spp` is then the most a pixel
