@@ -264,6 +264,40 @@ TEST(HostileInput, AnEnvironmentTooLargeForMaxMemoryIsRefusedBeforeDecoding) {
   EXPECT_FALSE(fs::exists(out));
 }
 
+// An environment map stays through the render with its sampling tables:
+// 12 bytes a texel of linear RGB, and (W + 1)·H + H + 1 floats and W·H + H
+// guide words (env_sampling.h). A 2048×2048 8-bit grey PNG decodes within
+// 80 MiB (17 bytes a texel: 4 of float read, 12 kept, 1 of the file's),
+// but keeping it takes 50331648 + 33579012 bytes, over 83886080: refused,
+// naming the map.
+TEST(HostileInput, AnEnvironmentWhoseSamplingTablesDoNotFitIsRefused) {
+  TempDir dir("skelray_hostile");
+  const std::string env = dir.file("grey.png");
+  {
+    const std::vector<unsigned char> grey(size_t(2048) * 2048, 128);
+    auto png = OIIO::ImageOutput::create(env);
+    ASSERT_TRUE(png);
+    ASSERT_TRUE(png->open(env, OIIO::ImageSpec(2048, 2048, 1, OIIO::TypeDesc::UINT8)));
+    ASSERT_TRUE(png->write_image(OIIO::TypeDesc::UINT8, grey.data()));
+    ASSERT_TRUE(png->close());
+  }
+  const std::string out = dir.file("out.png");
+  const RunResult r =
+      run_bounded(with_small({"render", test_support::data_file("test.skel"), "--env", env, "--max-memory", "80M", "-o", out}),
+                  dir);
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_EQ(first_line(r.err).rfind(env + ": error: --env: an environment map of 2048x2048 texels with its sampling tables", 0),
+            0u)
+      << r.err;
+  EXPECT_NE(r.err.find("more than"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out));
+  // With room for both it renders.
+  const RunResult ok =
+      run_bounded(with_small({"render", test_support::data_file("test.skel"), "--env", env, "--max-memory", "96M", "-o", out}),
+                  dir);
+  EXPECT_EQ(ok.exit_code, 0) << ok.err;
+}
+
 TEST(HostileInput, ASkinTextureTooLargeForMaxMemoryIsRefusedBeforeDecoding) {
   TempDir dir("skelray_hostile");
   write_bytes(dir.file("huge.png"), huge_png(kHugeSide));

@@ -331,6 +331,13 @@ std::optional<RenderInputs> load_render_inputs(const RenderJob& job, LoadReport&
     // Decoding is checked against --max-memory from the header, before any texel is read.
     in.environment = Texture::load(job.env, job.max_memory, why);
     if (!in.environment) return fail(job.env + ": error: --env: " + why);
+    // The map (12 bytes a texel) and its sampling tables stay through the render.
+    const int w = in.environment->width(), h = in.environment->height();
+    if (std::string err = over_memory("an environment map of " + std::to_string(w) + "x" + std::to_string(h) +
+                                          " texels with its sampling tables at this size",
+                                      uint64_t(w) * uint64_t(h) * 12u + EnvDistribution::table_bytes(w, h), job);
+        !err.empty())
+      return fail(job.env + ": error: --env: " + err);
     in.env_distribution = std::make_shared<const EnvDistribution>(*in.environment);
   }
   if (skel::is_bvh_path(job.file)) {

@@ -56,6 +56,12 @@ class EnvDistribution {
     return (conditional_.size() + marginal_.size()) * sizeof(float) +
            (conditional_guide_.size() + marginal_guide_.size()) * sizeof(uint32_t);
   }
+  // What bytes() is for a width × height map, before it is built (the
+  // --max-memory check).
+  static uint64_t table_bytes(int width, int height) {
+    const uint64_t w = uint64_t(width), h = uint64_t(height);
+    return ((w + 1) * h + (h + 1)) * sizeof(float) + (w * h + h) * sizeof(uint32_t);
+  }
 
  private:
   int width_ = 0;
