@@ -164,8 +164,9 @@ std::unique_ptr<Scene> box_scene() {
   return s;
 }
 
-tracer::Film render(const Scene& s, int spp, uint32_t seed, bool importance, int threads = 0) {
+tracer::Film render(const Scene& s, int spp, uint32_t seed, bool importance, int threads = 0, int bounces = 0) {
   tracer::RenderSettings st;
+  st.bounces = bounces;
   st.width = 64;
   st.height = 48;
   st.spp = spp;
@@ -188,9 +189,10 @@ double image_mean(const tracer::Film& f) {
 struct Mean {
   double value = 0, error = 0;
 };
-Mean mean_of_runs(const Scene& s, int spp, int runs, bool importance, uint32_t first_seed) {
+Mean mean_of_runs(const Scene& s, int spp, int runs, bool importance, uint32_t first_seed, int bounces = 0) {
   std::vector<double> m;
-  for (int r = 0; r < runs; ++r) m.push_back(image_mean(render(s, spp, first_seed + uint32_t(r), importance)));
+  for (int r = 0; r < runs; ++r)
+    m.push_back(image_mean(render(s, spp, first_seed + uint32_t(r), importance, 0, bounces)));
   double sum = 0, sq = 0;
   for (double x : m) sum += x;
   const double mean = sum / runs;
@@ -214,12 +216,25 @@ TEST(EnvImportance, ConstantMapGivesTheUniformSky) {
   std::printf("constant map: MIS %.6f, uniform sky %.6f, standard error %.6f\n", mis.value, uniform.value, error);
   EXPECT_LT(error, 2e-3 * uniform.value) << "the comparison is tight";
   EXPECT_NEAR(mis.value, uniform.value, std::max(4 * error, 2e-4 * uniform.value));
+  // With two bounces: every vertex's map ray and the escaping bounce rays
+  // share the sky as the cosine rays alone take it.
+  s->view.environment = nullptr;
+  const Mean uniform2 = mean_of_runs(*s, 128, 4, true, 30, 2);
+  s->view.environment = &map;
+  const Mean mis2 = mean_of_runs(*s, 128, 4, true, 40, 2);
+  const double error2 = std::hypot(uniform2.error, mis2.error);
+  std::printf("constant map, 2 bounces: MIS %.6f, uniform sky %.6f, standard error %.6f\n", mis2.value, uniform2.value,
+              error2);
+  EXPECT_GT(uniform2.value, 1.05 * uniform.value) << "bounces add light";
+  EXPECT_LT(error2, 2e-3 * uniform2.value) << "the comparison is tight";
+  EXPECT_NEAR(mis2.value, uniform2.value, std::max(4 * error2, 2e-4 * uniform2.value));
 }
 
 // A dim sky with a sun of 4×4 texels at 10^4 times its radiance: cosine
 // rays find the sun in about 1 % of samples, the map's rays nearly always.
 // The two agree on average (the MIS estimator is unbiased), and at 64 spp
-// the MIS render's error against a converged one is several times lower.
+// the MIS render's error against a converged one is several times lower;
+// both without bounces and with one.
 TEST(EnvImportance, SunMapAgreesWithCosineAndIsLessNoisy) {
   auto s = box_scene();
   ASSERT_TRUE(s);
@@ -244,15 +259,31 @@ TEST(EnvImportance, SunMapAgreesWithCosineAndIsLessNoisy) {
   EXPECT_NEAR(mis.value, cosine.value, 4 * error);
 
   const tracer::Film reference = render(*s, 4096, 1, true);
-  auto rmse = [&](const tracer::Film& f) {
+  auto rmse = [](const tracer::Film& f, const tracer::Film& ref) {
     double sum = 0;
     for (size_t i = 0; i < f.rgba.size(); ++i)
-      for (int c = 0; c < 3; ++c) sum += std::pow(double(f.rgba[i][c]) - double(reference.rgba[i][c]), 2);
+      for (int c = 0; c < 3; ++c) sum += std::pow(double(f.rgba[i][c]) - double(ref.rgba[i][c]), 2);
     return std::sqrt(sum / (3.0 * double(f.rgba.size())));
   };
-  const double e_cos = rmse(render(*s, 64, 7, false)), e_mis = rmse(render(*s, 64, 7, true));
+  const double e_cos = rmse(render(*s, 64, 7, false), reference), e_mis = rmse(render(*s, 64, 7, true), reference);
   std::printf("sun map at 64 spp: RMSE cosine only %.5f, MIS %.5f (%.1fx lower)\n", e_cos, e_mis, e_cos / e_mis);
   EXPECT_GT(e_cos, 3 * e_mis);
+
+  // With one bounce the map is sampled at both vertices, the same on average.
+  const Mean cosine1 = mean_of_runs(*s, 256, 8, false, 300, 1);
+  const Mean mis1 = mean_of_runs(*s, 128, 4, true, 400, 1);
+  const double error1 = std::hypot(cosine1.error, mis1.error);
+  std::printf("sun map, 1 bounce: MIS %.5f +- %.5f, cosine only %.5f +- %.5f\n", mis1.value, mis1.error,
+              cosine1.value, cosine1.error);
+  EXPECT_GT(cosine1.value, cosine.value) << "the bounce adds light";
+  EXPECT_LT(error1, 0.01 * cosine1.value) << "the comparison is tight";
+  EXPECT_NEAR(mis1.value, cosine1.value, 4 * error1);
+  const tracer::Film reference1 = render(*s, 2048, 1, true, 0, 1);
+  const double e_cos1 = rmse(render(*s, 64, 7, false, 0, 1), reference1);
+  const double e_mis1 = rmse(render(*s, 64, 7, true, 0, 1), reference1);
+  std::printf("sun map, 1 bounce, at 64 spp: RMSE cosine only %.5f, MIS %.5f (%.1fx lower)\n", e_cos1, e_mis1,
+              e_cos1 / e_mis1);
+  EXPECT_GT(e_cos1, 3 * e_mis1);
 }
 
 // The map's rays are drawn from (seed, pixel, sample, dimension) as every

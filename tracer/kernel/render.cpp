@@ -95,8 +95,8 @@ struct Context {
   GroundSquare ground;
   int tiles_x;
   bool ghost;  // skin drawn over the boxes: camera rays trace both, and pick one
-  // Where set (an environment map, no bounces, settings.env_importance):
-  // each hit also traces a sky ray drawn from the map (make_env_rays).
+  // Where set (an environment map, settings.env_importance): each path
+  // vertex also traces a sky ray drawn from the map (make_env_rays).
   const EnvDistribution* env = nullptr;
 };
 
@@ -590,18 +590,19 @@ float cosine_density(const Context& c, float nx, float ny, float nz, float px, f
   return cos_d + c.ground.meets(px, py, pz, dx, -dy, dz) * cos_m;
 }
 
-// The environment map's sky rays (Context::env; after make_light_rays):
-// one direction per hit drawn from the map's light, and both it and the
-// cosine sky ray weighed by the balance heuristic (Veach 1995), so that a
+// The environment map's sky rays (Context::env; after make_light_rays) at
+// path vertex `depth`: one direction per hit drawn from the map's light,
+// and both it and the cosine sky ray (with bounces: the ray followed,
+// where it escapes) weighed by the balance heuristic (Veach 1995), so that a
 // small bright sun, which the cosine rays rarely find, costs little noise
 // and the broad sky keeps the cosine rays' low noise. Where the map ray
 // surely meets the ground (mirror_sky) it is not traced: the ground hides
 // it, and the cosine strategy, which never draws such a direction, needs
 // no weight there. Scalar: the map's tables are looked up per lane.
-void make_env_rays(const Context& c, const TileScrambles& ts, Packet& pk, TileCounts& n) {
+void make_env_rays(const Context& c, const TileScrambles& ts, Packet& pk, TileCounts& n, int depth = 0) {
   const EnvDistribution& env = *c.env;
   float eu[kPacket], ev[kPacket];
-  sample_lanes(c, ts, kDimEnv, pk, eu, ev);
+  sample_lanes(c, ts, env_dim(depth), pk, eu, ev);
   for (int k = 0; k < kPacket; ++k) {
     const float nx = pk.nx[k], ny = pk.ny[k], nz = pk.nz[k];
     const float px = pk.ox[k], py = pk.oy[k], pz = pk.oz[k];
@@ -646,6 +647,13 @@ void make_env_rays(const Context& c, const TileScrambles& ts, Packet& pk, TileCo
     r.dir_z[k] = d.z;
     n.sky += 1;
   }
+}
+
+// What lane k's map ray brings (Context::env): the map where the ray was
+// traced and not occluded, times its weight.
+glm::vec3 map_light(const Context& c, const Packet& pk, int k) {
+  if (!pk.env_trace[k] || pk.env.tfar[k] < 0) return glm::vec3(0);
+  return c.view->environment->sample({pk.env_u[k], pk.env_v[k]}) * (c.view->env_strength * pk.env_weight[k]);
 }
 
 // Embree contexts: camera packets coherent; occlusion packets incoherent,
@@ -755,8 +763,7 @@ void shade(const Context& c, const TileBounds& b, const Packet& pk, TileAccum& a
         if (!c.env && sky_w[k] > 0) e = sky_along(view, pk.sky.dir_x[k], pk.sky.dir_y[k], pk.sky.dir_z[k]) * sky_w[k];
         if (c.env && sky_w[k] > 0)
           e = view.environment->sample({pk.sky_u[k], pk.sky_v[k]}) * (view.env_strength * sky_w[k] * pk.sky_mis[k]);
-        if (c.env && pk.env_trace[k] && pk.env.tfar[k] >= 0)
-          e += view.environment->sample({pk.env_u[k], pk.env_v[k]}) * (view.env_strength * pk.env_weight[k]);
+        if (c.env) e += map_light(c, pk, k);
         out[0][k] = ar[k] * (sun_r[k] * sun_w[k] + e.r);
         out[1][k] = ag[k] * (sun_g[k] * sun_w[k] + e.g);
         out[2][k] = ab[k] * (sun_b[k] * sun_w[k] + e.b);
@@ -766,9 +773,10 @@ void shade(const Context& c, const TileBounds& b, const Packet& pk, TileAccum& a
   if (bounce) {
     for (int k = 0; k < kPacket; ++k) {
       if (pk.sky_valid[k] == 0) continue;
-      out[0][k] = ar[k] * (sun_r[k] * sun_w[k] + bounce[k].r);
-      out[1][k] = ag[k] * (sun_g[k] * sun_w[k] + bounce[k].g);
-      out[2][k] = ab[k] * (sun_b[k] * sun_w[k] + bounce[k].b);
+      const glm::vec3 e = c.env ? bounce[k] + map_light(c, pk, k) : bounce[k];
+      out[0][k] = ar[k] * (sun_r[k] * sun_w[k] + e.r);
+      out[1][k] = ag[k] * (sun_g[k] * sun_w[k] + e.g);
+      out[2][k] = ab[k] * (sun_b[k] * sun_w[k] + e.b);
     }
   }
   if (view.normals_only) {
@@ -928,7 +936,8 @@ void make_scrambles(const Context& c, const TileBounds& b, TileScrambles& ts) {
   const int y_end = b.y0 + ((b.y1 - b.y0 + 3) & ~3), x_end = b.x0 + ((b.x1 - b.x0 + 3) & ~3);
   for (uint32_t d = 0; d < kDimTotal; ++d) {
     if ((d == kDimTime && c.view->scene->time_steps == 1) || (d == kDimLayer && !c.ghost && c.light_count == 1) ||
-        (d >= kDimCount + 3 * uint32_t(st.bounces) && d != kDimEnv) || (d == kDimEnv && !c.env))
+        (d >= kDimCount + 3 * uint32_t(st.bounces) && d < kDimEnv) ||
+        (d >= kDimEnv && (!c.env || d > env_dim(st.bounces))))
       continue;
     for (int by = b.y0; by < y_end; by += 4)
       for (int bx = b.x0; bx < x_end; bx += 4) {
@@ -979,7 +988,9 @@ void trace_bounce(const Context& c, const TileBounds& b, const TileScrambles& ts
   rtcIntersect16(q.valid, root, &incoherent, &q.primary);
   resolve_hits(c, ts, q, false, true);
   make_light_rays(c, ts, q, n, depth);
+  if (c.env) make_env_rays(c, ts, q, n, depth);
   rtcOccluded16(q.shadow_valid, root, &incoherent, &q.shadow);
+  if (c.env) rtcOccluded16(q.env_trace, root, &incoherent, &q.env);
   glm::vec3 further[kPacket];
   if (depth < c.settings->bounces) {
     trace_bounce(c, b, ts, root, incoherent, q, depth + 1, n, further);
@@ -987,13 +998,19 @@ void trace_bounce(const Context& c, const TileBounds& b, const TileScrambles& ts
     rtcOccluded16(q.sky_trace, root, &incoherent, &q.sky);
     for (int k = 0; k < kPacket; ++k)
       further[k] = q.sky.tfar[k] < 0 ? glm::vec3(0) : sky_along(*c.view, q.sky.dir_x[k], q.sky.dir_y[k], q.sky.dir_z[k]);
+    if (c.env)
+      for (int k = 0; k < kPacket; ++k) further[k] *= q.sky_mis[k];
   }
+  // With the map's own rays, light that escapes along a sky ray is weighed
+  // by that ray's share (sky_mis), and each vertex adds its map ray's.
+  if (c.env)
+    for (int k = 0; k < kPacket; ++k) further[k] += map_light(c, q, k);
   for (int k = 0; k < kPacket; ++k) {
     if (escaped) escaped[k] = q.valid[k] && q.kind[k] == kMiss;
     if (!q.valid[k]) {
       radiance[k] = glm::vec3(0);
     } else if (q.kind[k] == kMiss) {
-      radiance[k] = sky_along(*c.view, r.dir_x[k], r.dir_y[k], r.dir_z[k]);
+      radiance[k] = sky_along(*c.view, r.dir_x[k], r.dir_y[k], r.dir_z[k]) * (c.env ? pk.sky_mis[k] : 1.0f);
     } else {
       const float sun_w = (q.shadow_valid[k] && q.shadow.tfar[k] >= 0) ? q.cos_sun[k] : 0.0f;
       radiance[k] = glm::vec3(q.ar[k], q.ag[k], q.ab[k]) * (c.light_weight[q.light[k]] * sun_w + further[k]);
@@ -1121,6 +1138,7 @@ TileCounts render_tile(const Context& c, int tile, Film& film) {
       } else if (c.settings->bounces > 0) {
         for (Packet& pk : pks) {
           rtcOccluded16(pk.shadow_valid, root, &ctx.incoherent, &pk.shadow);
+          if (c.env) rtcOccluded16(pk.env_trace, root, &ctx.incoherent, &pk.env);
           glm::vec3 bounce[kPacket];
           int escaped[kPacket];
           trace_bounce(c, b, ts, root, ctx.incoherent, pk, 1, n, bounce, escaped);
@@ -1279,11 +1297,11 @@ PixelFilter make_filter(const RenderSettings& st) {
 
 // The map distribution a render samples with (Context::env): the view's,
 // or one built into `own` where the view has none; null where the map's
-// rays are not drawn (no map, bounces, the normals material, a black map,
-// or settings.env_importance off).
+// rays are not drawn (no map, the normals material, a black map, or
+// settings.env_importance off).
 const EnvDistribution* env_for(const SceneView& view, const RenderSettings& st,
                                std::optional<EnvDistribution>& own) {
-  if (!view.environment || !st.env_importance || st.bounces > 0 || view.normals_only) return nullptr;
+  if (!view.environment || !st.env_importance || view.normals_only) return nullptr;
   const EnvDistribution* env = view.env_distribution;
   if (!env) env = &own.emplace(*view.environment);
   return env->empty() ? nullptr : env;

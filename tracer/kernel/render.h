@@ -44,9 +44,9 @@ struct RenderSettings {
   // Independent random points instead of Sobol's (benchmarks: the baseline
   // the sampler's convergence is measured against).
   bool random_sampling = false;
-  // With an environment map and no bounces, each shading point also draws
-  // a sky ray from the map's light (EnvDistribution), weighed against the
-  // cosine ray by the balance heuristic. False: cosine rays alone (the
+  // With an environment map, each shading point (every path vertex with
+  // bounces) also draws a sky ray from the map's light (EnvDistribution),
+  // weighed against the cosine ray by the balance heuristic. False: cosine rays alone (the
   // baseline benchmarks compare with).
   bool env_importance = true;
   // With adaptive sampling, the unconverged pixels of a tile packed into

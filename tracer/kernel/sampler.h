@@ -75,10 +75,12 @@ enum SampleDim : uint32_t { kDimPixel = 0, kDimSun = 1, kDimSky = 2, kDimTime = 
 
 // Diffuse bounces (--bounces) draw three more dimensions each, after these.
 constexpr int kMaxBounces = 4;
-// The environment map's own sky ray (EnvDistribution, at the camera ray's
-// hit), after all of those, so that adding it changed no other dimension.
+// The environment map's own sky ray (EnvDistribution) at path vertex
+// `depth` (0: the camera ray's hit), after all of those, so that adding it
+// changed no other dimension.
 constexpr uint32_t kDimEnv = kDimCount + 3 * kMaxBounces;
-constexpr uint32_t kDimTotal = kDimEnv + 1;
+constexpr uint32_t kDimTotal = kDimEnv + kMaxBounces + 1;
+inline uint32_t env_dim(int depth) { return kDimEnv + uint32_t(depth); }
 // The dimensions at the path vertex `depth` (0: the camera ray's hit) of
 // the light's disc (which 0), the bounce direction (1) and, with several
 // lights, the light's choice (2; at the first vertex the y of kDimLayer,
