@@ -112,8 +112,9 @@ EnvSample EnvDistribution::sample(glm::vec2 u) const {
   const int j = find_interval(marginal_.data(), marginal_guide_.data(), height_, u.y, dv);
   const float* row = &conditional_[size_t(j) * size_t(width_ + 1)];
   const int i = find_interval(row, &conditional_guide_[size_t(j) * size_t(width_)], width_, u.x, du);
-  // The probabilities from the very tables drawn from, so pdf() and the
-  // draws agree to the bit.
+  // The probabilities from the very tables drawn from, so pdf() gives the
+  // draws' density (but for the rounding of sin θ, taken from the
+  // direction there).
   const float p_cell = (marginal_[size_t(j) + 1] - marginal_[size_t(j)]) * (row[i + 1] - row[i]);
   EnvSample s;
   s.uv = {(float(i) + du) / float(width_), 1.0f - (float(j) + dv) / float(height_)};
