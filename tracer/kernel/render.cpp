@@ -14,6 +14,7 @@
 #include <cmath>
 #include <cstdio>
 #include <mutex>
+#include <optional>
 #include <span>
 
 #include <glm/geometric.hpp>
@@ -94,6 +95,9 @@ struct Context {
   GroundSquare ground;
   int tiles_x;
   bool ghost;  // skin drawn over the boxes: camera rays trace both, and pick one
+  // Where set (an environment map, settings.env_importance): each path
+  // vertex also traces a sky ray drawn from the map (make_env_rays).
+  const EnvDistribution* env = nullptr;
 };
 
 // With the boxes drawn over the skin: where the skin covers a box, the
@@ -151,7 +155,26 @@ struct Packet {
   int sky_trace[kPacket];  // where a sky ray is traced: sky_valid, less lanes of sky_weight 0
   float sky_weight[kPacket];  // the sky ray's estimator weight (ground_twin_weight)
   float cos_sun[kPacket];
+  // Context::env: the sky ray drawn from the map, where it is traced, its
+  // estimator weight n·d / π(p_cosine + p_map), and the cosine sky ray's
+  // balance-heuristic weight p_cosine / (p_cosine + p_map).
+  // The map coordinates of both rays are kept for shading, which looks
+  // the map up there (the cosine ray's is latlong_uv of its direction).
+  RTCRay16 env;
+  int env_trace[kPacket];
+  float env_weight[kPacket];
+  float sky_mis[kPacket];
+  float sky_u[kPacket], sky_v[kPacket], env_u[kPacket], env_v[kPacket];
+  // Which pixels the lanes are: one 4×4 block, the one at (bx, by), whose
+  // lane k is the tile slot slot[0] + k (set_block); or, with adaptive
+  // sampling, the first `lanes` of up to 16 unconverged pixels of the tile
+  // packed together, the rest copies of the last, never traced
+  // (set_compact). Per lane its tile slot (block_lane) and pixel.
   int bx, by;
+  bool compact;
+  int lanes;
+  int slot[kPacket];
+  int px[kPacket], py[kPacket];
   uint32_t sample;
 };
 
@@ -169,30 +192,68 @@ inline int pixel_slot(const TileBounds& b, int x, int y) {
   return block_lane(b, x - dx, y - dy, (dy << 2) | dx);
 }
 
-// The 2-D samples of dimension `dim` for the 16 lanes of the block at
-// (bx, by), sample `s` (lanes outside the image get numbers, unused): the
-// same numbers as sample_2d, for all lanes at once (sample_block).
-void sample_lanes(const Context& c, const TileBounds& b, const TileScrambles& ts, uint32_t dim, uint32_t s, int bx,
-                  int by, float* u, float* v) {
-  const int first = block_lane(b, bx, by, 0);
-  sample_block(*c.table, s, &ts.offset[dim][first], &ts.x_mask[dim][first], &ts.y_mask[dim][first], u, v);
-}
-
-// Camera rays of sample `s` through the block at (bx, by). The lane loops
-// are kept free of calls and branches so the compiler vectorises them.
-// With `centre`, every ray goes through its pixel's centre (the data layers' ray).
-SKELRAY_TARGET_CLONES("arch=x86-64-v4", "avx2", "default")
-void make_camera_rays(const Context& c, const TileBounds& b, const TileScrambles& ts, uint32_t s, int bx, int by,
-                      Packet& pk, TileCounts& n, bool centre = false, const uint8_t* done = nullptr) {
-  const scene::CameraFrame& cam = c.view->camera;
+// Makes `pk` the 4×4 block at (bx, by) (see Packet).
+void set_block(const TileBounds& b, int bx, int by, Packet& pk) {
   pk.bx = bx;
   pk.by = by;
+  pk.compact = false;
+  pk.lanes = kPacket;
+  const int first = block_lane(b, bx, by, 0);
+  for (int k = 0; k < kPacket; ++k) {
+    pk.slot[k] = first + k;
+    pk.px[k] = bx + (k & 3);
+    pk.py[k] = by + (k >> 2);
+  }
+}
+
+// Makes `pk` the `count` (1..16) unconverged pixels whose tile slots are
+// `slot` and pixels (x[i], y[i]) (see Packet).
+void set_compact(const int* slot, const int* x, const int* y, int count, Packet& pk) {
+  pk.bx = x[0] & ~3;
+  pk.by = y[0] & ~3;
+  pk.compact = true;
+  pk.lanes = count;
+  for (int k = 0; k < kPacket; ++k) {
+    const int i = std::min(k, count - 1);
+    pk.slot[k] = slot[i];
+    pk.px[k] = x[i];
+    pk.py[k] = y[i];
+  }
+}
+
+// The 2-D samples of dimension `dim` for the 16 lanes of `pk`, its sample
+// (lanes outside the image get numbers, unused): the same numbers as
+// sample_2d, for all lanes at once (sample_block). A block's scrambles are
+// 16 neighbouring words; a compact packet's are gathered first.
+void sample_lanes(const Context& c, const TileScrambles& ts, uint32_t dim, const Packet& pk, float* u, float* v) {
+  if (!pk.compact) {
+    const int first = pk.slot[0];
+    sample_block(*c.table, pk.sample, &ts.offset[dim][first], &ts.x_mask[dim][first], &ts.y_mask[dim][first], u, v);
+    return;
+  }
+  uint32_t offset[kPacket], x_mask[kPacket], y_mask[kPacket];
+  for (int k = 0; k < kPacket; ++k) {
+    offset[k] = ts.offset[dim][pk.slot[k]];
+    x_mask[k] = ts.x_mask[dim][pk.slot[k]];
+    y_mask[k] = ts.y_mask[dim][pk.slot[k]];
+  }
+  sample_block(*c.table, pk.sample, offset, x_mask, y_mask, u, v);
+}
+
+// Camera rays of sample `s` through the pixels of `pk` (set_block,
+// set_compact). The lane loops are kept free of calls and branches so the
+// compiler vectorises them. With `centre`, every ray goes through its
+// pixel's centre (the data layers' ray).
+SKELRAY_TARGET_CLONES("arch=x86-64-v4", "avx2", "default")
+void make_camera_rays(const Context& c, const TileBounds& b, const TileScrambles& ts, uint32_t s, Packet& pk,
+                      TileCounts& n, bool centre = false, const uint8_t* done = nullptr) {
+  const scene::CameraFrame& cam = c.view->camera;
   pk.sample = s;
   float ux[kPacket], uy[kPacket], ut[kPacket];
   const bool motion = c.view->scene->time_steps > 1;
   for (int k = 0; k < kPacket; ++k) {
-    const int x = bx + (k & 3), y = by + (k >> 2);
-    const bool inside = x < b.x1 && y < b.y1 && !(done && done[block_lane(b, bx, by, k)]);
+    const int x = pk.px[k], y = pk.py[k];
+    const bool inside = k < pk.lanes && x < b.x1 && y < b.y1 && !(done && done[pk.slot[k]]);
     pk.valid[k] = inside ? -1 : 0;
     pk.shadow_valid[k] = pk.sky_valid[k] = 0;
     n.camera += inside;
@@ -201,7 +262,7 @@ void make_camera_rays(const Context& c, const TileBounds& b, const TileScrambles
     std::fill(ux, ux + kPacket, 0.5f);  // tent offset 0
     std::fill(uy, uy + kPacket, 0.5f);
   } else {
-    sample_lanes(c, b, ts, kDimPixel, s, bx, by, ux, uy);
+    sample_lanes(c, ts, kDimPixel, pk, ux, uy);
   }
   // Motion blur: each camera ray (and the light rays it spawns) at one
   // time in the shutter, stratified like the other dimensions; the data
@@ -212,7 +273,7 @@ void make_camera_rays(const Context& c, const TileBounds& b, const TileScrambles
     for (int k = 0; k < kPacket; ++k) ut[k] = pk.valid[k] ? 0.5f : 0.0f;
   } else {
     float unused[kPacket];
-    sample_lanes(c, b, ts, kDimTime, s, bx, by, ut, unused);
+    sample_lanes(c, ts, kDimTime, pk, ut, unused);
     for (int k = 0; k < kPacket; ++k) ut[k] = pk.valid[k] ? ut[k] : 0.0f;
   }
   const float sx_scale = 2.0f / float(cam.width) * cam.tan_half_fov_y * cam.aspect;
@@ -234,7 +295,7 @@ void make_camera_rays(const Context& c, const TileBounds& b, const TileScrambles
   }
   for (int k = 0; k < kPacket; ++k) {
     const float dx = off_x[k], dy = off_y[k];
-    const float fx = float(bx + (k & 3)) + 0.5f + dx, fy = float(by + (k >> 2)) + 0.5f + dy;
+    const float fx = float(pk.px[k]) + 0.5f + dx, fy = float(pk.py[k]) + 0.5f + dy;
     const float sx = fx * sx_scale - cam.tan_half_fov_y * cam.aspect;
     const float sy = cam.tan_half_fov_y - fy * sy_scale;
     float dxw = cam.forward.x + sx * cam.right.x + sy * cam.up.x;
@@ -267,14 +328,14 @@ void make_camera_rays(const Context& c, const TileBounds& b, const TileScrambles
 // the ray meets shows in kGhostBoxOpacity of the samples, one inside the
 // skin in 1 - kGhostSkinOpacity of them. With `centre` (the data layers)
 // boxes are never taken: the layers describe the character.
-void pick_layers(const TileBounds& b, const TileScrambles& ts, Packet& pk, const SobolTable& table, bool centre) {
+void pick_layers(const TileScrambles& ts, Packet& pk, const SobolTable& table, bool centre) {
   RTCHit16& h = pk.primary.hit;
   const RTCHit16& bh = pk.boxes.hit;
   for (int k = 0; k < kPacket; ++k) {
     if (centre || !pk.valid[k] || bh.geomID[k] == RTC_INVALID_GEOMETRY_ID) continue;
     const bool nearer = h.geomID[k] == RTC_INVALID_GEOMETRY_ID || pk.boxes.ray.tfar[k] < pk.primary.ray.tfar[k];
     if (!nearer && pk.kind[k] != kSkin) continue;  // a box under the ground
-    const float u = sample_2d(table, ts.at(kDimLayer, block_lane(b, pk.bx, pk.by, k)), pk.sample).x;
+    const float u = sample_2d(table, ts.at(kDimLayer, pk.slot[k]), pk.sample).x;
     const bool take = nearer ? u < kGhostBoxOpacity : u >= kGhostSkinOpacity;
     if (!take) continue;
     pk.primary.ray.tfar[k] = pk.boxes.ray.tfar[k];
@@ -296,7 +357,7 @@ void pick_layers(const TileBounds& b, const TileScrambles& ts, Packet& pk, const
 // shading-normal-curved surface (Hanika 2021, "Hacking the shadow
 // terminator") so that smooth shading shows no faceted shadow line.
 SKELRAY_TARGET_CLONES("arch=x86-64-v4", "avx2", "default")
-void resolve_hits(const Context& c, const TileBounds& b, const TileScrambles& ts, Packet& pk, bool centre,
+void resolve_hits(const Context& c, const TileScrambles& ts, Packet& pk, bool centre,
                   bool bounce = false) {
   const SceneView& view = *c.view;
   const scene::SkeletonScene& sc = *view.scene;
@@ -309,7 +370,7 @@ void resolve_hits(const Context& c, const TileBounds& b, const TileScrambles& ts
                  : geom == skin_id && sc.skin                     ? kSkin
                                                                   : kGround;
   }
-  if (c.ghost && !bounce) pick_layers(b, ts, pk, *c.table, centre);  // bounce rays see the character only
+  if (c.ghost && !bounce) pick_layers(ts, pk, *c.table, centre);  // bounce rays see the character only
   bool any_skin = false;
   for (int k = 0; k < kPacket; ++k) {  // gathers by kind
     glm::vec3 n(0, 1, 0), a(view.ground_albedo);
@@ -420,13 +481,13 @@ inline float ground_twin_weight(const GroundSquare& g, float nx, float ny, float
 // Shadow and sky rays from the camera packet's hits (after resolve_hits).
 // `depth` is the path vertex (0: the camera ray's hit), which picks the sample dimensions.
 SKELRAY_TARGET_CLONES("arch=x86-64-v4", "avx2", "default")
-void make_light_rays(const Context& c, const TileBounds& b, const TileScrambles& ts, Packet& pk, TileCounts& n,
+void make_light_rays(const Context& c, const TileScrambles& ts, Packet& pk, TileCounts& n,
                      int depth = 0) {
   float sun_u[kPacket], sun_v[kPacket], sky_u[kPacket], sky_v[kPacket];
   int hit[kPacket];
   for (int k = 0; k < kPacket; ++k) hit[k] = pk.kind[k] != kMiss;
-  sample_lanes(c, b, ts, light_dim(depth, 0), pk.sample, pk.bx, pk.by, sun_u, sun_v);
-  sample_lanes(c, b, ts, light_dim(depth, 1), pk.sample, pk.bx, pk.by, sky_u, sky_v);
+  sample_lanes(c, ts, light_dim(depth, 0), pk, sun_u, sun_v);
+  sample_lanes(c, ts, light_dim(depth, 1), pk, sky_u, sky_v);
   // Which light each lane samples (with several), and that light's frame.
   float ldx[kPacket], ldy[kPacket], ldz[kPacket], ltx[kPacket], lty[kPacket], ltz[kPacket], lbx[kPacket],
       lby[kPacket], lbz[kPacket], lcos[kPacket];
@@ -442,7 +503,7 @@ void make_light_rays(const Context& c, const TileBounds& b, const TileScrambles&
   for (int k = 0; k < kPacket && c.light_count > 1; ++k) {
     int li = 0;
     if (hit[k]) {
-      const glm::vec2 uv = sample_2d(*c.table, ts.at(light_dim(depth, 2), block_lane(b, pk.bx, pk.by, k)), pk.sample);
+      const glm::vec2 uv = sample_2d(*c.table, ts.at(light_dim(depth, 2), pk.slot[k]), pk.sample);
       const float u = depth == 0 ? uv.y : uv.x;
       while (li + 1 < c.light_count && u >= c.light_cdf[li]) ++li;
     }
@@ -513,6 +574,86 @@ void make_light_rays(const Context& c, const TileBounds& b, const TileScrambles&
     n.shadow += pk.shadow_valid[k] != 0;
     n.sky += pk.sky_trace[k] != 0;
   }
+}
+
+// π times the density with which make_light_rays draws the sky direction
+// (dx, dy, dz) at a hit (normal n, light rays from p): n·d where that is
+// positive, and, with mirror_sky, 0 where d surely meets the ground and
+// n·d plus n·m where its mirror image m does (m is drawn and mirrored onto
+// d: ground_twin_weight).
+float cosine_density(const Context& c, float nx, float ny, float nz, float px, float py, float pz, float dx, float dy,
+                     float dz) {
+  const float cos_d = std::max(0.0f, nx * dx + ny * dy + nz * dz);
+  if (!c.mirror_sky) return cos_d;
+  if (c.ground.meets(px, py, pz, dx, dy, dz) != 0.0f) return 0.0f;
+  const float cos_m = std::max(0.0f, nx * dx - ny * dy + nz * dz);
+  return cos_d + c.ground.meets(px, py, pz, dx, -dy, dz) * cos_m;
+}
+
+// The environment map's sky rays (Context::env; after make_light_rays) at
+// path vertex `depth`: one direction per hit drawn from the map's light,
+// and both it and the cosine sky ray (with bounces: the ray followed,
+// where it escapes) weighed by the balance heuristic (Veach 1995), so that a
+// small bright sun, which the cosine rays rarely find, costs little noise
+// and the broad sky keeps the cosine rays' low noise. Where the map ray
+// surely meets the ground (mirror_sky) it is not traced: the ground hides
+// it, and the cosine strategy, which never draws such a direction, needs
+// no weight there. Scalar: the map's tables are looked up per lane.
+void make_env_rays(const Context& c, const TileScrambles& ts, Packet& pk, TileCounts& n, int depth = 0) {
+  const EnvDistribution& env = *c.env;
+  float eu[kPacket], ev[kPacket];
+  sample_lanes(c, ts, env_dim(depth), pk, eu, ev);
+  for (int k = 0; k < kPacket; ++k) {
+    const float nx = pk.nx[k], ny = pk.ny[k], nz = pk.nz[k];
+    const float px = pk.ox[k], py = pk.oy[k], pz = pk.oz[k];
+    pk.sky_mis[k] = 1.0f;
+    pk.env_weight[k] = 0.0f;
+    pk.env_trace[k] = 0;
+    RTCRay16& r = pk.env;
+    r.org_x[k] = px;
+    r.org_y[k] = py;
+    r.org_z[k] = pz;
+    r.dir_x[k] = 0.0f;
+    r.dir_y[k] = 1.0f;
+    r.dir_z[k] = 0.0f;
+    r.tnear[k] = 0.0f;
+    r.tfar[k] = INFINITY;
+    r.time[k] = pk.primary.ray.time[k];
+    r.mask[k] = pk.light_mask[k];
+    r.id[k] = unsigned(k);
+    r.flags[k] = 0;
+    if (!pk.sky_valid[k]) continue;
+    if (pk.sky_trace[k]) {
+      const glm::vec3 d(pk.sky.dir_x[k], pk.sky.dir_y[k], pk.sky.dir_z[k]);
+      const glm::vec2 uv = latlong_uv(d);
+      const float p_cos = cosine_density(c, nx, ny, nz, px, py, pz, d.x, d.y, d.z);
+      const float p_map = kPi * env.pdf(d, uv);
+      pk.sky_mis[k] = p_cos > 0 ? p_cos / (p_cos + p_map) : 0.0f;
+      pk.sky_u[k] = uv.x;
+      pk.sky_v[k] = uv.y;
+    }
+    const EnvSample e = env.sample({eu[k], ev[k]});
+    pk.env_u[k] = e.uv.x;
+    pk.env_v[k] = e.uv.y;
+    const glm::vec3 d = e.direction;
+    const float cos_e = nx * d.x + ny * d.y + nz * d.z;
+    if (!(e.pdf > 0) || !(cos_e > 0)) continue;
+    if (c.mirror_sky && c.ground.meets(px, py, pz, d.x, d.y, d.z) != 0.0f) continue;
+    const float p_cos = cosine_density(c, nx, ny, nz, px, py, pz, d.x, d.y, d.z);
+    pk.env_weight[k] = cos_e / (p_cos + kPi * e.pdf);
+    pk.env_trace[k] = -1;
+    r.dir_x[k] = d.x;
+    r.dir_y[k] = d.y;
+    r.dir_z[k] = d.z;
+    n.sky += 1;
+  }
+}
+
+// What lane k's map ray brings (Context::env): the map where the ray was
+// traced and not occluded, times its weight.
+glm::vec3 map_light(const Context& c, const Packet& pk, int k) {
+  if (!pk.env_trace[k] || pk.env.tfar[k] < 0) return glm::vec3(0);
+  return c.view->environment->sample({pk.env_u[k], pk.env_v[k]}) * (c.view->env_strength * pk.env_weight[k]);
 }
 
 // Embree contexts: camera packets coherent; occlusion packets incoherent,
@@ -616,8 +757,13 @@ void shade(const Context& c, const TileBounds& b, const Packet& pk, TileAccum& a
         out[1][k] = background_alpha * e.g;
         out[2][k] = background_alpha * e.b;
       } else if (!bounce) {
-        const glm::vec3 e =
-            sky_w[k] > 0 ? sky_along(view, pk.sky.dir_x[k], pk.sky.dir_y[k], pk.sky.dir_z[k]) * sky_w[k] : glm::vec3(0);
+        // With the map's own rays, the cosine ray is weighed by its share
+        // (sky_mis) and the map ray adds its own.
+        glm::vec3 e(0);
+        if (!c.env && sky_w[k] > 0) e = sky_along(view, pk.sky.dir_x[k], pk.sky.dir_y[k], pk.sky.dir_z[k]) * sky_w[k];
+        if (c.env && sky_w[k] > 0)
+          e = view.environment->sample({pk.sky_u[k], pk.sky_v[k]}) * (view.env_strength * sky_w[k] * pk.sky_mis[k]);
+        if (c.env) e += map_light(c, pk, k);
         out[0][k] = ar[k] * (sun_r[k] * sun_w[k] + e.r);
         out[1][k] = ag[k] * (sun_g[k] * sun_w[k] + e.g);
         out[2][k] = ab[k] * (sun_b[k] * sun_w[k] + e.b);
@@ -627,9 +773,10 @@ void shade(const Context& c, const TileBounds& b, const Packet& pk, TileAccum& a
   if (bounce) {
     for (int k = 0; k < kPacket; ++k) {
       if (pk.sky_valid[k] == 0) continue;
-      out[0][k] = ar[k] * (sun_r[k] * sun_w[k] + bounce[k].r);
-      out[1][k] = ag[k] * (sun_g[k] * sun_w[k] + bounce[k].g);
-      out[2][k] = ab[k] * (sun_b[k] * sun_w[k] + bounce[k].b);
+      const glm::vec3 e = c.env ? bounce[k] + map_light(c, pk, k) : bounce[k];
+      out[0][k] = ar[k] * (sun_r[k] * sun_w[k] + e.r);
+      out[1][k] = ag[k] * (sun_g[k] * sun_w[k] + e.g);
+      out[2][k] = ab[k] * (sun_b[k] * sun_w[k] + e.b);
     }
   }
   if (view.normals_only) {
@@ -667,7 +814,7 @@ void shade(const Context& c, const TileBounds& b, const Packet& pk, TileAccum& a
   const float sky_y = (sky.r + sky.g + sky.b) / 3.0f;
   for (int k = 0; k < kPacket; ++k) {
     if (!pk.valid[k]) continue;
-    const int ti = block_lane(b, pk.bx, pk.by, k);
+    const int ti = pk.slot[k];
     const bool hit = pk.sky_valid[k] != 0;
     const bool ground = pk.kind[k] == kGround;
     glm::vec4 sample(out[0][k], out[1][k], out[2][k], out[3][k]);
@@ -684,7 +831,7 @@ void shade(const Context& c, const TileBounds& b, const Packet& pk, TileAccum& a
     if (!std::isfinite(sample.r + sample.g + sample.b + sample.a)) {
       if (n.nonfinite++ == 0)
         std::fprintf(stderr, "skelray: warning: non-finite radiance at pixel (%d, %d) sample %u; dropped\n",
-                     pk.bx + (k & 3), pk.by + (k >> 2), pk.sample);
+                     pk.px[k], pk.py[k], pk.sample);
       continue;
     }
     for (int ch = 0; ch < 4; ++ch) acc.beauty[ch][ti] += sample[ch];
@@ -721,9 +868,10 @@ void trace_centres(const Context& c, const TileBounds& b, const TileScrambles& t
   Packet pk;
   for (int by = b.y0; by < b.y1; by += 4) {
     for (int bx = b.x0; bx < b.x1; bx += 4) {
-      make_camera_rays(c, b, ts, 0, bx, by, pk, n, true);
+      set_block(b, bx, by, pk);
+      make_camera_rays(c, b, ts, 0, pk, n, true);
       intersect_camera(c, sc.root.get(), ctx, pk);
-      resolve_hits(c, b, ts, pk, true);
+      resolve_hits(c, ts, pk, true);
       for (int k = 0; k < kPacket; ++k) {
         if (!pk.valid[k]) continue;
         const size_t i = film.index(bx + (k & 3), by + (k >> 2));
@@ -786,8 +934,10 @@ void make_scrambles(const Context& c, const TileBounds& b, TileScrambles& ts) {
   // Whole 4×4 blocks, lanes beyond the image's edge included (their rays
   // are never traced), so every lane a packet reads is set.
   const int y_end = b.y0 + ((b.y1 - b.y0 + 3) & ~3), x_end = b.x0 + ((b.x1 - b.x0 + 3) & ~3);
-  for (uint32_t d = 0; d < kDimCount + 3 * uint32_t(st.bounces); ++d) {
-    if ((d == kDimTime && c.view->scene->time_steps == 1) || (d == kDimLayer && !c.ghost && c.light_count == 1))
+  for (uint32_t d = 0; d < kDimTotal; ++d) {
+    if ((d == kDimTime && c.view->scene->time_steps == 1) || (d == kDimLayer && !c.ghost && c.light_count == 1) ||
+        (d >= kDimCount + 3 * uint32_t(st.bounces) && d < kDimEnv) ||
+        (d >= kDimEnv && (!c.env || d > env_dim(st.bounces))))
       continue;
     for (int by = b.y0; by < y_end; by += 4)
       for (int bx = b.x0; bx < x_end; bx += 4) {
@@ -810,6 +960,11 @@ void trace_bounce(const Context& c, const TileBounds& b, const TileScrambles& ts
   Packet q;
   q.bx = pk.bx;
   q.by = pk.by;
+  q.compact = pk.compact;
+  q.lanes = pk.lanes;
+  std::copy(pk.slot, pk.slot + kPacket, q.slot);
+  std::copy(pk.px, pk.px + kPacket, q.px);
+  std::copy(pk.py, pk.py + kPacket, q.py);
   q.sample = pk.sample;
   RTCRay16& r = q.primary.ray;
   for (int k = 0; k < kPacket; ++k) {
@@ -831,9 +986,11 @@ void trace_bounce(const Context& c, const TileBounds& b, const TileScrambles& ts
     q.primary.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
   }
   rtcIntersect16(q.valid, root, &incoherent, &q.primary);
-  resolve_hits(c, b, ts, q, false, true);
-  make_light_rays(c, b, ts, q, n, depth);
+  resolve_hits(c, ts, q, false, true);
+  make_light_rays(c, ts, q, n, depth);
+  if (c.env) make_env_rays(c, ts, q, n, depth);
   rtcOccluded16(q.shadow_valid, root, &incoherent, &q.shadow);
+  if (c.env) rtcOccluded16(q.env_trace, root, &incoherent, &q.env);
   glm::vec3 further[kPacket];
   if (depth < c.settings->bounces) {
     trace_bounce(c, b, ts, root, incoherent, q, depth + 1, n, further);
@@ -841,13 +998,19 @@ void trace_bounce(const Context& c, const TileBounds& b, const TileScrambles& ts
     rtcOccluded16(q.sky_trace, root, &incoherent, &q.sky);
     for (int k = 0; k < kPacket; ++k)
       further[k] = q.sky.tfar[k] < 0 ? glm::vec3(0) : sky_along(*c.view, q.sky.dir_x[k], q.sky.dir_y[k], q.sky.dir_z[k]);
+    if (c.env)
+      for (int k = 0; k < kPacket; ++k) further[k] *= q.sky_mis[k];
   }
+  // With the map's own rays, light that escapes along a sky ray is weighed
+  // by that ray's share (sky_mis), and each vertex adds its map ray's.
+  if (c.env)
+    for (int k = 0; k < kPacket; ++k) further[k] += map_light(c, q, k);
   for (int k = 0; k < kPacket; ++k) {
     if (escaped) escaped[k] = q.valid[k] && q.kind[k] == kMiss;
     if (!q.valid[k]) {
       radiance[k] = glm::vec3(0);
     } else if (q.kind[k] == kMiss) {
-      radiance[k] = sky_along(*c.view, r.dir_x[k], r.dir_y[k], r.dir_z[k]);
+      radiance[k] = sky_along(*c.view, r.dir_x[k], r.dir_y[k], r.dir_z[k]) * (c.env ? pk.sky_mis[k] : 1.0f);
     } else {
       const float sun_w = (q.shadow_valid[k] && q.shadow.tfar[k] >= 0) ? q.cos_sun[k] : 0.0f;
       radiance[k] = glm::vec3(q.ar[k], q.ag[k], q.ab[k]) * (c.light_weight[q.light[k]] * sun_w + further[k]);
@@ -928,13 +1091,33 @@ TileCounts render_tile(const Context& c, int tile, Film& film) {
   const SampleRange range = sample_range(*c.settings);
   uint32_t check = adaptive ? std::min(spp, kAdaptiveFirst) : range.end;
   for (uint32_t s = range.begin; s < range.end;) {
-    // The blocks with pixels left to sample this round.
+    // The blocks with pixels left to sample this round; with adaptive
+    // sampling, the unconverged pixels packed 16 to a packet in block
+    // order instead (the first round's are the blocks, but at the image's
+    // edge), so that converged pixels leave no lane empty. Each pixel
+    // keeps its own numbers (pixel, sample, dimension) and its samples'
+    // order: only which rays share a packet changes, never a pixel.
     int count = 0;
-    for (int by = b.y0; by < b.y1; by += 4) {
-      for (int bx = b.x0; bx < b.x1; bx += 4) {
-        if (adaptive && block_done(b, acc, bx, by)) continue;
-        packets[count].bx = bx;
-        packets[count++].by = by;
+    if (adaptive && c.settings->compact_packets) {
+      int live = 0;
+      static thread_local int slot[kTile * kTile], px[kTile * kTile], py[kTile * kTile];
+      for (int by = b.y0; by < b.y1; by += 4)
+        for (int bx = b.x0; bx < b.x1; bx += 4)
+          for (int k = 0; k < kPacket; ++k) {
+            const int x = bx + (k & 3), y = by + (k >> 2), i = block_lane(b, bx, by, k);
+            if (x >= b.x1 || y >= b.y1 || acc.done[i]) continue;
+            slot[live] = i;
+            px[live] = x;
+            py[live++] = y;
+          }
+      for (int first = 0; first < live; first += kPacket)
+        set_compact(slot + first, px + first, py + first, std::min(kPacket, live - first), packets[count++]);
+    } else {
+      for (int by = b.y0; by < b.y1; by += 4) {
+        for (int bx = b.x0; bx < b.x1; bx += 4) {
+          if (adaptive && block_done(b, acc, bx, by)) continue;
+          set_block(b, bx, by, packets[count++]);
+        }
       }
     }
     // Sample by sample, each step over all blocks before the next step, so
@@ -943,17 +1126,19 @@ TileCounts render_tile(const Context& c, int tile, Film& film) {
     // samples in order, so the sums are the same.
     const std::span<Packet> pks(packets, size_t(count));
     for (uint32_t si = s; si < check; ++si) {
-      for (Packet& pk : pks) make_camera_rays(c, b, ts, si, pk.bx, pk.by, pk, n, false, adaptive ? acc.done : nullptr);
+      for (Packet& pk : pks) make_camera_rays(c, b, ts, si, pk, n, false, adaptive ? acc.done : nullptr);
       for (Packet& pk : pks) intersect_camera(c, root, ctx.coherent, pk);
       for (Packet& pk : pks) {
-        resolve_hits(c, b, ts, pk, false);
-        make_light_rays(c, b, ts, pk, n);
+        resolve_hits(c, ts, pk, false);
+        make_light_rays(c, ts, pk, n);
+        if (c.env) make_env_rays(c, ts, pk, n);
       }
       if (c.view->normals_only) {
         for (Packet& pk : pks) shade(c, b, pk, acc, n);
       } else if (c.settings->bounces > 0) {
         for (Packet& pk : pks) {
           rtcOccluded16(pk.shadow_valid, root, &ctx.incoherent, &pk.shadow);
+          if (c.env) rtcOccluded16(pk.env_trace, root, &ctx.incoherent, &pk.env);
           glm::vec3 bounce[kPacket];
           int escaped[kPacket];
           trace_bounce(c, b, ts, root, ctx.incoherent, pk, 1, n, bounce, escaped);
@@ -965,6 +1150,7 @@ TileCounts render_tile(const Context& c, int tile, Film& film) {
         for (Packet& pk : pks) {
           rtcOccluded16(pk.shadow_valid, root, &ctx.incoherent, &pk.shadow);
           rtcOccluded16(pk.sky_trace, root, &ctx.incoherent, &pk.sky);
+          if (c.env) rtcOccluded16(pk.env_trace, root, &ctx.incoherent, &pk.env);
         }
         for (Packet& pk : pks) shade(c, b, pk, acc, n);
       }
@@ -991,19 +1177,25 @@ TileCounts trace_tile(const Context& c, int tile, double& embree_seconds) {
   packets.clear();
   for (uint32_t s = 0; s < uint32_t(c.settings->spp); ++s)
     for (int by = b.y0; by < b.y1; by += 4)
-      for (int bx = b.x0; bx < b.x1; bx += 4) make_camera_rays(c, b, ts, s, bx, by, packets.emplace_back(), n);
+      for (int bx = b.x0; bx < b.x1; bx += 4) {
+        Packet& pk = packets.emplace_back();
+        set_block(b, bx, by, pk);
+        make_camera_rays(c, b, ts, s, pk, n);
+      }
   using Clock = std::chrono::steady_clock;
   auto t0 = Clock::now();
   for (Packet& pk : packets) intersect_camera(c, root, ctx.coherent, pk);
   embree_seconds += std::chrono::duration<double>(Clock::now() - t0).count();
   for (Packet& pk : packets) {
-    resolve_hits(c, b, ts, pk, false);
-    make_light_rays(c, b, ts, pk, n);
+    resolve_hits(c, ts, pk, false);
+    make_light_rays(c, ts, pk, n);
+    if (c.env) make_env_rays(c, ts, pk, n);
   }
   t0 = Clock::now();
   for (Packet& pk : packets) {
     rtcOccluded16(pk.shadow_valid, root, &ctx.incoherent, &pk.shadow);
     rtcOccluded16(pk.sky_trace, root, &ctx.incoherent, &pk.sky);
+    if (c.env) rtcOccluded16(pk.env_trace, root, &ctx.incoherent, &pk.env);
   }
   embree_seconds += std::chrono::duration<double>(Clock::now() - t0).count();
   return n;
@@ -1103,6 +1295,18 @@ PixelFilter make_filter(const RenderSettings& st) {
   return PixelFilter(st.filter, st.filter_radius > 0 ? st.filter_radius : default_filter_radius(st.filter));
 }
 
+// The map distribution a render samples with (Context::env): the view's,
+// or one built into `own` where the view has none; null where the map's
+// rays are not drawn (no map, the normals material, a black map, or
+// settings.env_importance off).
+const EnvDistribution* env_for(const SceneView& view, const RenderSettings& st,
+                               std::optional<EnvDistribution>& own) {
+  if (!view.environment || !st.env_importance || view.normals_only) return nullptr;
+  const EnvDistribution* env = view.env_distribution;
+  if (!env) env = &own.emplace(*view.environment);
+  return env->empty() ? nullptr : env;
+}
+
 int thread_count(const RenderSettings& st) {
   return st.threads > 0 ? std::min(st.threads, kMaxThreads) : tbb::info::default_concurrency();
 }
@@ -1151,7 +1355,9 @@ void render(const SceneView& view, const RenderSettings& settings, RenderStats& 
   const SobolTable table = settings.random_sampling ? SobolTable::random(uint32_t(settings.spp), settings.seed)
                                                      : SobolTable(uint32_t(settings.spp));
   const PixelFilter filter = make_filter(settings);
-  const Context c = make_context(view, settings, table, filter);
+  Context c = make_context(view, settings, table, filter);
+  std::optional<EnvDistribution> own_env;
+  c.env = env_for(view, settings, own_env);
   stats = for_each_tile(c, thread_count(settings), [&](int t) { return render_tile(c, t, film); }, progress);
   const SampleRange range = sample_range(settings);
   stats.samples = uint64_t(pixels) * uint64_t(range.end - range.begin);
@@ -1165,7 +1371,9 @@ RenderStats trace_only(const SceneView& view, const RenderSettings& settings) {
   const SobolTable table = settings.random_sampling ? SobolTable::random(uint32_t(settings.spp), settings.seed)
                                                      : SobolTable(uint32_t(settings.spp));
   const PixelFilter filter = make_filter(settings);
-  const Context c = make_context(view, settings, table, filter);
+  Context c = make_context(view, settings, table, filter);
+  std::optional<EnvDistribution> own_env;
+  c.env = env_for(view, settings, own_env);
   const int threads = thread_count(settings);
   std::mutex mutex;
   double embree_seconds = 0;
