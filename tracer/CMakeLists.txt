@@ -35,6 +35,7 @@ add_library(tracer STATIC
   cli/render_command.cpp
   cli/submit_command.cpp
   cli/bench_command.cpp
+  cli/bench_support.cpp
   cli/generate.cpp
   cli/generate_command.cpp
   cli/movie_command.cpp

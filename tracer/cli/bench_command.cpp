@@ -15,6 +15,7 @@
 #include "tracer/cli/commands.h"
 #include "tracer/job/inputs.h"
 #include "tracer/cli/generate.h"
+#include "tracer/cli/bench_support.h"
 #include "tracer/kernel/denoise.h"
 #include "tracer/kernel/render.h"
 
@@ -143,17 +144,6 @@ bool bench_skin_updates(const char* label, const skel::Skeleton& s, const std::v
   return true;
 }
 
-// Root-mean-square difference of two films' RGB.
-double rmse(const Film& a, const Film& b) {
-  double sum = 0;
-  for (size_t i = 0; i < a.rgba.size(); ++i)
-    for (int c = 0; c < 3; ++c) {
-      const double d = double(a.rgba[i][c]) - double(b.rgba[i][c]);
-      sum += d * d;
-    }
-  return std::sqrt(sum / double(3 * a.rgba.size()));
-}
-
 // RMSE against a 4096-spp reference at 4..1024 spp, for the Sobol sampler
 // and for independent random points, with the fitted convergence rate and
 // the time each needs to reach a common noise level.
@@ -183,18 +173,9 @@ int run_convergence_bench(const BenchOptions& o) {
     st.spp = reference_spp;
     st.seed = 1000;
     RenderStats stats;
-    // Two references of other seeds, averaged: their difference measures
-    // the reference's own noise, which is taken out of every RMSE below
-    // (independent errors add in variance).
-    Film reference = render(sv, st, stats);
-    double reference_seconds = stats.seconds;
-    st.seed = 2000;
-    const Film second = render(sv, st, stats);
-    reference_seconds += stats.seconds;
-    const double ref_var = rmse(reference, second) * rmse(reference, second) / 4.0;  // of the mean of two
-    for (size_t i = 0; i < reference.rgba.size(); ++i) reference.rgba[i] = 0.5f * (reference.rgba[i] + second.rgba[i]);
+    const BenchReference reference = make_reference(sv, st);
     std::printf("  %s: reference (2 x %d spp) in %.1f s, its own RMSE %.6f (removed below)\n", file.c_str(),
-                reference_spp, reference_seconds, std::sqrt(ref_var));
+                reference_spp, reference.seconds, std::sqrt(reference.variance));
     std::printf("    %6s | %12s %9s | %12s %9s | %s\n", "spp", "Sobol RMSE", "seconds", "random RMSE", "seconds",
                 "random/Sobol");
     const int counts[] = {4, 16, 64, 256, 1024};
@@ -205,8 +186,7 @@ int run_convergence_bench(const BenchOptions& o) {
         st.seed = 7;
         st.random_sampling = r == 1;
         const Film f = render(sv, st, stats);
-        const double raw = rmse(f, reference);
-        e[r][i] = std::sqrt(std::max(raw * raw - ref_var, 1e-18));
+        e[r][i] = reference.error(f);
         t[r][i] = stats.seconds;
       }
       std::printf("    %6d | %12.6f %9.3f | %12.6f %9.3f | %.2f\n", counts[i], e[0][i], t[0][i], e[1][i], t[1][i],
@@ -328,18 +308,13 @@ int run_denoise_bench(const BenchOptions& o) {
     st.spp = reference_spp;
     st.seed = 1000;
     RenderStats stats;
-    Film reference = render(bs.view, st, stats);
-    st.seed = 2000;
-    const Film second = render(bs.view, st, stats);
-    const double ref_var = rmse(reference, second) * rmse(reference, second) / 4.0;
-    for (size_t i = 0; i < reference.rgba.size(); ++i) reference.rgba[i] = 0.5f * (reference.rgba[i] + second.rgba[i]);
-    const std::vector<bool> edge = joint_edges(reference);
+    const BenchReference reference = make_reference(bs.view, st);
+    const std::vector<bool> edge = joint_edges(reference.film);
     size_t edge_pixels = 0;
     for (bool e : edge) edge_pixels += e;
-    // The reference's noise is taken out of every error (independent errors add in variance).
-    auto clean = [&](double e) { return std::sqrt(std::max(e * e - ref_var, 1e-18)); };
+    auto clean = [&](double e) { return std::sqrt(std::max(e * e - reference.variance, 1e-18)); };
     std::printf("  %s%s%s: reference RMSE %.6f (removed below); %zu of %d pixels within 2 px of a joint's edge\n",
-                file.c_str(), skin.empty() ? "" : " with ", skin.c_str(), std::sqrt(ref_var), edge_pixels, w * h);
+                file.c_str(), skin.empty() ? "" : " with ", skin.c_str(), std::sqrt(reference.variance), edge_pixels, w * h);
     std::printf("    %5s | %10s %10s %8s | %10s %10s %8s %8s\n", "spp", "raw RMSE", "at edges", "seconds",
                 "denoised", "at edges", "seconds", "filter");
     const int counts[] = {4, 8, 16, 32, 64, 128, 256};
@@ -351,8 +326,8 @@ int run_denoise_bench(const BenchOptions& o) {
       st.spp = counts[i];
       st.seed = 7;
       Film f = render(bs.view, st, stats);
-      raw[i] = clean(rmse(f, reference));
-      const double raw_edge = clean(rmse_where(f, reference, edge));
+      raw[i] = reference.error(f);
+      const double raw_edge = clean(rmse_where(f, reference.film, edge));
       const auto t0 = std::chrono::steady_clock::now();
       std::string why;
       if (!denoise_film(f, render_denoise_params(), buffers, why)) {
@@ -360,9 +335,9 @@ int run_denoise_bench(const BenchOptions& o) {
         return kExitFailure;
       }
       const double filter = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      denoised[i] = clean(rmse(f, reference));
+      denoised[i] = reference.error(f);
       std::printf("    %5d | %10.6f %10.6f %8.3f | %10.6f %10.6f %8.3f %8.3f\n", counts[i], raw[i], raw_edge,
-                  stats.seconds, denoised[i], clean(rmse_where(f, reference, edge)), stats.seconds + filter, filter);
+                  stats.seconds, denoised[i], clean(rmse_where(f, reference.film, edge)), stats.seconds + filter, filter);
     }
     // The fewest denoised samples reaching a raw error, by log-log interpolation.
     for (int target_spp : {64, 256}) {

@@ -12,21 +12,11 @@
 #include "tracer/cli/commands.h"
 #include "tracer/job/inputs.h"
 #include "tracer/kernel/env_sampling.h"
+#include "tracer/cli/bench_support.h"
 #include "tracer/kernel/render.h"
 
 namespace tracer {
 namespace {
-
-// Root-mean-square difference of two films' RGB.
-double rgb_rmse(const Film& a, const Film& b) {
-  double sum = 0;
-  for (size_t i = 0; i < a.rgba.size(); ++i)
-    for (int c = 0; c < 3; ++c) {
-      const double d = double(a.rgba[i][c]) - double(b.rgba[i][c]);
-      sum += d * d;
-    }
-  return std::sqrt(sum / double(3 * a.rgba.size()));
-}
 
 // A 512×256 lat-long sky made here: a blue gradient from the horizon to
 // the zenith, a dim grey below, and a sun disc 1.5 texels in radius (about
@@ -96,21 +86,13 @@ int run_env_bench(const BenchOptions& o) {
               "MIS (other seeds), %s threads\n",
               o.file.c_str(), w, h, map.width(), map.height(), reference_spp,
               o.threads ? std::to_string(o.threads).c_str() : "all");
-  // Two references of other seeds, averaged; their difference measures the
-  // reference's own noise, taken out of every RMSE below.
   RenderStats stats;
   st.spp = reference_spp;
-  st.seed = 1000;
-  Film reference = render(sv, st, stats);
-  double reference_seconds = stats.seconds;
-  st.seed = 2000;
-  const Film second = render(sv, st, stats);
-  reference_seconds += stats.seconds;
-  const double ref_var = rgb_rmse(reference, second) * rgb_rmse(reference, second) / 4.0;
-  for (size_t i = 0; i < reference.rgba.size(); ++i) reference.rgba[i] = 0.5f * (reference.rgba[i] + second.rgba[i]);
+  const BenchReference reference = make_reference(sv, st);
   std::printf("  sampling tables built in %.2f ms (%zu KiB; a 4096x2048 map's in %.0f ms)\n", build_ms, env.bytes() / 1024,
               big_ms);
-  std::printf("  reference in %.1f s, its own RMSE %.5f (removed below)\n", reference_seconds, std::sqrt(ref_var));
+  std::printf("  reference in %.1f s, its own RMSE %.5f (removed below)\n", reference.seconds,
+              std::sqrt(reference.variance));
   std::printf("    %6s | %12s %9s | %12s %9s | %s\n", "spp", "cosine RMSE", "seconds", "MIS RMSE", "seconds",
               "cosine/MIS RMSE");
   const int counts[] = {16, 64, 256};
@@ -126,8 +108,7 @@ int run_env_bench(const BenchOptions& o) {
         render(sv, st, stats, f);
         best = std::min(best, stats.seconds);
       }
-      const double raw = rgb_rmse(f, reference);
-      e[m][i] = std::sqrt(std::max(raw * raw - ref_var, 1e-18));
+      e[m][i] = reference.error(f);
       t[m][i] = best;
     }
     std::printf("    %6d | %12.5f %9.3f | %12.5f %9.3f | %.1f\n", counts[i], e[0][i], t[0][i], e[1][i], t[1][i],
