@@ -360,3 +360,39 @@ TEST(gltf_export, CommandRefusesAndWritesNothing) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(gltf_export, ABvhClipExportsAtItsOwnFrameRate) {
+  // bvh_test2.bvh: "Frames: 61", "Frame Time: 0.008333": without --fps its
+  // 61 frames, keyed i * 0.008333 s apart, as the render plays them.
+  test_support::TempDir dir("gltf_bvh"), logs("gltf_bvh_logs");
+  const std::string out = dir.file("clip.glb");
+  const test_support::RunResult r =
+      test_support::run_skelray({"export", test_support::data_file("bvh_test2.bvh"), "-o", out}, logs);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  char rate[32];
+  std::snprintf(rate, sizeof rate, "%g", 1.0 / 0.008333);
+  EXPECT_NE(r.err.find(std::string("61 frames at ") + rate + " fps"), std::string::npos) << r.err;
+  const std::string bytes = test_support::file_bytes(out);
+  tinygltf::TinyGLTF loader;
+  tinygltf::Model m;
+  std::string error, warning;
+  ASSERT_TRUE(loader.LoadBinaryFromMemory(&m, &error, &warning, reinterpret_cast<const unsigned char*>(bytes.data()),
+                                          unsigned(bytes.size())))
+      << error;
+  ASSERT_EQ(m.animations.size(), 1u);
+  EXPECT_EQ(m.animations[0].name, "bvh_test2");
+  const tinygltf::Accessor& input = m.accessors[size_t(m.animations[0].samplers[0].input)];
+  EXPECT_EQ(input.count, 61u);
+  ASSERT_EQ(input.maxValues.size(), 1u);
+  EXPECT_NEAR(input.maxValues[0], 60 * 0.008333, 1e-6);
+  // --fps still overrides it: the clip's 60 * 0.008333 = 0.49998 s at 10
+  // fps holds frames 0, 0.1, ..., 0.4: 5 of them.
+  const test_support::RunResult slow =
+      test_support::run_skelray({"export", test_support::data_file("bvh_test2.bvh"), "--fps", "10", "-o", out}, logs);
+  ASSERT_EQ(slow.exit_code, 0) << slow.err;
+  EXPECT_NE(slow.err.find("5 frames at 10 fps"), std::string::npos) << slow.err;
+}
+
+}  // namespace

@@ -121,7 +121,7 @@ struct ExportOptions {
   std::string output = {};  // .glb or .gltf
   skel::JointShape shape = skel::JointShape::kAuto;  // --joint-shape: what each joint's mesh is
   std::string colors = "side";  // as render's --colors
-  double fps = 24;              // frames sampled per second of the animation
+  double fps = NAN;             // frames sampled per second of the animation; NaN (not given): a BVH file's own rate, else 24
   bool strict = false;
   bool quiet = false;
 };

@@ -36,7 +36,7 @@ int run_export(const ExportOptions& o) {
   std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
   if (ext != ".glb" && ext != ".gltf")
     return bad_input("-o expects a .glb (binary glTF) or .gltf (JSON glTF) file, found '" + o.output + "'");
-  if (!(o.fps > 0 && o.fps <= 10000)) return bad_input("--fps must be positive, at most 10000");
+  if (!std::isnan(o.fps) && !(o.fps > 0 && o.fps <= 10000)) return bad_input("--fps must be positive, at most 10000");
   scene::ColorMode colours = scene::ColorMode::kSide;
   if (!scene::parse_color_mode(o.colors, colours))
     return bad_input("--colors expects side, joint, depth or single, found '" + o.colors + "'");
@@ -59,26 +59,30 @@ int run_export(const ExportOptions& o) {
   job.shape = o.shape;
   job.strict = o.strict;
   job.max_memory = default_max_memory();
+  job.fps_given = !std::isnan(o.fps);
+  job.fps = job.fps_given ? o.fps : 24;
   LoadReport report;
   std::optional<RenderInputs> in = load_render_inputs(job, report);
   print_report(report);
   if (!in) return kExitBadInput;
+  const double fps = frame_rate(job, *in);  // the render's: a BVH file plays at its own rate
+  const std::string& motion = o.anim.empty() ? o.file : o.anim;  // a BVH file is its own motion
 
   GltfExport ex;
   ex.skeleton = &in->skeleton;
   ex.joint_colours = scene::joint_albedos(in->skeleton, colours);
   ex.skin = in->skin ? &*in->skin : nullptr;
   ex.skin_colour = SceneView{}.skin_albedo;
-  ex.fps = o.fps;
+  ex.fps = fps;
   ex.generator = "skelray 0.1.0";
   if (in->animation) {
     // The render's frames of the file's range: frame i at range start + i / fps.
     const double t0 = in->animation->range_start, t1 = in->animation->range_end;
-    const double count = std::floor((t1 - t0) * o.fps + 1e-9) + 1;
+    const double count = std::floor((t1 - t0) * fps + 1e-9) + 1;
     if (!(count >= 1 && count <= kMaxExportFrames)) {
       char buf[128];
       std::snprintf(buf, sizeof buf, "%s: the animation would have %.6g frames at %g fps (expected 1 to %.0f)",
-                    o.anim.c_str(), count, o.fps, kMaxExportFrames);
+                    motion.c_str(), count, fps, kMaxExportFrames);
       return bad_input(buf);
     }
     const double need = count * double(in->skeleton.joints.size()) * double(kExportBytesPerJointFrame);
@@ -89,9 +93,9 @@ int run_export(const ExportOptions& o) {
       return bad_input(buf);
     }
     ex.poses.reserve(size_t(count));
-    for (size_t i = 0; i < size_t(count); ++i) ex.poses.push_back(pose_at(*in, t0 + double(i) / o.fps));
+    for (size_t i = 0; i < size_t(count); ++i) ex.poses.push_back(pose_at(*in, t0 + double(i) / fps));
     ex.animated = true;
-    ex.animation_name = fs::path(o.anim).stem().string();
+    ex.animation_name = fs::path(motion).stem().string();
   } else {
     ex.poses.push_back(pose_at(*in, 0));
   }
@@ -107,7 +111,7 @@ int run_export(const ExportOptions& o) {
                        " meshes of " + skel::joint_shape_name(in->skeleton.shape);
     if (stats.frames) {
       char buf[96];
-      std::snprintf(buf, sizeof buf, ", %zu frames at %g fps (%zu channels)", stats.frames, o.fps, stats.channels);
+      std::snprintf(buf, sizeof buf, ", %zu frames at %g fps (%zu channels)", stats.frames, fps, stats.channels);
       what += buf;
     }
     if (ex.skin) what += ", skin of " + std::to_string(stats.skin_vertices) + " vertices";

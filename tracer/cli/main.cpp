@@ -266,7 +266,9 @@ int main(int argc, char** argv) {
       ->required();
   export_cmd->add_option("--anim", x.anim, "A .anim whose frames become the file's animation");
   export_cmd->add_option("--skin", x.skin, "A .skin mesh, exported as a skinned mesh");
-  export_cmd->add_option("--fps", x.fps, "Frames per second sampled from --anim (LINEAR keys)")->capture_default_str();
+  export_cmd->add_option("--fps", x.fps,
+                         "Frames per second sampled from --anim or a BVH file (LINEAR keys; default: a BVH file's own "
+                         "rate, 1 / Frame Time, else 24)");
   export_cmd->add_option("--colors", x.colors, "side|joint|depth|single: the joints' material colours, as render's")
       ->capture_default_str();
   add_joint_shape_option(export_cmd, x.shape);
