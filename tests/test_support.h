@@ -117,6 +117,16 @@ inline void write_bytes(const std::string& path, const std::string& bytes) {
   out << bytes;
 }
 
+// A skeleton read from .skel `text` through a file, as a user's is read;
+// nullopt where it does not load.
+inline std::optional<skel::Skeleton> skeleton_from_text(const std::string& text) {
+  TempDir dir("skelray_skeleton_text_");
+  const std::string path = dir.file("in.skel");
+  write_bytes(path, text);
+  skel::Diagnostics diag;
+  return skel::load_skeleton(path, {}, diag);
+}
+
 // An image read back as float pixels, interleaved by channel, rows top first.
 struct Image {
   int width = 0, height = 0, channels = 0;

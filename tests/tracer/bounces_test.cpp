@@ -27,11 +27,8 @@ using Setup = test_support::RenderScene;
 
 // One big box standing on the ground, seen from the three-quarter view.
 std::unique_ptr<Setup> one_box(const glm::vec3& albedo, float ground_albedo) {
-  test_support::TempDir dir("skelray_bounces");
-  const std::string path = dir.file("box.skel");
-  test_support::write_bytes(path, "balljoint box { offset 0 0 0 boxmin -0.5 0 -0.5 boxmax 0.5 1.5 0.5 }\n");
-  skel::Diagnostics diag;
-  std::optional<skel::Skeleton> sk = skel::load_skeleton(path, {}, diag);
+  std::optional<skel::Skeleton> sk =
+      test_support::skeleton_from_text("balljoint box { offset 0 0 0 boxmin -0.5 0 -0.5 boxmax 0.5 1.5 0.5 }\n");
   if (!sk) return nullptr;
   auto s = test_support::make_render_scene(std::move(*sk));
   s->view.joint_albedo = {albedo};

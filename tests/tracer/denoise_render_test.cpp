@@ -16,6 +16,7 @@
 #include "skel/forward_kinematics.h"
 #include "tests/embree_support.h"
 #include "tests/test_support.h"
+#include "tracer/cli/bench_support.h"
 #include "tracer/kernel/denoise.h"
 #include "tracer/kernel/render.h"
 
@@ -43,41 +44,6 @@ tracer::RenderSettings settings(int w, int h, int spp, uint32_t seed = 0) {
 }
 
 float lum(const glm::vec4& c) { return 0.2126f * c.r + 0.7152f * c.g + 0.0722f * c.b; }
-
-// The RMS difference of the colours of `a` and `b` over the pixels `keep` selects.
-template <class Keep>
-double rmse(const std::vector<glm::vec4>& a, const std::vector<glm::vec4>& b, Keep keep) {
-  double sum = 0;
-  size_t n = 0;
-  for (size_t i = 0; i < a.size(); ++i) {
-    if (!keep(i)) continue;
-    for (int ch = 0; ch < 3; ++ch) sum += double(a[i][ch] - b[i][ch]) * double(a[i][ch] - b[i][ch]);
-    ++n;
-  }
-  return n ? std::sqrt(sum / double(3 * n)) : 0.0;
-}
-
-// Pixels within two pixels (8-neighbourhood, twice) of a change of joint ID.
-std::vector<bool> near_joint_edges(const tracer::Film& film) {
-  const int w = film.width, h = film.height;
-  std::vector<bool> edge(film.rgba.size(), false);
-  for (int y = 0; y < h; ++y)
-    for (int x = 0; x < w; ++x) {
-      const float id = film.joint_id[film.index(x, y)];
-      bool differs = false;
-      for (int dy = -2; dy <= 2 && !differs; ++dy)
-        for (int dx = -2; dx <= 2; ++dx) {
-          const int nx = x + dx, ny = y + dy;
-          if (nx < 0 || ny < 0 || nx >= w || ny >= h) continue;
-          if (film.joint_id[film.index(nx, ny)] != id) {
-            differs = true;
-            break;
-          }
-        }
-      edge[film.index(x, y)] = differs;
-    }
-  return edge;
-}
 
 TEST(DenoiseRender, TheFilmKeepsTheMeanOfEachSamplesSquaredLuminance) {
   // Sample i alone is what a render of sample_count 1 from first_sample i
@@ -148,22 +114,22 @@ struct Errors {
 Errors errors_at(const Setup& s, const tracer::Film& reference, int spp) {
   tracer::RenderStats stats;
   tracer::Film f = tracer::render(s.view, settings(reference.width, reference.height, spp, 99), stats);
-  const std::vector<glm::vec4> raw = f.rgba;
+  const tracer::Film raw = f;
   tracer::DenoiseBuffers buffers;
   std::string error;
   EXPECT_TRUE(tracer::denoise_film(f, tracer::render_denoise_params(), buffers, error)) << error;
-  EXPECT_EQ(f.noisy, raw) << "the colour as rendered is kept";
-  const std::vector<bool> edge = near_joint_edges(reference);
+  EXPECT_EQ(f.noisy, raw.rgba) << "the colour as rendered is kept";
+  // The benchmark's measures (bench --convergence --denoise).
+  const std::vector<bool> edge = tracer::joint_edge_pixels(reference, 2);
+  std::vector<bool> inner(edge.size());
+  for (size_t i = 0; i < edge.size(); ++i) inner[i] = !edge[i];
   Errors e;
-  auto all = [](size_t) { return true; };
-  auto at_edge = [&](size_t i) { return bool(edge[i]); };
-  e.raw = rmse(raw, reference.rgba, all);
-  e.denoised = rmse(f.rgba, reference.rgba, all);
-  e.raw_edge = rmse(raw, reference.rgba, at_edge);
-  e.denoised_edge = rmse(f.rgba, reference.rgba, at_edge);
-  auto inner = [&](size_t i) { return !edge[i]; };
-  e.raw_inner = rmse(raw, reference.rgba, inner);
-  e.denoised_inner = rmse(f.rgba, reference.rgba, inner);
+  e.raw = tracer::rgb_rmse(raw, reference);
+  e.denoised = tracer::rgb_rmse(f, reference);
+  e.raw_edge = tracer::rgb_rmse(raw, reference, edge);
+  e.denoised_edge = tracer::rgb_rmse(f, reference, edge);
+  e.raw_inner = tracer::rgb_rmse(raw, reference, inner);
+  e.denoised_inner = tracer::rgb_rmse(f, reference, inner);
   std::printf("%d spp: raw %.5f denoised %.5f; within 2 px of a joint's edge raw %.5f denoised %.5f; elsewhere raw "
               "%.5f denoised %.5f\n",
               spp, e.raw, e.denoised, e.raw_edge, e.denoised_edge, e.raw_inner, e.denoised_inner);

@@ -148,11 +148,8 @@ using Scene = test_support::RenderScene;
 // above and to the side, so the frame holds lit faces, the ground and the
 // box's shadow on it.
 std::unique_ptr<Scene> box_scene() {
-  test_support::TempDir dir("skelray_env_sampling");
-  const std::string path = dir.file("box.skel");
-  test_support::write_bytes(path, "balljoint box { offset 0 0 0 boxmin -0.5 0 -0.5 boxmax 0.5 1.5 0.5 }\n");
-  skel::Diagnostics diag;
-  std::optional<skel::Skeleton> sk = skel::load_skeleton(path, {}, diag);
+  std::optional<skel::Skeleton> sk =
+      test_support::skeleton_from_text("balljoint box { offset 0 0 0 boxmin -0.5 0 -0.5 boxmax 0.5 1.5 0.5 }\n");
   if (!sk) return nullptr;
   auto s = test_support::make_render_scene(std::move(*sk));
   s->view.joint_albedo = {glm::vec3(0.7f, 0.5f, 0.3f)};

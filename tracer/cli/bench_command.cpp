@@ -253,39 +253,6 @@ bool load_bench_scene(const std::string& file, const std::string& skin_file, con
   return true;
 }
 
-// RMSE of two films' RGB over the pixels `keep` marks.
-double rmse_where(const Film& a, const Film& b, const std::vector<bool>& keep) {
-  double sum = 0;
-  size_t n = 0;
-  for (size_t i = 0; i < a.rgba.size(); ++i) {
-    if (!keep[i]) continue;
-    for (int c = 0; c < 3; ++c) {
-      const double d = double(a.rgba[i][c]) - double(b.rgba[i][c]);
-      sum += d * d;
-    }
-    ++n;
-  }
-  return n ? std::sqrt(sum / double(3 * n)) : 0.0;
-}
-
-// The pixels within two pixels (Chebyshev) of a change of the joint ID.
-std::vector<bool> joint_edges(const Film& f) {
-  std::vector<bool> edge(f.rgba.size(), false);
-  for (int y = 0; y < f.height; ++y)
-    for (int x = 0; x < f.width; ++x) {
-      const float id = f.joint_id[f.index(x, y)];
-      for (int dy = -2; dy <= 2 && !edge[f.index(x, y)]; ++dy)
-        for (int dx = -2; dx <= 2; ++dx) {
-          const int nx = x + dx, ny = y + dy;
-          if (nx >= 0 && ny >= 0 && nx < f.width && ny < f.height && f.joint_id[f.index(nx, ny)] != id) {
-            edge[f.index(x, y)] = true;
-            break;
-          }
-        }
-    }
-  return edge;
-}
-
 // --convergence --denoise: raw and denoised RMSE against a 2 x 4096-spp
 // reference at 4..256 spp, overall and within two pixels of a joint's
 // edge, with the time of each, and the fewest denoised samples that reach
@@ -309,7 +276,7 @@ int run_denoise_bench(const BenchOptions& o) {
     st.seed = 1000;
     RenderStats stats;
     const BenchReference reference = make_reference(bs.view, st);
-    const std::vector<bool> edge = joint_edges(reference.film);
+    const std::vector<bool> edge = joint_edge_pixels(reference.film, 2);
     size_t edge_pixels = 0;
     for (bool e : edge) edge_pixels += e;
     auto clean = [&](double e) { return std::sqrt(std::max(e * e - reference.variance, 1e-18)); };
@@ -327,7 +294,7 @@ int run_denoise_bench(const BenchOptions& o) {
       st.seed = 7;
       Film f = render(bs.view, st, stats);
       raw[i] = reference.error(f);
-      const double raw_edge = clean(rmse_where(f, reference.film, edge));
+      const double raw_edge = clean(rgb_rmse(f, reference.film, edge));
       const auto t0 = std::chrono::steady_clock::now();
       std::string why;
       if (!denoise_film(f, render_denoise_params(), buffers, why)) {
@@ -337,7 +304,7 @@ int run_denoise_bench(const BenchOptions& o) {
       const double filter = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       denoised[i] = reference.error(f);
       std::printf("    %5d | %10.6f %10.6f %8.3f | %10.6f %10.6f %8.3f %8.3f\n", counts[i], raw[i], raw_edge,
-                  stats.seconds, denoised[i], clean(rmse_where(f, reference.film, edge)), stats.seconds + filter, filter);
+                  stats.seconds, denoised[i], clean(rgb_rmse(f, reference.film, edge)), stats.seconds + filter, filter);
     }
     // The fewest denoised samples reaching a raw error, by log-log interpolation.
     for (int target_spp : {64, 256}) {

@@ -6,14 +6,33 @@
 
 namespace tracer {
 
-double rgb_rmse(const Film& a, const Film& b) {
+double rgb_rmse(const Film& a, const Film& b, const std::vector<bool>& keep) {
   double sum = 0;
-  for (size_t i = 0; i < a.rgba.size(); ++i)
+  size_t n = 0;
+  for (size_t i = 0; i < a.rgba.size(); ++i) {
+    if (!keep.empty() && !keep[i]) continue;
     for (int c = 0; c < 3; ++c) {
       const double d = double(a.rgba[i][c]) - double(b.rgba[i][c]);
       sum += d * d;
     }
-  return std::sqrt(sum / double(3 * a.rgba.size()));
+    ++n;
+  }
+  return n ? std::sqrt(sum / double(3 * n)) : 0.0;
+}
+
+std::vector<bool> joint_edge_pixels(const Film& f, int radius) {
+  std::vector<bool> edge(f.rgba.size(), false);
+  for (int y = 0; y < f.height; ++y)
+    for (int x = 0; x < f.width; ++x) {
+      const float id = f.joint_id[f.index(x, y)];
+      for (int ny = std::max(y - radius, 0); ny <= std::min(y + radius, f.height - 1) && !edge[f.index(x, y)]; ++ny)
+        for (int nx = std::max(x - radius, 0); nx <= std::min(x + radius, f.width - 1); ++nx)
+          if (f.joint_id[f.index(nx, ny)] != id) {
+            edge[f.index(x, y)] = true;
+            break;
+          }
+    }
+  return edge;
 }
 
 double BenchReference::error(const Film& f) const {

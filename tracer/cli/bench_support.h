@@ -1,13 +1,20 @@
 // What the benchmarks share: the error of a film against another, and a reference made of two renders.
 #pragma once
 
+#include <vector>
+
 #include "tracer/kernel/film.h"
 #include "tracer/kernel/render.h"
 
 namespace tracer {
 
-// Root-mean-square difference of two films' RGB.
-double rgb_rmse(const Film& a, const Film& b);
+// Root-mean-square difference of two films' RGB, over the pixels `keep`
+// marks (every pixel where it is empty).
+double rgb_rmse(const Film& a, const Film& b, const std::vector<bool>& keep = {});
+
+// The pixels within `radius` pixels (Chebyshev distance) of a change of
+// the joint ID, in a film with AOVs: where blurring would show first.
+std::vector<bool> joint_edge_pixels(const Film& film, int radius);
 
 // A converged image to measure against: the mean of two renders of
 // `settings` at seeds 1000 and 2000 (other seeds than the ones measured).
