@@ -232,6 +232,16 @@ TEST(DenoiseCli, TheExrKeepsTheRawColourAndTheVarianceBesideTheDenoisedBeauty) {
       ASSERT_TRUE(std::isfinite(v) && v >= 0) << x << "," << y;
     }
   EXPECT_GT(changed, 64 * 40 / 4) << "the beauty is the filtered colour";
+  // OpenEXR's own reader lists the layers by those names and types
+  // ("    noisy.R, 16-bit floating-point, sampling 1 1"), with the time
+  // the filter took.
+  const test_support::RunResult hdr = test_support::run_program("exrheader", {dir.file("dn.exr")}, dir);
+  if (hdr.exit_code == 127) GTEST_SKIP() << "exrheader is not installed (Debian package openexr)";
+  ASSERT_EQ(hdr.exit_code, 0) << hdr.err;
+  for (const char* c : {"noisy.R", "noisy.G", "noisy.B"})
+    EXPECT_NE(hdr.out.find(std::string("    ") + c + ", 16-bit floating-point"), std::string::npos) << c;
+  EXPECT_NE(hdr.out.find("    variance.Y, 32-bit floating-point"), std::string::npos) << hdr.out;
+  EXPECT_NE(hdr.out.find("skelray/denoiseTime"), std::string::npos) << hdr.out;
 }
 
 TEST(DenoiseCli, DenoisedPixelsAreTheSameOnAnyThreadCount) {
