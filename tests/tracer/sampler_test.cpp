@@ -93,6 +93,34 @@ TEST(sampler_sobol, OffsetPermutesThePoints) {
   }
 }
 
+TEST(sampler_sobol, AFirstBlockWrapsAsItsOwnTableAndTheRestMakeTheWholeSequence) {
+  // Edge refinement (SobolTable::first): a pixel's first 16 samples of a
+  // 128-point table are those of a 16-point table under the same scramble,
+  // and its 128 samples together are the 128 points, each once.
+  const SobolTable short_table(16);
+  SobolTable table(128);
+  table.first = 16;
+  for (uint32_t pixel : {0u, 7u, 1234u}) {
+    const Scramble s = scramble_for(9, pixel, 1, 16);
+    ASSERT_LT(s.offset, 16u);
+    std::vector<glm::vec2> all;
+    for (uint32_t i = 0; i < 128; ++i) {
+      const glm::vec2 p = sample_2d(table, s, i);
+      if (i < 16) ASSERT_EQ(p, sample_2d(short_table, s, i)) << "pixel " << pixel << " sample " << i;
+      all.push_back(p);
+    }
+    Scramble plain = s;
+    plain.offset = 0;
+    SobolTable whole(128);  // first == count: one window, unrotated
+    std::vector<glm::vec2> expected;
+    for (uint32_t i = 0; i < 128; ++i) expected.push_back(sample_2d(whole, plain, i));
+    auto less = [](glm::vec2 a, glm::vec2 b) { return a.x != b.x ? a.x < b.x : a.y < b.y; };
+    std::sort(all.begin(), all.end(), less);
+    std::sort(expected.begin(), expected.end(), less);
+    EXPECT_EQ(all, expected) << "pixel " << pixel;
+  }
+}
+
 // Other counts are prefixes of the sequence: with 2^k <= n < 2^(k+1),
 // each of the 2^k dyadic strata of x (and of y) holds one or two points (a
 // (0,1)-sequence's prefix, which the Owen scramble keeps: it permutes
@@ -336,17 +364,20 @@ TEST(sampler_pixel_filter, NamesAndDefaults) {
 
 // sample_block gives, lane by lane, exactly sample_2d's numbers: by the
 // AVX-512/GFNI path where this CPU has one, and by the portable loop
-// always. Indices run over the whole table, so offsets wrap.
+// always. Indices run over the whole table, so offsets wrap, in tables of
+// one window and of two (SobolTable::first, edge refinement).
 TEST(sampler_block, EveryLaneEqualsSample2dBitForBit) {
   if (!tracer::sample_block_vectorised())
     std::printf("note: this CPU has no AVX-512 with GFNI; only the portable path is compared\n");
-  for (const uint32_t count : {1u, 5u, 16u, 64u, 1000u}) {
+  const std::pair<uint32_t, uint32_t> sizes[] = {{1, 1}, {5, 5}, {16, 16}, {64, 64}, {1000, 1000}, {128, 16}, {30, 10}};
+  for (const auto& [count, first] : sizes) {
     for (const bool random : {false, true}) {
-      const tracer::SobolTable table = random ? tracer::SobolTable::random(count, 7) : tracer::SobolTable(count);
+      tracer::SobolTable table = random ? tracer::SobolTable::random(count, 7) : tracer::SobolTable(count);
+      table.first = first;
       for (uint32_t dim = 0; dim < 3; ++dim) {
         uint32_t offset[tracer::kBlockLanes], xm[tracer::kBlockLanes], ym[tracer::kBlockLanes];
         for (int k = 0; k < tracer::kBlockLanes; ++k) {
-          const tracer::Scramble s = tracer::scramble_for(3, uint32_t(k * 977 + 11), dim, count);
+          const tracer::Scramble s = tracer::scramble_for(3, uint32_t(k * 977 + 11), dim, first);
           offset[k] = s.offset, xm[k] = s.x_mask, ym[k] = s.y_mask;
         }
         for (uint32_t index = 0; index < count; ++index) {

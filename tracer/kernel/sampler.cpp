@@ -11,7 +11,7 @@
 
 namespace tracer {
 
-SobolTable::SobolTable(uint32_t n) : count(n), x(n), y(n) {
+SobolTable::SobolTable(uint32_t n) : count(n), first(n), x(n), y(n) {
   // Direction numbers: x is the bit reversal of the index; y's generator is
   // v_1 = 2^31, v_k = v_{k-1} ^ (v_{k-1} >> 1) (primitive polynomial x + 1).
   uint32_t v[32];
@@ -40,6 +40,7 @@ SobolTable::SobolTable(uint32_t n) : count(n), x(n), y(n) {
 SobolTable SobolTable::random(uint32_t n, uint32_t seed) {
   SobolTable t(0);
   t.count = n;
+  t.first = n;
   t.x_rev_is_index = false;
   t.x.resize(n);
   t.y.resize(n);
@@ -161,9 +162,10 @@ void sample_block_portable(const SobolTable& t, uint32_t index, const uint32_t* 
   uint32_t rx[kBlockLanes], ry[kBlockLanes];
   const uint32_t* __restrict xr = t.x_rev.data();
   const uint32_t* __restrict yr = t.y_rev.data();
+  const SampleWindow wrap = sample_window(t, index);
   for (int k = 0; k < kBlockLanes; ++k) {
     uint32_t i = index + offset[k];
-    i -= i >= t.count ? t.count : 0u;
+    i -= i >= wrap.end ? wrap.length : 0u;
     rx[k] = xr[i];
     ry[k] = yr[i];
   }
@@ -206,9 +208,10 @@ SKELRAY_GFNI_TARGET inline __m512i reverse_bits16(__m512i x) {
 
 SKELRAY_GFNI_TARGET void gfni_block(const SobolTable& t, uint32_t index, const uint32_t* offset,
                                     const uint32_t* sx, const uint32_t* sy, float* u, float* v) {
-  const __m512i count = _mm512_set1_epi32(int(t.count));
+  const SampleWindow wrap = sample_window(t, index);
+  const __m512i end = _mm512_set1_epi32(int(wrap.end)), length = _mm512_set1_epi32(int(wrap.length));
   __m512i i = _mm512_add_epi32(_mm512_set1_epi32(int(index)), _mm512_loadu_si512(offset));
-  i = _mm512_mask_sub_epi32(i, _mm512_cmpge_epu32_mask(i, count), i, count);
+  i = _mm512_mask_sub_epi32(i, _mm512_cmpge_epu32_mask(i, end), i, length);
   const __m512i rx = t.x_rev_is_index ? i : _mm512_i32gather_epi32(i, t.x_rev.data(), 4);
   const __m512i ry = _mm512_i32gather_epi32(i, t.y_rev.data(), 4);
   const __m512i a = reverse_bits16(laine_karras16(rx, _mm512_loadu_si512(sx)));

@@ -23,6 +23,12 @@ struct SobolTable {
   // baseline that convergence benchmarks compare the Sobol points with.
   static SobolTable random(uint32_t count, uint32_t seed);
   uint32_t count;
+  // Sample indices below `first` (the render's spp) wrap, after their
+  // scramble's offset, within [0, first); the rest (edge pixels' further
+  // samples, RenderSettings::edge_spp) within [first, count). So the first
+  // `first` samples are what a table of that length gives, and all
+  // `count` together are the whole sequence. Equal to count unless set.
+  uint32_t first;
   std::vector<uint32_t> x, y;
   std::vector<uint32_t> x_rev, y_rev;  // the same, bit-reversed (what the Owen scramble hashes)
   // True when x_rev[i] == i, as for the Sobol points (x is the index's bit
@@ -101,10 +107,20 @@ void scramble_lanes(uint32_t seed, const uint32_t* pixel, uint32_t dim, uint32_t
 // A sample coordinate's top 24 bits times this: exact in a float, below 1.
 constexpr float kUnit24 = 1.0f / 16777216.0f;
 
+// Where sample `index` of `table` wraps (SobolTable::first): at `end`, back by `length`.
+struct SampleWindow {
+  uint32_t end, length;
+};
+inline SampleWindow sample_window(const SobolTable& table, uint32_t index) {
+  return index < table.first ? SampleWindow{table.first, table.first}
+                             : SampleWindow{table.count, table.count - table.first};
+}
+
 // Sample `index` (< table.count) of a scrambled pattern, in [0, 1)².
 inline glm::vec2 sample_2d(const SobolTable& table, const Scramble& s, uint32_t index) {
+  const SampleWindow wrap = sample_window(table, index);
   uint32_t i = index + s.offset;
-  if (i >= table.count) i -= table.count;
+  if (i >= wrap.end) i -= wrap.length;
   // The table holds the coordinates already reversed: one reversal each.
   return {float(reverse_bits(laine_karras(table.x_rev[i], s.x_mask)) >> 8) * kUnit24,
           float(reverse_bits(laine_karras(table.y_rev[i], s.y_mask)) >> 8) * kUnit24};
