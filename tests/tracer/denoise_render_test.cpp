@@ -196,6 +196,112 @@ TEST(DenoiseRender, WithoutDenoiseTheBeautyIsTheSameBitsWithOrWithoutVariance) {
   EXPECT_EQ(plain.rgba, kept.rgba);
 }
 
+// ---- edge refinement ---------------------------------------------------------------
+
+// Whether any pixel within 2 of (x, y) has another centre-ray joint ID.
+bool near_joint_edge(const tracer::Film& f, int x, int y) {
+  for (int qy = std::max(y - 2, 0); qy <= std::min(y + 2, f.height - 1); ++qy)
+    for (int qx = std::max(x - 2, 0); qx <= std::min(x + 2, f.width - 1); ++qx)
+      if (f.joint_id[f.index(qx, qy)] != f.joint_id[f.index(x, y)]) return true;
+  return false;
+}
+
+TEST(EdgeRefinement, TheBandTakesEdgeSppAndTheRestIsTheSameBitsAsWithout) {
+  // dragon.skel: many joints' edges over the ground and over each other.
+  auto s = setup("dragon.skel", 96, 64);
+  ASSERT_TRUE(s);
+  tracer::RenderStats stats;
+  const tracer::RenderSettings plain_st = settings(96, 64, 8, 5);
+  tracer::RenderSettings st = plain_st;
+  st.edge_spp = 64;
+  const tracer::Film plain = tracer::render(s->view, plain_st, stats);
+  const tracer::Film refined = tracer::render(s->view, st, stats);
+  EXPECT_EQ(refined.base_samples, 8u);
+  EXPECT_EQ(plain.base_samples, 0u);
+  EXPECT_EQ(refined.joint_id, plain.joint_id) << "the same centre rays";
+  int band = 0, kept = 0;
+  for (int y = 0; y < 64; ++y)
+    for (int x = 0; x < 96; ++x) {
+      const size_t i = refined.index(x, y);
+      const float n = refined.samples[i];
+      if (near_joint_edge(refined, x, y)) ASSERT_EQ(n, 64.0f) << x << "," << y;
+      ASSERT_TRUE(n == 8.0f || n == 64.0f) << x << "," << y;
+      if (n == 64.0f) {
+        ++band;
+        continue;
+      }
+      // Its own samples met one surface, and none within 2 changes ID.
+      ASSERT_EQ(refined.crypto[0][i * tracer::kCryptoRanks + 1].coverage, 0.0f) << x << "," << y;
+      ASSERT_EQ(refined.rgba[i], plain.rgba[i]) << x << "," << y;
+      ASSERT_EQ(refined.rgb_half[i], plain.rgb_half[i]) << x << "," << y;
+      ++kept;
+    }
+  EXPECT_GT(band, 96 * 64 / 10);
+  EXPECT_GT(kept, 96 * 64 / 3);
+  EXPECT_EQ(stats.samples, uint64_t(band) * 64 + uint64_t(kept) * 8);
+}
+
+TEST(EdgeRefinement, TheBandComesCloserToTheReference) {
+  // The band's 64 samples are all 64 points of the sequence: its error is
+  // a plain 64-spp render's, below the 8-spp one's by about 4^0.5 or more.
+  auto s = setup("dragon.skel", 96, 64);
+  ASSERT_TRUE(s);
+  tracer::RenderStats stats;
+  tracer::RenderSettings st = settings(96, 64, 8, 5);
+  const tracer::Film reference = tracer::render(s->view, settings(96, 64, 2048, 77), stats);
+  const tracer::Film plain = tracer::render(s->view, st, stats);
+  st.edge_spp = 64;
+  const tracer::Film refined = tracer::render(s->view, st, stats);
+  tracer::RenderSettings st64 = settings(96, 64, 64, 5);
+  const tracer::Film plain64 = tracer::render(s->view, st64, stats);
+  std::vector<bool> band(refined.rgba.size());
+  for (size_t i = 0; i < band.size(); ++i) band[i] = refined.samples[i] == 64.0f;
+  const double e8 = tracer::rgb_rmse(plain, reference, band), e = tracer::rgb_rmse(refined, reference, band),
+               e64 = tracer::rgb_rmse(plain64, reference, band);
+  std::printf("band RMSE: 8 spp %.5f, refined to 64 %.5f, plain 64 %.5f\n", e8, e, e64);
+  EXPECT_LT(e, e8 / 2);
+  EXPECT_NEAR(e, e64, 0.15 * e64);
+}
+
+TEST(EdgeRefinement, SameBitsOnOneThreadAndThree) {
+  auto s = setup("dragon.skel", 80, 56);
+  ASSERT_TRUE(s);
+  tracer::RenderStats stats;
+  tracer::RenderSettings st = settings(80, 56, 4, 3);
+  st.edge_spp = 32;
+  st.threads = 1;
+  const tracer::Film one = tracer::render(s->view, st, stats);
+  st.threads = 3;
+  const tracer::Film three = tracer::render(s->view, st, stats);
+  EXPECT_EQ(one.rgba, three.rgba);
+  EXPECT_EQ(one.samples, three.samples);
+}
+
+TEST(EdgeRefinement, IsOffBelowTwiceSppAdaptiveInPassesOrWithoutAovs) {
+  auto s = setup("test.skel", 48, 32);
+  ASSERT_TRUE(s);
+  tracer::RenderStats stats;
+  auto all_took = [](const tracer::Film& f, float n) {
+    return std::all_of(f.samples.begin(), f.samples.end(), [&](float v) { return v == n; });
+  };
+  tracer::RenderSettings st = settings(48, 32, 8, 1);
+  st.edge_spp = 15;  // below 2 x 8
+  EXPECT_TRUE(all_took(tracer::render(s->view, st, stats), 8.0f));
+  st.edge_spp = 64;
+  st.first_sample = 0;
+  st.sample_count = 4;  // a pass of the view
+  EXPECT_TRUE(all_took(tracer::render(s->view, st, stats), 4.0f));
+  st.sample_count = 0;
+  st.aovs = false;  // no joint IDs to find the band by
+  st.variance = false;
+  const tracer::Film no_aovs = tracer::render(s->view, st, stats);
+  EXPECT_TRUE(no_aovs.samples.empty());
+  EXPECT_EQ(stats.samples, uint64_t(48 * 32 * 8));
+  st.aovs = true;
+  st.noise = 0.5f;  // adaptive: its own rounds
+  for (float n : tracer::render(s->view, st, stats).samples) EXPECT_LE(n, 8.0f);
+}
+
 // ---- through the command line ------------------------------------------------------
 
 TEST(DenoiseCli, TheExrKeepsTheRawColourAndTheVarianceBesideTheDenoisedBeauty) {
@@ -208,29 +314,51 @@ TEST(DenoiseCli, TheExrKeepsTheRawColourAndTheVarianceBesideTheDenoisedBeauty) {
     return a;
   };
   ASSERT_EQ(test_support::run_skelray(with({"-o", dir.file("plain.exr"), "--aov", "none"}), dir).exit_code, 0);
-  ASSERT_EQ(test_support::run_skelray(with({"-o", dir.file("dn.exr"), "--denoise", "--aov", "none"}), dir).exit_code,
+  ASSERT_EQ(test_support::run_skelray(with({"-o", dir.file("dn.exr"), "--denoise", "--aov", "samples,jointId"}), dir)
+                .exit_code,
             0);
+  ASSERT_EQ(
+      test_support::run_skelray(with({"-o", dir.file("flat.exr"), "--denoise", "--edge-spp", "0", "--aov", "none"}), dir)
+          .exit_code,
+      0);
   const test_support::Exr plain = test_support::read_exr(dir.file("plain.exr"));
   const test_support::Exr dn = test_support::read_exr(dir.file("dn.exr"));
-  ASSERT_TRUE(plain.ok && dn.ok);
+  const test_support::Exr flat = test_support::read_exr(dir.file("flat.exr"));
+  ASSERT_TRUE(plain.ok && dn.ok && flat.ok);
   for (const char* name : {"R", "G", "B", "A", "noisy.R", "noisy.G", "noisy.B", "variance.Y"})
-    ASSERT_TRUE(dn.has(name)) << name;
+    ASSERT_TRUE(dn.has(name) && flat.has(name)) << name;
   EXPECT_FALSE(plain.has("noisy.R"));
   EXPECT_EQ(dn.format("noisy.R"), OIIO::TypeDesc::HALF) << "as the beauty";
   EXPECT_EQ(dn.format("variance.Y"), OIIO::TypeDesc::FLOAT);
-  int changed = 0;
+  // The edge band: the pixels within 2 of a change of the joint ID took
+  // 8 x 8 samples (the default --edge-spp), all others 8.
+  auto near_edge = [&](int x, int y) {
+    for (int qy = std::max(y - 2, 0); qy <= std::min(y + 2, 39); ++qy)
+      for (int qx = std::max(x - 2, 0); qx <= std::min(x + 2, 63); ++qx)
+        if (dn.at(qx, qy, "jointId.X") != dn.at(x, y, "jointId.X")) return true;
+    return false;
+  };
+  int changed = 0, band = 0;
   for (int y = 0; y < 40; ++y)
     for (int x = 0; x < 64; ++x) {
+      const float samples = dn.at(x, y, "samples.X");
+      if (near_edge(x, y)) ASSERT_EQ(samples, 64.0f) << x << "," << y;
+      else ASSERT_TRUE(samples == 8.0f || samples == 64.0f) << x << "," << y << ": " << samples;
+      band += samples == 64.0f;
       for (int c = 0; c < 3; ++c) {
         const std::string ch(1, "RGB"[c]);
-        // The same samples as the render without --denoise, bit for bit.
-        ASSERT_EQ(dn.at(x, y, "noisy." + ch), plain.at(x, y, ch)) << x << "," << y;
-        changed += dn.at(x, y, ch) != plain.at(x, y, ch);
+        // The same samples as the render without --denoise, bit for bit,
+        // but in the band; everywhere with --edge-spp 0.
+        if (samples == 8.0f) ASSERT_EQ(dn.at(x, y, "noisy." + ch), plain.at(x, y, ch)) << x << "," << y;
+        ASSERT_EQ(flat.at(x, y, "noisy." + ch), plain.at(x, y, ch)) << x << "," << y;
+        changed += flat.at(x, y, ch) != plain.at(x, y, ch);
       }
       ASSERT_EQ(dn.at(x, y, "A"), plain.at(x, y, "A")) << "alpha passes through";
       const float v = dn.at(x, y, "variance.Y");
       ASSERT_TRUE(std::isfinite(v) && v >= 0) << x << "," << y;
     }
+  EXPECT_GT(band, 64) << "test.skel's joints have edges in view";
+  EXPECT_LT(band, 64 * 40 / 2);
   EXPECT_GT(changed, 64 * 40 / 4) << "the beauty is the filtered colour";
   // OpenEXR's own reader lists the layers by those names and types
   // ("    noisy.R, 16-bit floating-point, sampling 1 1"), with the time

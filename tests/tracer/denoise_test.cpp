@@ -34,6 +34,9 @@ struct TestImage {
   std::vector<float> variance;
   std::vector<glm::vec3> albedo, normal;
   std::vector<float> depth, joint_id;
+  // Each half's mean (sample_pixel_halves), for the choice of levels.
+  std::vector<glm::vec3> half_a, half_b;
+  std::vector<float> half_share, samples;
 
   TestImage(int w, int h)
       : width(w),
@@ -45,7 +48,14 @@ struct TestImage {
         depth(size_t(w) * h, 5.0f),
         joint_id(size_t(w) * h, 0.0f) {}
   size_t at(int x, int y) const { return size_t(y) * size_t(width) + size_t(x); }
-  DenoiseInput input() const { return {width, height, rgba, variance, albedo, normal, depth, joint_id}; }
+  DenoiseInput input() const {
+    DenoiseInput in{width, height, rgba, variance, albedo, normal, depth, joint_id};
+    in.half_a = half_a;
+    in.half_b = half_b;
+    in.half_share = half_share;
+    in.samples = samples;
+    return in;
+  }
 };
 
 // A uniform number in [0, 1) from (seed, index): the same on every machine.
@@ -72,6 +82,33 @@ void sample_pixel(TestImage& im, size_t i, float truth, float sigma, int samples
   const float mean = float(sum / samples);
   im.rgba[i] = glm::vec4(mean, mean, mean, 1.0f);
   im.variance[i] = tracer::variance_of_mean(sum, sum_sq, samples);
+}
+
+// sample_pixel, and the means of the first and the second half of those
+// samples kept as a render keeps them (rgb_half).
+void sample_pixel_halves(TestImage& im, size_t i, float truth, float sigma, int samples, uint32_t seed) {
+  const size_t n = im.rgba.size();
+  im.half_a.resize(n);
+  im.half_b.resize(n);
+  im.half_share.resize(n, 0.5f);
+  double sum[2] = {0, 0}, sum_sq = 0;
+  for (int s = 0; s < samples; ++s) {
+    const double v = truth + sigma * gaussian(seed, uint32_t(i * samples + s));
+    sum[s < samples / 2] += v;
+    sum_sq += v * v;
+  }
+  const float mean = float((sum[0] + sum[1]) / samples);
+  im.rgba[i] = glm::vec4(mean, mean, mean, 1.0f);
+  im.variance[i] = tracer::variance_of_mean(sum[0] + sum[1], sum_sq, samples);
+  im.half_a[i] = glm::vec3(float(sum[1] / (samples / 2)));
+  im.half_b[i] = glm::vec3(float(sum[0] / (samples - samples / 2)));
+}
+
+// The choice of levels as --denoise makes it.
+DenoiseParams choosing() {
+  DenoiseParams p;
+  p.select_radius = 3;
+  return p;
 }
 
 std::vector<glm::vec4> run(const TestImage& im, const DenoiseParams& params = {}) {
@@ -210,6 +247,94 @@ TEST(Denoise, StepEdgeTheGuidesDoNotShowIsBlurred) {
   const StepResult r = measure_step(im, run(im));
   EXPECT_TRUE(r.left_max > 0.5f || r.right_min < 0.5f || r.column_error > 0.03f)
       << r.left_max << " " << r.right_min << " " << r.column_error;
+}
+
+// --- the choice of each pixel's level from the two halves ---
+
+// A shadow's edge from 0.2 to 0.8, in the colour only (no guide shows
+// it), under noise of 0.05 per pixel, the halves kept, and the variance
+// input 25 times the noise's: as the samples' spread overstates the error
+// of a stratified mean, so the colour weight takes the step for noise.
+TestImage overstated_shadow() {
+  TestImage im(96, 48);
+  for (int y = 0; y < im.height; ++y)
+    for (int x = 0; x < im.width; ++x) {
+      sample_pixel_halves(im, im.at(x, y), x < 48 ? 0.2f : 0.8f, 0.2f, 16, 11);
+      im.variance[im.at(x, y)] *= 25.0f;
+    }
+  return im;
+}
+
+// The largest error of a column's mean over the four columns beside the edge
+// (x = 46..49), where a blur across the edge moves the means toward 0.5.
+float edge_column_error(const TestImage& im, const std::vector<glm::vec4>& out) {
+  float worst = 0;
+  for (int x = 46; x < 50; ++x) {
+    double column = 0;
+    for (int y = 0; y < im.height; ++y) column += out[im.at(x, y)].r;
+    worst = std::max(worst, float(std::abs(column / im.height - (x < 48 ? 0.2 : 0.8))));
+  }
+  return worst;
+}
+
+TEST(Denoise, ChosenLevelsStopShortOfAShadowTheVarianceHides) {
+  // Without the choice every pixel takes the last level and the means
+  // beside the edge move toward 0.5; with it, the error of each level
+  // against the other half (which carries the true noise) grows with the
+  // level there, so those pixels stop short, while far from the edge the
+  // field is still smoothed.
+  const TestImage im = overstated_shadow();
+  const auto blurred = run(im), chosen = run(im, choosing());
+  const float blur = edge_column_error(im, blurred), kept = edge_column_error(im, chosen);
+  EXPECT_GT(blur, 0.08f) << "the control blurs";
+  EXPECT_LT(kept, blur / 2) << "blurred " << blur << ", chosen " << kept;
+  double raw = 0, far = 0, count = 0;
+  for (int y = 0; y < im.height; ++y)
+    for (int x = 0; x < im.width; ++x) {
+      if (x > 36 && x < 60) continue;  // 12 or more from the edge
+      const float truth = x < 48 ? 0.2f : 0.8f;
+      raw += std::pow(im.rgba[im.at(x, y)].r - truth, 2);
+      far += std::pow(chosen[im.at(x, y)].r - truth, 2);
+      count += 1;
+    }
+  EXPECT_LT(std::sqrt(far / count), std::sqrt(raw / count) / 3) << "the flat parts are filtered";
+}
+
+TEST(Denoise, ChosenLevelsSmoothAFlatFieldAndKeepItsMean) {
+  // A flat field: every level's error against the other half is its noise,
+  // least at the last level nearly everywhere.
+  TestImage im(128, 128);
+  for (size_t i = 0; i < im.rgba.size(); ++i) sample_pixel_halves(im, i, 0.5f, 0.4f, 16, 7);
+  const auto out = run(im, choosing());
+  const auto truth = [](int, int) { return 0.5f; };
+  const double before = rmse(im.rgba, im, truth), after = rmse(out, im, truth);
+  EXPECT_LT(after, before / 4) << "before " << before << ", after " << after;
+  double mean = 0;
+  for (const glm::vec4& p : out) mean += p.r;
+  EXPECT_NEAR(mean / double(out.size()), 0.5, 0.005);
+}
+
+TEST(Denoise, PixelsOfMoreThanTheBaseSamplesAreKeptAsTheyCame) {
+  // Edge refinement's band took more samples: it is passed through, and
+  // the rest filtered.
+  TestImage im(32, 16);
+  im.samples.assign(im.rgba.size(), 16.0f);
+  for (int y = 0; y < im.height; ++y)
+    for (int x = 0; x < im.width; ++x) {
+      sample_pixel(im, im.at(x, y), 0.5f, 0.4f, 16, 5);
+      if (x >= 14 && x < 18) im.samples[im.at(x, y)] = 128.0f;
+    }
+  DenoiseParams p;
+  p.base_samples = 16;
+  const auto out = run(im, p);
+  int filtered = 0;
+  for (int y = 0; y < im.height; ++y)
+    for (int x = 0; x < im.width; ++x) {
+      const size_t i = im.at(x, y);
+      if (x >= 14 && x < 18) ASSERT_EQ(out[i], im.rgba[i]) << x << "," << y;
+      else filtered += out[i] != im.rgba[i];
+    }
+  EXPECT_GT(filtered, 28 * 16 * 9 / 10);
 }
 
 // --- flat fields ---
@@ -452,18 +577,24 @@ TEST(Denoise, SameBitsOnOneThreadAndOnMany) {
       im.normal[i] = glm::normalize(glm::vec3(float(uniform(3, k + 1)) - 0.5f, float(uniform(3, k + 2)) - 0.5f, 1.0f));
       im.depth[i] = 3.0f + float(x + y) * 0.01f + 0.05f * float(uniform(3, k + 3));
     }
-  const auto on = [&](int threads) {
-    tbb::global_control allow(tbb::global_control::max_allowed_parallelism, size_t(threads));
-    tbb::task_arena arena(threads);
-    std::vector<glm::vec4> out;
-    arena.execute([&] { out = run(im); });
-    return out;
-  };
-  const auto one = on(1);
-  for (int threads : {2, 3, 8}) {
-    const auto many = on(threads);
-    ASSERT_EQ(many.size(), one.size());
-    EXPECT_EQ(std::memcmp(many.data(), one.data(), one.size() * sizeof(glm::vec4)), 0) << threads << " threads";
+  for (int choose = 0; choose < 2; ++choose) {
+    if (choose)  // the halves, each pixel's level chosen from them
+      for (int y = 0; y < im.height; ++y)
+        for (int x = 0; x < im.width; ++x) sample_pixel_halves(im, im.at(x, y), float(x) / 97.0f, 0.3f, 4, 2);
+    const auto on = [&](int threads) {
+      tbb::global_control allow(tbb::global_control::max_allowed_parallelism, size_t(threads));
+      tbb::task_arena arena(threads);
+      std::vector<glm::vec4> out;
+      arena.execute([&] { out = run(im, choose ? choosing() : DenoiseParams{}); });
+      return out;
+    };
+    const auto one = on(1);
+    for (int threads : {2, 3, 8}) {
+      const auto many = on(threads);
+      ASSERT_EQ(many.size(), one.size());
+      EXPECT_EQ(std::memcmp(many.data(), one.data(), one.size() * sizeof(glm::vec4)), 0)
+          << threads << " threads, choosing " << choose;
+    }
   }
 }
 
@@ -521,6 +652,22 @@ TEST(Denoise, RefusesSpansOfTheWrongSizeAndBadParameters) {
   p = {};
   p.depth_epsilon = 0;
   EXPECT_EQ(tracer::denoise_error(im.input(), p), "denoise: expected a positive depth_epsilon");
+  p = {};
+  p.select_radius = 17;
+  EXPECT_EQ(tracer::denoise_error(im.input(), p), "denoise: expected select_radius in 0..16, found 17");
+  p = {};
+  p.base_samples = -1;
+  EXPECT_EQ(tracer::denoise_error(im.input(), p), "denoise: expected a base_samples of 0 or more");
+
+  // The halves come as three spans or none.
+  for (size_t i = 0; i < im.rgba.size(); ++i) sample_pixel_halves(im, i, 0.5f, 0.1f, 4, 1);
+  EXPECT_EQ(tracer::denoise_error(im.input(), choosing()), "");
+  in = im.input();
+  in.half_b = {};
+  EXPECT_EQ(tracer::denoise_error(in, {}), "denoise: expected half_a, half_b and half_share together, or none of them");
+  in = im.input();
+  in.half_a = std::span<const glm::vec3>(im.half_a.data(), 5);
+  EXPECT_EQ(tracer::denoise_error(in, {}), "denoise: half_a holds 5 pixels, expected 32 (or none)");
 }
 
 TEST(Denoise, NoLevelsGivesTheInputBack) {

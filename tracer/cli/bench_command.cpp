@@ -14,6 +14,7 @@
 #include "scene/materials.h"
 #include "tracer/cli/commands.h"
 #include "tracer/job/inputs.h"
+#include "tracer/job/look.h"
 #include "tracer/cli/generate.h"
 #include "tracer/cli/bench_support.h"
 #include "tracer/kernel/denoise.h"
@@ -255,8 +256,10 @@ bool load_bench_scene(const std::string& file, const std::string& skin_file, con
 
 // --convergence --denoise: raw and denoised RMSE against a 2 x 4096-spp
 // reference at 4..256 spp, overall and within two pixels of a joint's
-// edge, with the time of each, and the fewest denoised samples that reach
-// the raw 64- and 256-spp error.
+// edge, with the time of each (the denoised render as --denoise makes it:
+// its edge band refined as edge_samples says, and the filter), and the
+// fewest denoised samples and seconds that reach the raw 64- and 256-spp
+// error.
 int run_denoise_bench(const BenchOptions& o) {
   const int w = 320, h = 180, reference_spp = 4096;
   std::printf("bench --convergence --denoise: %dx%d, reference 2 x %d spp (other seeds), %s threads\n", w, h,
@@ -282,46 +285,61 @@ int run_denoise_bench(const BenchOptions& o) {
     auto clean = [&](double e) { return std::sqrt(std::max(e * e - reference.variance, 1e-18)); };
     std::printf("  %s%s%s: reference RMSE %.6f (removed below); %zu of %d pixels within 2 px of a joint's edge\n",
                 file.c_str(), skin.empty() ? "" : " with ", skin.c_str(), std::sqrt(reference.variance), edge_pixels, w * h);
-    std::printf("    %5s | %10s %10s %8s | %10s %10s %8s %8s\n", "spp", "raw RMSE", "at edges", "seconds",
-                "denoised", "at edges", "seconds", "filter");
+    std::printf("    %5s | %10s %10s %8s | %10s %10s %8s %8s %8s\n", "spp", "raw RMSE", "at edges", "seconds",
+                "denoised", "at edges", "seconds", "filter", "mean spp");
     const int counts[] = {4, 8, 16, 32, 64, 128, 256};
     constexpr int kCounts = 7;
-    double raw[kCounts], denoised[kCounts];
+    double raw[kCounts], denoised[kCounts], raw_seconds[kCounts], denoised_seconds[kCounts];
     DenoiseBuffers buffers;
     st.variance = true;
     for (int i = 0; i < kCounts; ++i) {
       st.spp = counts[i];
       st.seed = 7;
-      Film f = render(bs.view, st, stats);
+      st.edge_spp = 0;
+      const Film f = render(bs.view, st, stats);
       raw[i] = reference.error(f);
+      raw_seconds[i] = stats.seconds;
       const double raw_edge = clean(rgb_rmse(f, reference.film, edge));
+      // --denoise's render: the same seed, the edge band refined.
+      Look look;
+      look.denoise = true;
+      st.edge_spp = edge_samples(look, counts[i]);
+      Film d = render(bs.view, st, stats);
       const auto t0 = std::chrono::steady_clock::now();
       std::string why;
-      if (!denoise_film(f, render_denoise_params(), buffers, why)) {
+      if (!denoise_film(d, render_denoise_params(), buffers, why)) {
         std::fprintf(stderr, "skelray bench: error: %s\n", why.c_str());
         return kExitFailure;
       }
       const double filter = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      denoised[i] = reference.error(f);
-      std::printf("    %5d | %10.6f %10.6f %8.3f | %10.6f %10.6f %8.3f %8.3f\n", counts[i], raw[i], raw_edge,
-                  stats.seconds, denoised[i], clean(rgb_rmse(f, reference.film, edge)), stats.seconds + filter, filter);
+      denoised[i] = reference.error(d);
+      denoised_seconds[i] = stats.seconds + filter;
+      double taken = 0;
+      for (float n : d.samples) taken += n;
+      std::printf("    %5d | %10.6f %10.6f %8.3f | %10.6f %10.6f %8.3f %8.3f %8.1f\n", counts[i], raw[i], raw_edge,
+                  raw_seconds[i], denoised[i], clean(rgb_rmse(d, reference.film, edge)), denoised_seconds[i], filter,
+                  taken / double(d.samples.size()));
     }
-    // The fewest denoised samples reaching a raw error, by log-log interpolation.
+    // The fewest denoised samples (of the base spp) and seconds reaching a
+    // raw error, by log-log interpolation between the counts measured.
     for (int target_spp : {64, 256}) {
-      const double target = raw[target_spp == 64 ? 4 : 6];
-      double reach = 0;
+      const int t = target_spp == 64 ? 4 : 6;
+      const double target = raw[t];
+      double reach = 0, seconds = 0;
       for (int i = 0; i < kCounts && reach == 0; ++i) {
         if (denoised[i] > target) continue;
         if (i == 0) {
           reach = counts[0];
+          seconds = denoised_seconds[0];
         } else {
           const double a = std::log(denoised[i - 1] / target) / std::log(denoised[i - 1] / denoised[i]);
           reach = std::exp(std::log(double(counts[i - 1])) + a * std::log(2.0));
+          seconds = std::exp(std::log(denoised_seconds[i - 1]) + a * std::log(denoised_seconds[i] / denoised_seconds[i - 1]));
         }
       }
       if (reach > 0)
-        std::printf("    denoised reaches the raw %d-spp RMSE %.6f at %.0f spp (%.1fx fewer)\n", target_spp, target,
-                    reach, target_spp / reach);
+        std::printf("    denoised reaches the raw %d-spp RMSE %.6f at %.0f spp (%.1fx fewer), in %.3f s (raw %.3f s: %.1fx)\n",
+                    target_spp, target, reach, target_spp / reach, seconds, raw_seconds[t], raw_seconds[t] / seconds);
       else
         std::printf("    denoised does not reach the raw %d-spp RMSE %.6f within %d spp\n", target_spp, target,
                     counts[kCounts - 1]);

@@ -46,6 +46,10 @@ const std::vector<LookOption>& look_options() {
        "Filter the colour guided by the albedo, normals, depth and joints, and each pixel's variance (EXR: raw "
        "colour kept as noisy.RGB, variance as variance.Y)",
        false, &LookOptions::denoise},
+      {"--edge-spp",
+       "With --denoise: samples of the pixels within 2 of a joint's edge, where no filter can tell the "
+       "surfaces' split (-1: 8 x --spp, at most 1024; 0: none; else at least 2 x --spp)",
+       false, &LookOptions::edge_spp},
       {"--scale", "BVH files: multiply every length by this (0.01: centimetres to metres)", true, &LookOptions::scale},
       {"--up-axis", "BVH files: the axis the file holds up, y or z (a z-up file is turned to y up)", true,
        &LookOptions::up_axis},
@@ -116,6 +120,8 @@ std::string make_look(const LookOptions& o, Look& out) {
   if (!(o.filter_width >= 0 && o.filter_width <= 16)) return "--filter-width must be between 0 and 16 pixels";
   look.filter_radius = float(o.filter_width);
   look.denoise = o.denoise;
+  if (o.edge_spp < -1 || o.edge_spp > 1 << 23) return "--edge-spp must be -1 (8 x --spp), 0 (none) or a sample count up to 8388608";
+  look.edge_spp = o.edge_spp;
   if (!scene::parse_color_mode(o.colors, look.colors))
     return "--colors expects side, joint, depth or single, found '" + o.colors + "'";
   if (!scene::parse_material(o.material, look.material))
@@ -162,7 +168,13 @@ void apply_look(const Look& look, RenderSettings& settings) {
   settings.filter = look.filter;
   settings.filter_radius = look.filter_radius;
   if (look.denoise) settings.aovs = settings.variance = true;
+  settings.edge_spp = edge_samples(look, settings.spp);
   settings.bounces = look.bounces;
+}
+
+int edge_samples(const Look& look, int spp) {
+  if (!look.denoise) return 0;
+  return look.edge_spp < 0 ? std::min(kDefaultEdgeFactor * spp, kDefaultEdgeMost) : look.edge_spp;
 }
 
 scene::Lighting camera_lighting(const Look& look, const glm::vec3& forward) {

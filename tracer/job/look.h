@@ -43,6 +43,7 @@ struct LookOptions {
   std::string skin = {};            // a .skin mesh on the skeleton
   skel::JointShape shape = skel::JointShape::kAuto;  // --joint-shape: boxes, bones, or bones where the file has no boxes
   bool denoise = false;             // filter the colour, guided by the AOVs and each pixel's variance
+  int edge_spp = -1;                // with --denoise: the edge band's samples (-1: kDefaultEdgeFactor x spp; 0: none)
   double scale = 1;              // a BVH file's lengths times this
   std::string up_axis = "y";     // a BVH file's up axis: y, or z (turned to y up)
 };
@@ -94,7 +95,20 @@ struct Look {
   FilterKind filter = FilterKind::kTent;
   float filter_radius = 0;  // pixels; 0: the filter's default
   bool denoise = false;     // --denoise: the render keeps its guides and variance, and its colour is filtered
+  int edge_spp = -1;        // --edge-spp (with denoise): -1 for kDefaultEdgeFactor x spp, 0 for none
 };
+
+// --denoise refines the band along joints' edges (RenderSettings::edge_spp)
+// to this many times the render's spp unless --edge-spp says otherwise:
+// dragon.skel at 16 spp, 320×180, its band at 128 spp, errs 0.0056 there
+// against 0.0073 for a plain 64-spp render, for 3.3× the 16-spp time;
+// at most kDefaultEdgeMost samples, so a render of 128 spp or more gets a
+// band of 1024 (none from 512: the band would not double the samples).
+constexpr int kDefaultEdgeFactor = 8;
+constexpr int kDefaultEdgeMost = 1024;
+
+// The edge band's samples of a render of `spp` with `look` (0: none).
+int edge_samples(const Look& look, int spp);
 
 // Reads `options` into `out`: "" or what is wrong, naming the option (the
 // first wrong one, in a fixed order). Files are not opened here.
@@ -105,7 +119,8 @@ std::string make_look(const LookOptions& options, Look& out);
 // normals material and the environment's strength.
 void apply_look(const Look& look, const skel::Skeleton& skeleton, const skel::Pose& pose, SceneView& view);
 // Sets what a look decides of the render: the pixel filter, the bounces,
-// and with --denoise the AOVs and variance the filter reads.
+// and with --denoise the AOVs and variance the filter reads and the edge
+// band's samples (from settings.spp, set first).
 void apply_look(const Look& look, RenderSettings& settings);
 // The lighting for a camera looking along `forward`: the look's sun, or
 // with the three-point rig the studio preset set from that camera.

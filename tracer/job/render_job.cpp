@@ -40,9 +40,11 @@ namespace {
 constexpr uint64_t kBytesPerPixel = 64;
 constexpr uint64_t kBytesPerPixelExr = 520;
 // --denoise: the guides (the film's AOVs, ~150 B), the raw colour, the
-// squared luminance and the variance kept beside the result (24 B), the
-// filter's planes (60 B) and its output before it replaces the colour (16 B).
-constexpr uint64_t kBytesPerPixelDenoise = 256;
+// squared luminance, the first half's colour and the variance kept beside
+// the result (32 B), the filter's planes (60 B), the two halves and their
+// planes for choosing each pixel's level (164 B) and its output before it
+// replaces the colour (16 B).
+constexpr uint64_t kBytesPerPixelDenoise = 432;
 constexpr uint64_t kBytesPerJoint = 1536;
 // Per vertex of a skinned mesh: the parsed mesh (~130 B), skinned positions
 // and normals (24 B per motion step), the framing points and Embree's
@@ -707,6 +709,7 @@ std::string denoise_text(double seconds) {
 int spp_within_time_limit(const RenderJob& job, const SceneView& sv, const RenderSettings& st) {
   RenderSettings pilot = st;
   pilot.spp = std::min(16, st.spp);
+  pilot.edge_spp = edge_samples(job.look, pilot.spp);
   RenderStats ps;
   render(sv, pilot, ps);
   const double per_sample = ps.seconds / pilot.spp, left = job.time_limit - ps.seconds;
@@ -985,7 +988,10 @@ int run_render_job(const RenderJob& job_given, const RenderInputs& in, StopReque
 
     RenderStats stats;
     RenderSettings frame_st = st;
-    if (job.time_limit > 0) frame_st.spp = spp_within_time_limit(job, sv, st);
+    if (job.time_limit > 0) {
+      frame_st.spp = spp_within_time_limit(job, sv, st);
+      frame_st.edge_spp = edge_samples(job.look, frame_st.spp);
+    }
     Film& film = films[slot];
     {
       ProgressMeter meter(!job.quiet && !sequence && !job.json_progress);

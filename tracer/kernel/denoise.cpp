@@ -27,6 +27,8 @@ constexpr float kMixedKey = -std::numeric_limits<float>::max();
 constexpr int kMaxLevels = 16;
 constexpr float kExpCap = 80.0f;
 constexpr int kMaxNormalPower = 1 << 16;
+constexpr int kMaxSelectRadius = 16;
+
 
 // exp(-e) for e >= 0 (beyond cap as cap; kExpCap = 80 gives about 1e-35),
 // as 2^t, t = -e·log2(e), split into 2^i for the integer i nearest t and
@@ -99,6 +101,11 @@ inline float one_sided_slope(const float* z, ptrdiff_t stride, int i, int n) {
 struct DenoiseBuffers::Work {
   Guides guides;
   Planes ping, pong;
+  // Scale selection (DenoiseParams::select_radius): the halves' planes,
+  // the error planes and each pixel's chosen level.
+  Planes a0, b0, fa, fb, ta, tb, chosen;
+  std::vector<float> err, least, tmp;
+  std::vector<uint8_t> best;
 };
 
 namespace {
@@ -417,7 +424,8 @@ std::string denoise_error(const DenoiseInput& in, const DenoiseParams& params) {
        {size_fault("rgba", in.rgba, n, false), size_fault("variance", in.variance, n, false),
         size_fault("albedo", in.albedo, n, true), size_fault("normal", in.normal, n, true),
         size_fault("depth", in.depth, n, true), size_fault("joint_id", in.joint_id, n, true),
-        size_fault("purity", in.purity, n, true)})
+        size_fault("purity", in.purity, n, true), size_fault("samples", in.samples, n, true), size_fault("half_a", in.half_a, n, true),
+        size_fault("half_b", in.half_b, n, true), size_fault("half_share", in.half_share, n, true)})
     if (!fault.empty()) return fault;
   if (params.levels < 0 || params.levels > kMaxLevels)
     return "denoise: expected levels in 0.." + std::to_string(kMaxLevels) + ", found " +
@@ -434,6 +442,13 @@ std::string denoise_error(const DenoiseInput& in, const DenoiseParams& params) {
   if (!(params.albedo_sigma >= 0.0f) || !std::isfinite(params.albedo_sigma))
     return "denoise: expected an albedo_sigma of 0 or more";
   if (!(params.min_purity >= 0.0f && params.min_purity <= 1.0f)) return "denoise: expected a min_purity in 0..1";
+  if (in.half_a.empty() != in.half_b.empty() || in.half_a.empty() != in.half_share.empty())
+    return "denoise: expected half_a, half_b and half_share together, or none of them";
+  if (params.select_radius < 0 || params.select_radius > kMaxSelectRadius)
+    return "denoise: expected select_radius in 0.." + std::to_string(kMaxSelectRadius) + ", found " +
+           std::to_string(params.select_radius);
+  if (!(params.base_samples >= 0.0f) || !std::isfinite(params.base_samples))
+    return "denoise: expected a base_samples of 0 or more";
   return "";
 }
 
@@ -441,6 +456,97 @@ DenoiseBuffers::DenoiseBuffers() = default;
 DenoiseBuffers::~DenoiseBuffers() = default;
 DenoiseBuffers::DenoiseBuffers(DenoiseBuffers&&) noexcept = default;
 DenoiseBuffers& DenoiseBuffers::operator=(DenoiseBuffers&&) noexcept = default;
+
+namespace {
+
+// Level `level` of the filter, `src` into `dst`.
+void filter_level(const Guides& g, const Planes& src, Planes& dst, int w, int h, int level,
+                  const DenoiseParams& params) {
+  const LevelArgs args{&g,
+                       &src,
+                       &dst,
+                       w,
+                       h,
+                       1 << level,
+                       params.colour_sigma,
+                       params.depth_sigma,
+                       params.depth_epsilon,
+                       params.albedo_sigma > 0.0f ? 1.0f / params.albedo_sigma : 0.0f,
+                       params.normal_power,
+                       kExpCap};
+  scene::parallel_for(tbb::blocked_range<int>(0, h),
+                      [&](const tbb::blocked_range<int>& rows) { filter_rows(args, rows.begin(), rows.end()); });
+}
+
+// A half's first level: its colour over the divisor, its variance that of
+// the whole over the half's share of the samples.
+void half_level0(const DenoiseInput& in, const Guides& g, std::span<const glm::vec3> half, bool first, Planes& out) {
+  const size_t n = half.size();
+  out.resize(n);
+  scene::parallel_for(tbb::blocked_range<size_t>(0, n), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t i = r.begin(); i != r.end(); ++i) {
+      const glm::vec3 a = divisor(in, i);
+      out.r[i] = half[i].r / a.r;
+      out.g[i] = half[i].g / a.g;
+      out.b[i] = half[i].b / a.b;
+      const float la = kLumR * a.r + kLumG * a.g + kLumB * a.b;
+      const float share = first ? in.half_share[i] : 1.0f - in.half_share[i];
+      out.var[i] = g.key[i] == kEmptyKey || !(share > 0.0f) ? 0.0f
+                                                            : std::max(in.variance[i], 0.0f) / (share * la * la);
+    }
+  });
+}
+
+// Adds to `err` each pixel's squared error of one half filtered (`f`)
+// against the other half as it came (`other`), in colour (times the
+// divisor), over RGB.
+void add_cross_error(const DenoiseInput& in, const Planes& f, std::span<const glm::vec3> other, std::vector<float>& err) {
+  const size_t n = other.size();
+  scene::parallel_for(tbb::blocked_range<size_t>(0, n), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t i = r.begin(); i != r.end(); ++i) {
+      const glm::vec3 a = divisor(in, i);
+      const float dr = f.r[i] * a.r - other[i].r, dg = f.g[i] * a.g - other[i].g, db = f.b[i] * a.b - other[i].b;
+      err[i] += dr * dr + dg * dg + db * db;
+    }
+  });
+}
+
+// A box mean of radius `radius` over the pixels of the same key, by rows
+// then columns (through `tmp`).
+void key_box(const Guides& g, int w, int h, int radius, std::vector<float>& plane, std::vector<float>& tmp) {
+  tmp.resize(plane.size());
+  const float* key = g.key.data();
+  scene::parallel_for(tbb::blocked_range<int>(0, h), [&](const tbb::blocked_range<int>& rows) {
+    for (int y = rows.begin(); y != rows.end(); ++y)
+      for (int x = 0; x < w; ++x) {
+        const size_t p = size_t(y) * size_t(w) + size_t(x);
+        float sum = 0, count = 0;
+        for (int qx = std::max(x - radius, 0); qx <= std::min(x + radius, w - 1); ++qx) {
+          const size_t q = size_t(y) * size_t(w) + size_t(qx);
+          if (key[q] != key[p]) continue;
+          sum += plane[q];
+          count += 1;
+        }
+        tmp[p] = sum / count;
+      }
+  });
+  scene::parallel_for(tbb::blocked_range<int>(0, h), [&](const tbb::blocked_range<int>& rows) {
+    for (int y = rows.begin(); y != rows.end(); ++y)
+      for (int x = 0; x < w; ++x) {
+        const size_t p = size_t(y) * size_t(w) + size_t(x);
+        float sum = 0, count = 0;
+        for (int qy = std::max(y - radius, 0); qy <= std::min(y + radius, h - 1); ++qy) {
+          const size_t q = size_t(qy) * size_t(w) + size_t(x);
+          if (key[q] != key[p]) continue;
+          sum += tmp[q];
+          count += 1;
+        }
+        plane[p] = sum / count;
+      }
+  });
+}
+
+}  // namespace
 
 bool denoise(const DenoiseInput& in, const DenoiseParams& params, std::vector<glm::vec4>& out, std::string& error,
              DenoiseBuffers& buffers) {
@@ -452,31 +558,68 @@ bool denoise(const DenoiseInput& in, const DenoiseParams& params, std::vector<gl
   DenoiseBuffers::Work& work = *buffers.work_;
   make_guides(in, params, work.guides, work.ping);
   work.pong.resize(n);
+  const bool select = params.select_radius > 0 && !in.half_a.empty();
+  // Scale selection: each half filtered level by level, its error at each
+  // level estimated against the other half (independent samples), smoothed;
+  // each pixel then takes the level of least error.
+  std::vector<uint8_t>& best = work.best;
+  if (select) {
+    Planes& a0 = work.a0;
+    Planes& b0 = work.b0;
+    half_level0(in, work.guides, in.half_a, true, a0);
+    half_level0(in, work.guides, in.half_b, false, b0);
+    std::vector<float>& err = work.err;
+    std::vector<float>& least = work.least;
+    err.assign(n, 0.0f);
+    add_cross_error(in, a0, in.half_b, err);
+    add_cross_error(in, b0, in.half_a, err);
+    key_box(work.guides, w, h, params.select_radius, err, work.tmp);
+    least = err;
+    best.assign(n, 0);
+    Planes* fa = &work.fa;
+    Planes* fb = &work.fb;
+    Planes* ta = &work.ta;
+    Planes* tb = &work.tb;
+    fa->resize(n);
+    fb->resize(n);
+    ta->resize(n);
+    tb->resize(n);
+    for (int level = 0; level < params.levels; ++level) {
+      filter_level(work.guides, level == 0 ? a0 : *fa, *ta, w, h, level, params);
+      filter_level(work.guides, level == 0 ? b0 : *fb, *tb, w, h, level, params);
+      std::swap(fa, ta);
+      std::swap(fb, tb);
+      err.assign(n, 0.0f);
+      add_cross_error(in, *fa, in.half_b, err);
+      add_cross_error(in, *fb, in.half_a, err);
+      key_box(work.guides, w, h, params.select_radius, err, work.tmp);
+      for (size_t i = 0; i < n; ++i)
+        if (err[i] < least[i]) least[i] = err[i], best[i] = uint8_t(level + 1);
+    }
+  }
+  // The chosen level's colour, kept as each level is filtered.
+  Planes& chosen = work.chosen;
+  if (select) chosen = work.ping;
   for (int level = 0; level < params.levels; ++level) {
-    const LevelArgs args{&work.guides,
-                         &work.ping,
-                         &work.pong,
-                         w,
-                         h,
-                         1 << level,
-                         params.colour_sigma,
-                         params.depth_sigma,
-                         params.depth_epsilon,
-                         params.albedo_sigma > 0.0f ? 1.0f / params.albedo_sigma : 0.0f,
-                         params.normal_power,
-                         kExpCap};
-    scene::parallel_for(tbb::blocked_range<int>(0, h),
-                        [&](const tbb::blocked_range<int>& rows) { filter_rows(args, rows.begin(), rows.end()); });
+    filter_level(work.guides, work.ping, work.pong, w, h, level, params);
     std::swap(work.ping, work.pong);
+    if (select)
+      for (size_t i = 0; i < n; ++i)
+        if (best[i] == level + 1) {
+          chosen.r[i] = work.ping.r[i];
+          chosen.g[i] = work.ping.g[i];
+          chosen.b[i] = work.ping.b[i];
+        }
   }
   out.resize(n);
-  const Planes& last = work.ping;
+  const Planes& last = select ? chosen : work.ping;
   const std::vector<float>& key = work.guides.key;
   scene::parallel_for(tbb::blocked_range<size_t>(0, n), [&](const tbb::blocked_range<size_t>& r) {
     for (size_t i = r.begin(); i != r.end(); ++i) {
       const glm::vec4 c = in.rgba[i];
       const glm::vec3 a = divisor(in, i);
-      if (key[i] == kEmptyKey) {
+      const bool refined = params.base_samples > 0.0f && !in.samples.empty() && in.samples[i] > params.base_samples;
+      if (key[i] == kEmptyKey || refined) {
         out[i] = c;
         continue;
       }
@@ -507,6 +650,13 @@ void variance_of_mean(std::span<const float> sum, std::span<const float> sum_sq,
 DenoiseParams render_denoise_params() {
   DenoiseParams p;
   p.levels = 4;
+  p.select_radius = 3;
+  return p;
+}
+
+DenoiseParams view_denoise_params() {
+  DenoiseParams p;
+  p.levels = 4;
   p.colour_sigma = 2.0f;
   return p;
 }
@@ -518,7 +668,7 @@ void film_variance(const Film& film, std::vector<float>& out) {
     std::fill(out.begin(), out.end(), 0.0f);
     return;
   }
-  const bool halves = film.lum_half.size() == n && film.half_count > 0;
+  const bool halves = film.rgb_half.size() == n && film.half_count > 0;
   scene::parallel_for(tbb::blocked_range<size_t>(0, n), [&](const tbb::blocked_range<size_t>& r) {
     for (size_t i = r.begin(); i != r.end(); ++i) {
       const double count = film.samples[i];
@@ -533,7 +683,8 @@ void film_variance(const Film& film, std::vector<float>& out) {
       // Means a of the first h samples and b of the other n - h: with
       // var(a) = s²/h and var(b) = s²/(n-h) for the same spread s², the
       // mean's variance s²/n is E[(a-b)²]·h(n-h)/n².
-      const double h = film.half_count, a = film.lum_half[i] / h, b = (total - film.lum_half[i]) / (count - h);
+      const double first = luminance(glm::vec4(film.rgb_half[i], 0.0f));
+      const double h = film.half_count, a = first / h, b = (total - first) / (count - h);
       out[i] = float((a - b) * (a - b) * h * (count - h) / (count * count));
     }
   });
@@ -593,8 +744,30 @@ bool denoise_film(Film& film, const DenoiseParams& params, DenoiseBuffers& buffe
   in.normal = film.normal;
   in.depth = film.depth;
   in.joint_id = film.joint_id;
+  // The two halves' means, where the film keeps them (not adaptive).
+  std::vector<glm::vec3> half_a, half_b;
+  std::vector<float> half_share;
+  if (film.rgb_half.size() == n && film.half_count > 0) {
+    half_a.resize(n);
+    half_b.resize(n);
+    half_share.resize(n);
+    const float h = float(film.half_count);
+    for (size_t i = 0; i < n; ++i) {
+      const float count = film.samples[i];
+      const bool split = count > h;  // else every sample is the first half's
+      half_a[i] = film.rgb_half[i] / h;
+      half_b[i] = split ? (glm::vec3(film.rgba[i]) * count - film.rgb_half[i]) / (count - h) : half_a[i];
+      half_share[i] = split ? h / count : 0.5f;
+    }
+    in.half_a = half_a;
+    in.half_b = half_b;
+    in.half_share = half_share;
+  }
+  in.samples = film.samples;
+  DenoiseParams p = params;
+  if (film.base_samples > 0) p.base_samples = float(film.base_samples);
   std::vector<glm::vec4> out;
-  if (!denoise(in, params, out, error, buffers)) return false;
+  if (!denoise(in, p, out, error, buffers)) return false;
   film.noisy = std::move(film.rgba);
   film.rgba = std::move(out);
   film.variance = std::move(variance);

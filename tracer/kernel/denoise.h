@@ -37,6 +37,15 @@ struct DenoiseInput {
   // (a joint, the ground, or nothing): 1 inside a surface, less on an edge,
   // where the centre ray's guides speak for only part of the colour.
   std::span<const float> purity = {};
+  // Each pixel's sample count (DenoiseParams::base_samples), or none.
+  std::span<const float> samples = {};
+  // The mean colour (RGB) of each half of a pixel's samples, and the first
+  // half's share of them: independent estimates of one pixel, from which
+  // the filter measures its own error (DenoiseParams::select_radius). All
+  // three or none.
+  std::span<const glm::vec3> half_a = {};
+  std::span<const glm::vec3> half_b = {};
+  std::span<const float> half_share = {};
 };
 
 // How strongly each guide stops the filter (the names of SVGF, Schied et
@@ -69,16 +78,36 @@ struct DenoiseParams {
   // whose albedo differs by a (summed over channels) is weighed by
   // exp(-a / albedo_sigma); 0 turns the weight off.
   float albedo_sigma = 0.02f;
+  // With the input's sample counts: a pixel of more samples than this
+  // (edge refinement, RenderSettings::edge_spp: the band along joints'
+  // edges, where the shading changes fastest) is kept as it came; filtered,
+  // it only gained bias (dragon.skel at 16 spp, its band at 128: 0.00557
+  // raw, 0.00582 filtered). It still lends its colour to its neighbours.
+  // 0: no pixel is told apart by its count.
+  float base_samples = 0.0f;
+  // With the input's halves: each half is filtered at every level, its
+  // squared error at each against the other half as it came (whose noise
+  // is independent of it) averaged over the pixels of the same key within
+  // this many pixels, and each pixel takes the level (0: unfiltered) whose
+  // error is least (Rousselle et al. 2012 select between filters by such a
+  // dual-buffer estimate). Where the guides miss the shading (a shadow's
+  // edge, a contact shadow) the error of blurring shows, so the filter
+  // stops short there and goes on where the image is flat. 0: every pixel
+  // takes the last level.
+  int select_radius = 0;
 };
 
-// What --denoise uses (the render job, the view, the benchmark): SVGF's
-// defaults suit a variance that is right for independent noise (its 5
-// levels and colour_sigma 4 pass the hand-made tests); on renders, whose
-// variance comes from the two halves of Sobol samples, 4 levels and
-// colour_sigma 2 measured best. dragon.skel at 16 spp, 192×108, against
-// 1024 spp: 0.0115 against 0.0134 with SVGF's (raw 0.0131); within two
-// pixels of a joint's edge 0.0174 against 0.0199 (raw 0.0177).
+// What --denoise uses on a render's film (the render job, the benchmark):
+// 4 levels, SVGF's colour_sigma 4, each pixel's level chosen by the halves
+// (select_radius 3). dragon.skel at 16 spp, 320×180, its edge band at 128,
+// against 2 × 4096 spp: 0.0059 (raw 0.0095); without the choice, at the
+// best settings for it (colour_sigma 2), 0.0070; 5 levels gained nothing.
 DenoiseParams render_denoise_params();
+
+// What the view uses on the sum of its passes, which keeps no halves (its
+// variance is the samples' spread, which overstates a Sobol mean's error,
+// so a narrower colour weight): 4 levels, colour_sigma 2.
+DenoiseParams view_denoise_params();
 
 // Added to the colour weight's scale so that a pixel of zero variance
 // (a clean image) takes nothing from any neighbour of a different colour.
@@ -142,7 +171,7 @@ inline float luminance(const glm::vec4& c) { return 0.2126f * c.r + 0.7152f * c.
 
 // The variance of each pixel's mean luminance in a film rendered with
 // RenderSettings::variance: from the difference of the means of its two
-// halves of samples where the film keeps them (lum_half), which follows
+// halves of samples where the film keeps them (rgb_half), which follows
 // Sobol's error as it is; else from the samples' spread (lum_sq), which
 // overstates a stratified mean's error.
 void film_variance(const Film& film, std::vector<float>& out);

@@ -54,13 +54,16 @@ struct Film {
   // weights), with RenderSettings::variance; with `samples` and the
   // colour's luminance it gives the variance of the mean (variance_of_mean).
   std::vector<float> lum_sq = {};
-  // The sum of the luminance of each pixel's first `half_count` samples
+  // The sum of the colour (RGB) of each pixel's first `half_count` samples
   // (with RenderSettings::variance, not adaptive): the two halves of a
   // Sobol sequence are each well spread, so their difference measures the
   // error of the mean as it is, where the samples' spread (lum_sq)
   // overstates it: stratified points converge faster than independent ones.
-  std::vector<float> lum_half = {};
+  std::vector<glm::vec3> rgb_half = {};
   uint32_t half_count = 0;
+  // With edge refinement (RenderSettings::edge_spp): the samples every
+  // pixel took; the band's pixels took more. 0 without.
+  uint32_t base_samples = 0;
 
   // Filled by denoise_film: the colour as rendered (rgba then holds the
   // denoised colour) and the variance of each pixel's mean luminance.

@@ -32,6 +32,10 @@ namespace tracer {
 namespace {
 
 constexpr int kTile = 16;     // tile edge in pixels
+// Edge refinement takes the pixels within this many of a change of the
+// centre ray's joint ID (Chebyshev distance): the band where the shading
+// changes fastest (contact shadows, silhouettes), as the benchmarks' edge map.
+constexpr int kEdgeRadius = 2;
 constexpr int kPacket = kBlockLanes;  // rays per Embree packet: a 4×4 pixel block
 constexpr float kPi = 3.14159265358979f;
 
@@ -74,8 +78,11 @@ struct Context {
   const SceneView* view;
   const RenderSettings* settings;
   // With RenderSettings::variance: samples below this index are the first
-  // half of the range (Film::lum_half); 0 with adaptive sampling.
+  // half of the range (Film::rgb_half); 0 with adaptive sampling.
   uint32_t half_end = 0;
+  // RenderSettings::edge_spp where it applies (AOVs, not adaptive, the
+  // whole range, a table that long); else 0.
+  uint32_t edge_end = 0;
   const SobolTable* table;
   const PixelFilter* filter;
   bool unit_tent;  // the default filter: offsets by a closed form instead of the table
@@ -690,7 +697,7 @@ struct TileAccum {
   float beauty[4][kTile * kTile];  // RGBA, one array per channel
   uint32_t count[kTile * kTile];  // samples taken
   float lum2[kTile * kTile];      // sum of squared luminance (adaptive sampling, the film's lum_sq)
-  float lum_half[kTile * kTile];  // sum of luminance over the first half of the samples (variance)
+  glm::vec3 rgb_half[kTile * kTile];  // sum of colour over the first half of the samples (variance)
   uint8_t done[kTile * kTile];    // adaptive sampling: converged, or outside the image
   glm::vec3 albedo[kTile * kTile];
   float occlusion[kTile * kTile];
@@ -838,7 +845,7 @@ void shade(const Context& c, const TileBounds& b, const Packet& pk, TileAccum& a
     if (st.noise > 0 || st.variance) {
       const float l = 0.2126f * sample.r + 0.7152f * sample.g + 0.0722f * sample.b;
       acc.lum2[ti] += l * l;
-      if (pk.sample < c.half_end) acc.lum_half[ti] += l;
+      if (pk.sample < c.half_end) acc.rgb_half[ti] += glm::vec3(sample);
     }
     if (!st.aovs || !hit) continue;
     acc.shadow[ti] += shadow;
@@ -904,7 +911,7 @@ void resolve_tile(const Context& c, const TileBounds& b, TileAccum& acc, Film& f
       film.rgba[i] = glm::vec4(acc.beauty[0][ti], acc.beauty[1][ti], acc.beauty[2][ti], acc.beauty[3][ti]) * inv;
       if (!film.samples.empty()) film.samples[i] = float(acc.count[ti]);
       if (c.settings->variance) film.lum_sq[i] = acc.lum2[ti] * inv;
-      if (!film.lum_half.empty()) film.lum_half[i] = acc.lum_half[ti];
+      if (!film.rgb_half.empty()) film.rgb_half[i] = acc.rgb_half[ti];
       if (!c.settings->aovs) continue;
       film.albedo[i] = acc.albedo[ti] * inv;
       film.occlusion[i] = acc.occlusion[ti] * inv;
@@ -1046,6 +1053,29 @@ bool mark_converged(const Context& c, const TileBounds& b, TileAccum& acc) {
   return any_left;
 }
 
+// Edge refinement (RenderSettings::edge_spp): marks done the pixels whose
+// samples all met one surface (a joint's name, the ground) or all met
+// nothing, and whose centre ray's joint ID (the film's, traced for the
+// whole image first) is that of every pixel within kEdgeRadius; false when
+// no pixel is left to sample.
+bool mark_edges(const TileBounds& b, const Film& film, TileAccum& acc) {
+  bool any_left = false;
+  for (int y = b.y0; y < b.y1; ++y) {
+    for (int x = b.x0; x < b.x1; ++x) {
+      const int ti = pixel_slot(b, x, y);
+      const CryptoSlots& slots = acc.crypto[0][ti];
+      bool done = slots.n == 0 || (slots.n == 1 && slots.count[0] == float(acc.count[ti]));
+      const float id = film.joint_id[film.index(x, y)];
+      for (int qy = std::max(y - kEdgeRadius, 0); done && qy <= std::min(y + kEdgeRadius, film.height - 1); ++qy)
+        for (int qx = std::max(x - kEdgeRadius, 0); done && qx <= std::min(x + kEdgeRadius, film.width - 1); ++qx)
+          done = film.joint_id[film.index(qx, qy)] == id;
+      acc.done[ti] = done;
+      any_left |= !done;
+    }
+  }
+  return any_left;
+}
+
 // The samples a render takes of its `spp`-point sequence: all of them, or
 // (progressive display, not adaptive) `sample_count` from `first_sample`.
 struct SampleRange {
@@ -1083,22 +1113,22 @@ TileCounts render_tile(const Context& c, int tile, Film& film) {
   std::fill(std::begin(acc.count), std::end(acc.count), 0u);
   const bool adaptive = c.settings->noise > 0;
   if (adaptive || c.settings->variance) std::fill(std::begin(acc.lum2), std::end(acc.lum2), 0.0f);
-  if (c.half_end > 0) std::fill(std::begin(acc.lum_half), std::end(acc.lum_half), 0.0f);
-  if (adaptive) std::fill(std::begin(acc.done), std::end(acc.done), uint8_t(0));
+  if (c.half_end > 0) std::fill(std::begin(acc.rgb_half), std::end(acc.rgb_half), glm::vec3(0));
+  if (adaptive || c.edge_end > 0) std::fill(std::begin(acc.done), std::end(acc.done), uint8_t(0));
   TileCounts n;
   static thread_local Packet packets[(kTile / 4) * (kTile / 4)];
   const uint32_t spp = uint32_t(c.settings->spp);
   const SampleRange range = sample_range(*c.settings);
-  uint32_t check = adaptive ? std::min(spp, kAdaptiveFirst) : range.end;
-  for (uint32_t s = range.begin; s < range.end;) {
-    // The blocks with pixels left to sample this round; with adaptive
-    // sampling, the unconverged pixels packed 16 to a packet in block
-    // order instead (the first round's are the blocks, but at the image's
-    // edge), so that converged pixels leave no lane empty. Each pixel
-    // keeps its own numbers (pixel, sample, dimension) and its samples'
-    // order: only which rays share a packet changes, never a pixel.
+  // Samples [first, end) of the pixels left to sample: all of them, or
+  // (live_only) those not done. With live_only, the unconverged pixels are
+  // packed 16 to a packet in block order (the first round's are the
+  // blocks, but at the image's edge), so that converged pixels leave no
+  // lane empty. Each pixel keeps its own numbers (pixel, sample,
+  // dimension) and its samples' order: only which rays share a packet
+  // changes, never a pixel.
+  auto sample_round = [&](uint32_t first, uint32_t end, bool live_only) {
     int count = 0;
-    if (adaptive && c.settings->compact_packets) {
+    if (live_only && c.settings->compact_packets) {
       int live = 0;
       static thread_local int slot[kTile * kTile], px[kTile * kTile], py[kTile * kTile];
       for (int by = b.y0; by < b.y1; by += 4)
@@ -1110,12 +1140,12 @@ TileCounts render_tile(const Context& c, int tile, Film& film) {
             px[live] = x;
             py[live++] = y;
           }
-      for (int first = 0; first < live; first += kPacket)
-        set_compact(slot + first, px + first, py + first, std::min(kPacket, live - first), packets[count++]);
+      for (int f = 0; f < live; f += kPacket)
+        set_compact(slot + f, px + f, py + f, std::min(kPacket, live - f), packets[count++]);
     } else {
       for (int by = b.y0; by < b.y1; by += 4) {
         for (int bx = b.x0; bx < b.x1; bx += 4) {
-          if (adaptive && block_done(b, acc, bx, by)) continue;
+          if (live_only && block_done(b, acc, bx, by)) continue;
           set_block(b, bx, by, packets[count++]);
         }
       }
@@ -1125,8 +1155,8 @@ TileCounts render_tile(const Context& c, int tile, Film& film) {
     // faster on test.skel than block by block). A pixel still gets its
     // samples in order, so the sums are the same.
     const std::span<Packet> pks(packets, size_t(count));
-    for (uint32_t si = s; si < check; ++si) {
-      for (Packet& pk : pks) make_camera_rays(c, b, ts, si, pk, n, false, adaptive ? acc.done : nullptr);
+    for (uint32_t si = first; si < end; ++si) {
+      for (Packet& pk : pks) make_camera_rays(c, b, ts, si, pk, n, false, live_only ? acc.done : nullptr);
       for (Packet& pk : pks) intersect_camera(c, root, ctx.coherent, pk);
       for (Packet& pk : pks) {
         resolve_hits(c, ts, pk, false);
@@ -1155,12 +1185,31 @@ TileCounts render_tile(const Context& c, int tile, Film& film) {
         for (Packet& pk : pks) shade(c, b, pk, acc, n);
       }
     }
+  };
+  // With adaptive sampling the samples come in rounds ending at 16, 32,
+  // 64, ..., and converged pixels drop out between rounds.
+  uint32_t check = adaptive ? std::min(spp, kAdaptiveFirst) : range.end;
+  for (uint32_t s = range.begin; s < range.end;) {
+    sample_round(s, check, adaptive);
     s = check;
     if (adaptive && s < spp && !mark_converged(c, b, acc)) break;  // every pixel converged
     check = std::min(spp, check * 2);
   }
-  if (c.settings->aovs) trace_centres(c, b, ts, ctx.coherent, film, n);
+  // Edge pixels, whose samples met more than one surface, go on to edge_spp.
+  if (c.edge_end > range.end && mark_edges(b, film, acc)) sample_round(range.end, c.edge_end, true);
+  if (c.settings->aovs && c.edge_end == 0) trace_centres(c, b, ts, ctx.coherent, film, n);
   resolve_tile(c, b, acc, film);
+  return n;
+}
+
+// The data layers of one tile alone (edge refinement's first pass).
+TileCounts centre_tile(const Context& c, int tile, Film& film) {
+  const TileBounds b = tile_bounds(c, tile);
+  static thread_local Contexts ctx;
+  static thread_local TileScrambles ts;
+  make_scrambles(c, b, ts);
+  TileCounts n;
+  trace_centres(c, b, ts, ctx.coherent, film, n);
   return n;
 }
 
@@ -1218,10 +1267,11 @@ Context make_context(const SceneView& view, const RenderSettings& st, const Sobo
   c.unit_tent = filter.kind() == FilterKind::kTent && filter.radius() == 1.0f;
   c.view = &view;
   c.settings = &st;
-  if (st.variance && !(st.noise > 0)) {
-    const SampleRange range = sample_range(st);
-    c.half_end = range.begin + (range.end - range.begin) / 2;
-  }
+  const SampleRange range = sample_range(st);
+  if (st.variance && !(st.noise > 0)) c.half_end = range.begin + (range.end - range.begin) / 2;
+  if (st.edge_spp >= 2 * st.spp && st.aovs && !(st.noise > 0) && range.begin == 0 && range.end == uint32_t(st.spp) &&
+      table.count >= uint32_t(st.edge_spp) && table.first == uint32_t(st.spp))
+    c.edge_end = uint32_t(st.edge_spp);
   std::vector<scene::Sun> lights = {view.lighting.sun};
   for (const scene::Sun& l : view.lighting.extra)
     if (int(lights.size()) < Context::kMaxLights) lights.push_back(l);
@@ -1348,17 +1398,28 @@ void render(const SceneView& view, const RenderSettings& settings, RenderStats& 
     const SampleRange range = sample_range(settings);
     film.half_count = (range.end - range.begin) / 2;
   }
-  if (film.half_count > 0) film.lum_half.assign(pixels, 0.0f);
-  else film.lum_half.clear();
+  if (film.half_count > 0) film.rgb_half.assign(pixels, glm::vec3(0));
+  else film.rgb_half.clear();
   film.noisy.clear();
   film.variance.clear();
-  const SobolTable table = settings.random_sampling ? SobolTable::random(uint32_t(settings.spp), settings.seed)
-                                                     : SobolTable(uint32_t(settings.spp));
+  // Long enough for the edge pixels' samples too (the points are a prefix
+  // of one sequence, so the first spp are the same either way).
+  const uint32_t points = uint32_t(std::max(settings.spp, settings.edge_spp));
+  SobolTable table = settings.random_sampling ? SobolTable::random(points, settings.seed) : SobolTable(points);
+  table.first = uint32_t(settings.spp);
   const PixelFilter filter = make_filter(settings);
   Context c = make_context(view, settings, table, filter);
   std::optional<EnvDistribution> own_env;
   c.env = env_for(view, settings, own_env);
+  // Edge refinement reads the centre rays' joint IDs around each pixel,
+  // across tiles: they are traced for the whole image first.
+  RenderStats centres;
+  if (c.edge_end > 0)
+    centres = for_each_tile(c, thread_count(settings), [&](int t) { return centre_tile(c, t, film); }, nullptr);
   stats = for_each_tile(c, thread_count(settings), [&](int t) { return render_tile(c, t, film); }, progress);
+  film.base_samples = c.edge_end > 0 ? uint32_t(settings.spp) : 0;
+  stats.seconds += centres.seconds;
+  stats.camera_rays += centres.camera_rays;
   const SampleRange range = sample_range(settings);
   stats.samples = uint64_t(pixels) * uint64_t(range.end - range.begin);
   if (!film.samples.empty()) {

@@ -39,6 +39,12 @@ struct RenderSettings {
   // Keep each pixel's mean squared luminance (Film::lum_sq) and sample
   // count, from which the variance of its mean follows (the denoiser's).
   bool variance = false;
+  // Edge refinement, with AOVs (not adaptive, not a progressive pass): a
+  // pixel whose first spp samples met more than one surface (joints by
+  // name, the ground, nothing) takes samples up to this many. An edge's
+  // error is mostly how its samples split between the surfaces, which no
+  // filter can see (the denoiser's). Below 2 * spp: off.
+  int edge_spp = 0;
   FilterKind filter = FilterKind::kTent;  // pixel filter, importance-sampled
   float filter_radius = 0;                // in pixels; 0: the filter's default
   // Independent random points instead of Sobol's (benchmarks: the baseline

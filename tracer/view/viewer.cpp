@@ -507,7 +507,7 @@ void ViewSession::denoise_sweep() {
   in.depth = denoise_.depth;
   in.joint_id = denoise_.joint_id;
   std::string why;
-  if (!denoise(in, render_denoise_params(), denoise_.shown, why, denoise_.buffers)) {
+  if (!denoise(in, view_denoise_params(), denoise_.shown, why, denoise_.buffers)) {
     denoise_.shown.clear();
     error_ = "cannot denoise: " + why;
   }
