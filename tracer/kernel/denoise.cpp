@@ -101,9 +101,9 @@ inline float one_sided_slope(const float* z, ptrdiff_t stride, int i, int n) {
 struct DenoiseBuffers::Work {
   Guides guides;
   Planes ping, pong;
-  // Scale selection (DenoiseParams::select_radius): the halves' planes,
-  // the error planes and each pixel's chosen level.
-  Planes a0, b0, fa, fb, ta, tb, chosen;
+  // Choosing each pixel's level (DenoiseParams::select_radius): the
+  // halves' planes, the error planes, each pixel's level and its colour.
+  Planes fa, fb, ta, tb, chosen;
   std::vector<float> err, least, tmp;
   std::vector<uint8_t> best;
 };
@@ -176,19 +176,32 @@ void make_guides(const DenoiseInput& in, const DenoiseParams& params, Guides& g,
   });
 }
 
-// Row scratch of one chunk of rows: the sums and what the normal weight is
-// built in. Made once per chunk, never per pixel.
-struct RowScratch {
-  std::vector<float> sw, sr, sg, sb, sv, inv_sigma, base, power;
-  explicit RowScratch(int w)
-      : sw(w), sr(w), sg(w), sb(w), sv(w), inv_sigma(w), base(w), power(w) {}
+// At most this many images are filtered together, sharing their guides'
+// weights: a frame and its two halves.
+constexpr int kMaxImages = 3;
+
+// One image's row scratch: its sums and its colour weight's scale.
+struct ImageRow {
+  std::vector<float> sw, sr, sg, sb, sv, inv_sigma;
+  explicit ImageRow(int w) : sw(w), sr(w), sg(w), sb(w), sv(w), inv_sigma(w) {}
 };
 
-// What one level reads and writes, and its settings.
+// Row scratch of one chunk of rows: each image's, and the guides' share of
+// a tap's weight (computed once for all the images). Made once per chunk,
+// never per pixel.
+struct RowScratch {
+  std::vector<ImageRow> image;
+  std::vector<float> base, power, eg;
+  RowScratch(int w, int images) : image(size_t(images), ImageRow(w)), base(w), power(w), eg(w) {}
+};
+
+// What one level reads and writes (the same level of 1 to kMaxImages
+// images, under the same guides), and its settings.
 struct LevelArgs {
   const Guides* g;
-  const Planes* src;
-  Planes* dst;
+  int images;
+  const Planes* src[kMaxImages];
+  Planes* dst[kMaxImages];
   int width, height, step;
   float colour_sigma, depth_sigma, depth_epsilon, inv_albedo_sigma;
   int normal_power;
@@ -198,29 +211,22 @@ struct LevelArgs {
   float exp_cap;
 };
 
-// The pointers of one tap over one row: p's planes at p, q's at q = p + off.
-struct TapRow {
-  const float *kp, *kq, *rp, *rq, *gp, *gq, *bp, *bq, *vq;
+// The guides' pointers of one tap over one row: p's at p, q's at q = p + off.
+struct GuideRow {
+  const float *kp, *kq;
   const float *zp, *zq, *zdx, *zdy;
   const float *arp, *arq, *agp, *agq, *abp, *abq;
-  const float *inv, *power;
-  float *sw, *sr, *sg, *sb, *sv;
+  float* power;  // in: max(0, n_p·n_q)^power; out: times h, 0 for another key
+  float* eg;     // out: the depth's and the albedo's share of the exponent
 };
 
-// The weights of one tap for p in [x0, x1), added to the sums; kDepth: with
-// the depth weight. Branch-free, so it vectorises.
+// The guides' share of one tap's weight for p in [x0, x1); kDepth, kAlbedo:
+// with those weights. Branch-free, so it vectorises.
 template <bool kDepth, bool kAlbedo>
-inline void weigh_tap(const TapRow& t, float h, float fdx, float fdy, float depth_sigma, float depth_epsilon,
-                      float inv_albedo_sigma, float cap, ptrdiff_t x0, ptrdiff_t x1) {
+inline void guide_tap(const GuideRow& t, float h, float fdx, float fdy, float depth_sigma, float depth_epsilon,
+                      float inv_albedo_sigma, ptrdiff_t x0, ptrdiff_t x1) {
   const float* __restrict kp = t.kp;
   const float* __restrict kq = t.kq;
-  const float* __restrict rp = t.rp;
-  const float* __restrict rq = t.rq;
-  const float* __restrict gp = t.gp;
-  const float* __restrict gq = t.gq;
-  const float* __restrict bp = t.bp;
-  const float* __restrict bq = t.bq;
-  const float* __restrict vq = t.vq;
   const float* __restrict zp = t.zp;
   const float* __restrict zq = t.zq;
   const float* __restrict zdx = t.zdx;
@@ -231,8 +237,44 @@ inline void weigh_tap(const TapRow& t, float h, float fdx, float fdy, float dept
   const float* __restrict agq = t.agq;
   const float* __restrict abp = t.abp;
   const float* __restrict abq = t.abq;
+  float* __restrict power = t.power;
+  float* __restrict eg = t.eg;
+#pragma GCC ivdep
+  for (ptrdiff_t x = x0; x < x1; ++x) {
+    float e = 0.0f;
+    if constexpr (kDepth) {
+      const float slope = std::abs(zdx[x] * fdx + zdy[x] * fdy);
+      e += std::abs(zq[x] - zp[x]) / (depth_sigma * slope + depth_epsilon * std::abs(zp[x]) + 1e-20f);
+    }
+    if constexpr (kAlbedo)
+      e += (std::abs(arq[x] - arp[x]) + std::abs(agq[x] - agp[x]) + std::abs(abq[x] - abp[x])) * inv_albedo_sigma;
+    eg[x] = e;
+    // Another joint: the weight's bits cleared (a select would be a branch).
+    const uint32_t same = 0u - uint32_t(kq[x] == kp[x]);
+    power[x] = std::bit_cast<float>(std::bit_cast<uint32_t>(h * power[x]) & same);
+  }
+}
+
+// One image's pointers of one tap over one row.
+struct ColourRow {
+  const float *rp, *rq, *gp, *gq, *bp, *bq, *vq;
+  const float *inv, *base, *eg;
+  float *sw, *sr, *sg, *sb, *sv;
+};
+
+// One image's weights of one tap for p in [x0, x1) (the guides' share
+// times the colour's), added to its sums.
+inline void colour_tap(const ColourRow& t, float cap, ptrdiff_t x0, ptrdiff_t x1) {
+  const float* __restrict rp = t.rp;
+  const float* __restrict rq = t.rq;
+  const float* __restrict gp = t.gp;
+  const float* __restrict gq = t.gq;
+  const float* __restrict bp = t.bp;
+  const float* __restrict bq = t.bq;
+  const float* __restrict vq = t.vq;
   const float* __restrict inv = t.inv;
-  const float* __restrict power = t.power;
+  const float* __restrict base = t.base;
+  const float* __restrict eg = t.eg;
   float* __restrict sw = t.sw;
   float* __restrict sr = t.sr;
   float* __restrict sg = t.sg;
@@ -242,16 +284,7 @@ inline void weigh_tap(const TapRow& t, float h, float fdx, float fdy, float dept
   for (ptrdiff_t x = x0; x < x1; ++x) {
     const float qr = rq[x], qg = gq[x], qb = bq[x];
     const float d = kLumR * std::abs(qr - rp[x]) + kLumG * std::abs(qg - gp[x]) + kLumB * std::abs(qb - bp[x]);
-    float e = d * inv[x];
-    if constexpr (kDepth) {
-      const float slope = std::abs(zdx[x] * fdx + zdy[x] * fdy);
-      e += std::abs(zq[x] - zp[x]) / (depth_sigma * slope + depth_epsilon * std::abs(zp[x]) + 1e-20f);
-    }
-    if constexpr (kAlbedo)
-      e += (std::abs(arq[x] - arp[x]) + std::abs(agq[x] - agp[x]) + std::abs(abq[x] - abp[x])) * inv_albedo_sigma;
-    // Another joint: the weight\x27s bits cleared (a select would be a branch).
-    const uint32_t same = 0u - uint32_t(kq[x] == kp[x]);
-    const float wt = std::bit_cast<float>(std::bit_cast<uint32_t>(h * power[x] * exp_neg(e, cap)) & same);
+    const float wt = base[x] * exp_neg(d * inv[x] + eg[x], cap);
     sw[x] += wt;
     sr[x] += wt * qr;
     sg[x] += wt * qg;
@@ -261,13 +294,13 @@ inline void weigh_tap(const TapRow& t, float h, float fdx, float fdy, float dept
 }
 
 // One row of one tap: neighbours q = p + (dx, dy) for p in [x0, x1) of row
-// y, weighed by h and the guides, added to the row's sums.
+// y, weighed by h and the guides (once), then by each image's colour,
+// added to that image's sums.
 SKELRAY_TARGET_CLONES("arch=x86-64-v4", "avx2", "default")
 void add_tap(const LevelArgs& a, RowScratch& s, int y, int dx, int dy, float h, int x0, int x1) {
   const size_t p0 = size_t(y) * size_t(a.width);
   const ptrdiff_t off = ptrdiff_t(dy) * a.width + dx;
   const Guides& g = *a.g;
-  const Planes& src = *a.src;
   float* __restrict power = s.power.data();
   const ptrdiff_t b0 = x0, b1 = x1;
 
@@ -299,23 +332,9 @@ void add_tap(const LevelArgs& a, RowScratch& s, int y, int dx, int dy, float h, 
     for (ptrdiff_t x = b0; x < b1; ++x) power[x] = 1.0f;
   }
 
-  TapRow t;
+  GuideRow t;
   t.kp = g.key.data() + p0;
   t.kq = t.kp + off;
-  t.rp = src.r.data() + p0;
-  t.rq = t.rp + off;
-  t.gp = src.g.data() + p0;
-  t.gq = t.gp + off;
-  t.bp = src.b.data() + p0;
-  t.bq = t.bp + off;
-  t.vq = src.var.data() + p0 + off;
-  t.inv = s.inv_sigma.data();
-  t.power = power;
-  t.sw = s.sw.data();
-  t.sr = s.sr.data();
-  t.sg = s.sg.data();
-  t.sb = s.sb.data();
-  t.sv = s.sv.data();
   const bool albedo = !g.ar.empty() && a.inv_albedo_sigma > 0.0f;
   t.arp = t.arq = t.agp = t.agq = t.abp = t.abq = nullptr;
   if (albedo) {
@@ -333,49 +352,75 @@ void add_tap(const LevelArgs& a, RowScratch& s, int y, int dx, int dy, float h, 
     t.zdx = g.zdx.data() + p0;
     t.zdy = g.zdy.data() + p0;
   }
+  t.power = power;
+  t.eg = s.eg.data();
   const float fdx = float(dx), fdy = float(dy);
   if (g.z && albedo)
-    weigh_tap<true, true>(t, h, fdx, fdy, a.depth_sigma, a.depth_epsilon, a.inv_albedo_sigma, a.exp_cap, b0, b1);
+    guide_tap<true, true>(t, h, fdx, fdy, a.depth_sigma, a.depth_epsilon, a.inv_albedo_sigma, b0, b1);
   else if (g.z)
-    weigh_tap<true, false>(t, h, fdx, fdy, a.depth_sigma, a.depth_epsilon, 0.0f, a.exp_cap, b0, b1);
+    guide_tap<true, false>(t, h, fdx, fdy, a.depth_sigma, a.depth_epsilon, 0.0f, b0, b1);
   else if (albedo)
-    weigh_tap<false, true>(t, h, fdx, fdy, a.depth_sigma, a.depth_epsilon, a.inv_albedo_sigma, a.exp_cap, b0, b1);
+    guide_tap<false, true>(t, h, fdx, fdy, a.depth_sigma, a.depth_epsilon, a.inv_albedo_sigma, b0, b1);
   else
-    weigh_tap<false, false>(t, h, fdx, fdy, a.depth_sigma, a.depth_epsilon, 0.0f, a.exp_cap, b0, b1);
+    guide_tap<false, false>(t, h, fdx, fdy, a.depth_sigma, a.depth_epsilon, 0.0f, b0, b1);
+
+  for (int k = 0; k < a.images; ++k) {
+    const Planes& src = *a.src[k];
+    ImageRow& row = s.image[size_t(k)];
+    ColourRow c;
+    c.rp = src.r.data() + p0;
+    c.rq = c.rp + off;
+    c.gp = src.g.data() + p0;
+    c.gq = c.gp + off;
+    c.bp = src.b.data() + p0;
+    c.bq = c.bp + off;
+    c.vq = src.var.data() + p0 + off;
+    c.inv = row.inv_sigma.data();
+    c.base = power;
+    c.eg = s.eg.data();
+    c.sw = row.sw.data();
+    c.sr = row.sr.data();
+    c.sg = row.sg.data();
+    c.sb = row.sb.data();
+    c.sv = row.sv.data();
+    colour_tap(c, a.exp_cap, b0, b1);
+  }
 }
 
-// One level over rows [y0, y1): every pixel the weighted mean of its 25
-// taps at spacing `step` in `src`, its variance the mean's (sum of squared
-// weights times variances over the squared sum of weights).
+// One level over rows [y0, y1), for each image: every pixel the weighted
+// mean of its 25 taps at spacing `step` in `src`, its variance the mean's
+// (sum of squared weights times variances over the squared sum of weights).
 void filter_rows(const LevelArgs& a, int y0, int y1) {
   const FlushDenormals flush;
   const int w = a.width, hgt = a.height;
-  const Planes& src = *a.src;
-  Planes& dst = *a.dst;
-  RowScratch s(w);
+  RowScratch s(w, a.images);
   for (int y = y0; y < y1; ++y) {
     const size_t p0 = size_t(y) * size_t(w);
-    // The colour weight's scale from the variance blurred 3×3 (1 2 1 by
-    // 1 2 1, edges repeated): one pixel's estimate is itself noisy.
-    const float* vu = src.var.data() + size_t(std::max(y - 1, 0)) * size_t(w);
-    const float* vc = src.var.data() + p0;
-    const float* vd = src.var.data() + size_t(std::min(y + 1, hgt - 1)) * size_t(w);
-    for (int x = 0; x < w; ++x) {
-      const int xl = std::max(x - 1, 0), xr = std::min(x + 1, w - 1);
-      const float col_l = vu[xl] + 2.0f * vc[xl] + vd[xl];
-      const float col_c = vu[x] + 2.0f * vc[x] + vd[x];
-      const float col_r = vu[xr] + 2.0f * vc[xr] + vd[xr];
-      const float v = (col_l + 2.0f * col_c + col_r) * (1.0f / 16);
-      s.inv_sigma[x] = 1.0f / (a.colour_sigma * std::sqrt(std::max(v, 0.0f)) + kColourEpsilon);
-    }
-    // The centre tap weighs kB3[2]² by every guide.
-    const float hc = kB3[2] * kB3[2];
-    for (int x = 0; x < w; ++x) {
-      s.sw[x] = hc;
-      s.sr[x] = hc * src.r[p0 + x];
-      s.sg[x] = hc * src.g[p0 + x];
-      s.sb[x] = hc * src.b[p0 + x];
-      s.sv[x] = hc * hc * src.var[p0 + x];
+    for (int k = 0; k < a.images; ++k) {
+      const Planes& src = *a.src[k];
+      ImageRow& row = s.image[size_t(k)];
+      // The colour weight's scale from the variance blurred 3×3 (1 2 1 by
+      // 1 2 1, edges repeated): one pixel's estimate is itself noisy.
+      const float* vu = src.var.data() + size_t(std::max(y - 1, 0)) * size_t(w);
+      const float* vc = src.var.data() + p0;
+      const float* vd = src.var.data() + size_t(std::min(y + 1, hgt - 1)) * size_t(w);
+      for (int x = 0; x < w; ++x) {
+        const int xl = std::max(x - 1, 0), xr = std::min(x + 1, w - 1);
+        const float col_l = vu[xl] + 2.0f * vc[xl] + vd[xl];
+        const float col_c = vu[x] + 2.0f * vc[x] + vd[x];
+        const float col_r = vu[xr] + 2.0f * vc[xr] + vd[xr];
+        const float v = (col_l + 2.0f * col_c + col_r) * (1.0f / 16);
+        row.inv_sigma[x] = 1.0f / (a.colour_sigma * std::sqrt(std::max(v, 0.0f)) + kColourEpsilon);
+      }
+      // The centre tap weighs kB3[2]² by every guide.
+      const float hc = kB3[2] * kB3[2];
+      for (int x = 0; x < w; ++x) {
+        row.sw[x] = hc;
+        row.sr[x] = hc * src.r[p0 + x];
+        row.sg[x] = hc * src.g[p0 + x];
+        row.sb[x] = hc * src.b[p0 + x];
+        row.sv[x] = hc * hc * src.var[p0 + x];
+      }
     }
     for (int ky = 0; ky < 5; ++ky) {
       const int dy = (ky - 2) * a.step;
@@ -387,20 +432,25 @@ void filter_rows(const LevelArgs& a, int y0, int y1) {
         if (x0 < x1) add_tap(a, s, y, dx, dy, kB3[ky] * kB3[kx], x0, x1);
       }
     }
-    for (int x = 0; x < w; ++x) {
-      const size_t i = p0 + size_t(x);
-      if (a.g->key[i] == kEmptyKey) {  // nothing covered: kept as it is
-        dst.r[i] = src.r[i];
-        dst.g[i] = src.g[i];
-        dst.b[i] = src.b[i];
-        dst.var[i] = src.var[i];
-        continue;
+    for (int k = 0; k < a.images; ++k) {
+      const Planes& src = *a.src[k];
+      Planes& dst = *a.dst[k];
+      const ImageRow& row = s.image[size_t(k)];
+      for (int x = 0; x < w; ++x) {
+        const size_t i = p0 + size_t(x);
+        if (a.g->key[i] == kEmptyKey) {  // nothing covered: kept as it is
+          dst.r[i] = src.r[i];
+          dst.g[i] = src.g[i];
+          dst.b[i] = src.b[i];
+          dst.var[i] = src.var[i];
+          continue;
+        }
+        const float inv_w = 1.0f / row.sw[x];
+        dst.r[i] = row.sr[x] * inv_w;
+        dst.g[i] = row.sg[x] * inv_w;
+        dst.b[i] = row.sb[x] * inv_w;
+        dst.var[i] = row.sv[x] * inv_w * inv_w;
       }
-      const float inv_w = 1.0f / s.sw[x];
-      dst.r[i] = s.sr[x] * inv_w;
-      dst.g[i] = s.sg[x] * inv_w;
-      dst.b[i] = s.sb[x] * inv_w;
-      dst.var[i] = s.sv[x] * inv_w * inv_w;
     }
   }
 }
@@ -459,21 +509,26 @@ DenoiseBuffers& DenoiseBuffers::operator=(DenoiseBuffers&&) noexcept = default;
 
 namespace {
 
-// Level `level` of the filter, `src` into `dst`.
-void filter_level(const Guides& g, const Planes& src, Planes& dst, int w, int h, int level,
+// Level `level` of the filter for `images` images at once, src[k] into dst[k].
+void filter_level(const Guides& g, int images, const Planes* const* src, Planes* const* dst, int w, int h, int level,
                   const DenoiseParams& params) {
-  const LevelArgs args{&g,
-                       &src,
-                       &dst,
-                       w,
-                       h,
-                       1 << level,
-                       params.colour_sigma,
-                       params.depth_sigma,
-                       params.depth_epsilon,
-                       params.albedo_sigma > 0.0f ? 1.0f / params.albedo_sigma : 0.0f,
-                       params.normal_power,
-                       kExpCap};
+  LevelArgs args{&g,
+                 images,
+                 {},
+                 {},
+                 w,
+                 h,
+                 1 << level,
+                 params.colour_sigma,
+                 params.depth_sigma,
+                 params.depth_epsilon,
+                 params.albedo_sigma > 0.0f ? 1.0f / params.albedo_sigma : 0.0f,
+                 params.normal_power,
+                 kExpCap};
+  for (int k = 0; k < images; ++k) {
+    args.src[k] = src[k];
+    args.dst[k] = dst[k];
+  }
   scene::parallel_for(tbb::blocked_range<int>(0, h),
                       [&](const tbb::blocked_range<int>& rows) { filter_rows(args, rows.begin(), rows.end()); });
 }
@@ -559,57 +614,52 @@ bool denoise(const DenoiseInput& in, const DenoiseParams& params, std::vector<gl
   make_guides(in, params, work.guides, work.ping);
   work.pong.resize(n);
   const bool select = params.select_radius > 0 && !in.half_a.empty();
-  // Scale selection: each half filtered level by level, its error at each
-  // level estimated against the other half (independent samples), smoothed;
-  // each pixel then takes the level of least error.
+  // Choosing each pixel's level: the two halves are filtered beside the
+  // frame, level by level under the same guides' weights; each half's
+  // error at each level is taken against the other half as it came
+  // (independent samples), smoothed, and each pixel keeps the frame's
+  // colour at the level of least error.
   std::vector<uint8_t>& best = work.best;
-  if (select) {
-    Planes& a0 = work.a0;
-    Planes& b0 = work.b0;
-    half_level0(in, work.guides, in.half_a, true, a0);
-    half_level0(in, work.guides, in.half_b, false, b0);
-    std::vector<float>& err = work.err;
-    std::vector<float>& least = work.least;
+  std::vector<float>& err = work.err;
+  std::vector<float>& least = work.least;
+  Planes& chosen = work.chosen;
+  Planes* fa = &work.fa;
+  Planes* fb = &work.fb;
+  Planes* ta = &work.ta;
+  Planes* tb = &work.tb;
+  auto level_error = [&](const Planes& a, const Planes& b) {
     err.assign(n, 0.0f);
-    add_cross_error(in, a0, in.half_b, err);
-    add_cross_error(in, b0, in.half_a, err);
+    add_cross_error(in, a, in.half_b, err);
+    add_cross_error(in, b, in.half_a, err);
     key_box(work.guides, w, h, params.select_radius, err, work.tmp);
-    least = err;
-    best.assign(n, 0);
-    Planes* fa = &work.fa;
-    Planes* fb = &work.fb;
-    Planes* ta = &work.ta;
-    Planes* tb = &work.tb;
-    fa->resize(n);
-    fb->resize(n);
+  };
+  if (select) {
+    half_level0(in, work.guides, in.half_a, true, *fa);
+    half_level0(in, work.guides, in.half_b, false, *fb);
     ta->resize(n);
     tb->resize(n);
-    for (int level = 0; level < params.levels; ++level) {
-      filter_level(work.guides, level == 0 ? a0 : *fa, *ta, w, h, level, params);
-      filter_level(work.guides, level == 0 ? b0 : *fb, *tb, w, h, level, params);
-      std::swap(fa, ta);
-      std::swap(fb, tb);
-      err.assign(n, 0.0f);
-      add_cross_error(in, *fa, in.half_b, err);
-      add_cross_error(in, *fb, in.half_a, err);
-      key_box(work.guides, w, h, params.select_radius, err, work.tmp);
-      for (size_t i = 0; i < n; ++i)
-        if (err[i] < least[i]) least[i] = err[i], best[i] = uint8_t(level + 1);
-    }
+    level_error(*fa, *fb);
+    least = err;
+    best.assign(n, 0);
+    chosen = work.ping;
   }
-  // The chosen level's colour, kept as each level is filtered.
-  Planes& chosen = work.chosen;
-  if (select) chosen = work.ping;
   for (int level = 0; level < params.levels; ++level) {
-    filter_level(work.guides, work.ping, work.pong, w, h, level, params);
+    const Planes* src[kMaxImages] = {&work.ping, fa, fb};
+    Planes* dst[kMaxImages] = {&work.pong, ta, tb};
+    filter_level(work.guides, select ? 3 : 1, src, dst, w, h, level, params);
     std::swap(work.ping, work.pong);
-    if (select)
-      for (size_t i = 0; i < n; ++i)
-        if (best[i] == level + 1) {
-          chosen.r[i] = work.ping.r[i];
-          chosen.g[i] = work.ping.g[i];
-          chosen.b[i] = work.ping.b[i];
-        }
+    if (!select) continue;
+    std::swap(fa, ta);
+    std::swap(fb, tb);
+    level_error(*fa, *fb);
+    for (size_t i = 0; i < n; ++i) {
+      if (!(err[i] < least[i])) continue;
+      least[i] = err[i];
+      best[i] = uint8_t(level + 1);
+      chosen.r[i] = work.ping.r[i];
+      chosen.g[i] = work.ping.g[i];
+      chosen.b[i] = work.ping.b[i];
+    }
   }
   out.resize(n);
   const Planes& last = select ? chosen : work.ping;
