@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <optional>
 #include <string>
 #include <vector>
@@ -370,6 +371,17 @@ TEST(DenoiseCli, TheExrKeepsTheRawColourAndTheVarianceBesideTheDenoisedBeauty) {
     EXPECT_NE(hdr.out.find(std::string("    ") + c + ", 16-bit floating-point"), std::string::npos) << c;
   EXPECT_NE(hdr.out.find("    variance.Y, 32-bit floating-point"), std::string::npos) << hdr.out;
   EXPECT_NE(hdr.out.find("skelray/denoiseTime"), std::string::npos) << hdr.out;
+}
+
+TEST(DenoiseCli, AnEdgeSppOutOfRangeIsRefusedBeforeAnythingIsWritten) {
+  TempDir dir("denoise_edge_spp");
+  for (const char* bad : {"-2", "9000000"}) {
+    const test_support::RunResult r = test_support::run_skelray(
+        {"render", test_support::data_file("test.skel"), "-o", dir.file("x.png"), "--denoise", "--edge-spp", bad}, dir);
+    EXPECT_EQ(r.exit_code, 2) << bad;
+    EXPECT_NE(r.err.find("--edge-spp must be -1 (8 x --spp), 0 (none) or a sample count"), std::string::npos) << r.err;
+    EXPECT_FALSE(std::filesystem::exists(dir.file("x.png")));
+  }
 }
 
 TEST(DenoiseCli, DenoisedPixelsAreTheSameOnAnyThreadCount) {

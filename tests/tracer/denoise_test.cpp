@@ -300,18 +300,24 @@ TEST(Denoise, ChosenLevelsStopShortOfAShadowTheVarianceHides) {
   EXPECT_LT(std::sqrt(far / count), std::sqrt(raw / count) / 3) << "the flat parts are filtered";
 }
 
+// A flat field of 0.5 filtered: its error below a quarter of the raw one
+// (about 0.1), and its mean kept (no bias from the colour weight).
+void expect_flat_field_smoothed(const TestImage& im, const std::vector<glm::vec4>& out) {
+  const auto truth = [](int, int) { return 0.5f; };
+  const double before = rmse(im.rgba, im, truth), after = rmse(out, im, truth);
+  EXPECT_NEAR(before, 0.1, 0.005);
+  EXPECT_LT(after, before / 4) << "before " << before << ", after " << after;
+  double mean = 0;
+  for (const glm::vec4& p : out) mean += p.r;
+  EXPECT_NEAR(mean / double(out.size()), 0.5, 0.005);
+}
+
 TEST(Denoise, ChosenLevelsSmoothAFlatFieldAndKeepItsMean) {
   // A flat field: every level's error against the other half is its noise,
   // least at the last level nearly everywhere.
   TestImage im(128, 128);
   for (size_t i = 0; i < im.rgba.size(); ++i) sample_pixel_halves(im, i, 0.5f, 0.4f, 16, 7);
-  const auto out = run(im, choosing());
-  const auto truth = [](int, int) { return 0.5f; };
-  const double before = rmse(im.rgba, im, truth), after = rmse(out, im, truth);
-  EXPECT_LT(after, before / 4) << "before " << before << ", after " << after;
-  double mean = 0;
-  for (const glm::vec4& p : out) mean += p.r;
-  EXPECT_NEAR(mean / double(out.size()), 0.5, 0.005);
+  expect_flat_field_smoothed(im, run(im, choosing()));
 }
 
 TEST(Denoise, PixelsOfMoreThanTheBaseSamplesAreKeptAsTheyCame) {
@@ -345,14 +351,7 @@ TEST(Denoise, FlatNoisyFieldConvergesToItsMean) {
   // and keep the mean (no bias from the colour weight).
   TestImage im(128, 128);
   for (size_t i = 0; i < im.rgba.size(); ++i) sample_pixel(im, i, 0.5f, 0.4f, 16, 7);
-  const auto out = run(im);
-  const auto truth = [](int, int) { return 0.5f; };
-  const double before = rmse(im.rgba, im, truth), after = rmse(out, im, truth);
-  EXPECT_NEAR(before, 0.1, 0.005);
-  EXPECT_LT(after, before / 4) << "before " << before << ", after " << after;
-  double mean = 0;
-  for (const glm::vec4& p : out) mean += p.r;
-  EXPECT_NEAR(mean / double(out.size()), 0.5, 0.005);
+  expect_flat_field_smoothed(im, run(im));
 }
 
 TEST(Denoise, SlantedSurfaceIsOneSurface) {

@@ -332,23 +332,23 @@ void add_tap(const LevelArgs& a, RowScratch& s, int y, int dx, int dy, float h, 
     for (ptrdiff_t x = b0; x < b1; ++x) power[x] = 1.0f;
   }
 
+  // A plane's row at p and at q = p + off.
+  auto at_p_and_q = [&](const float* plane, const float*& p, const float*& q) {
+    p = plane + p0;
+    q = p + off;
+  };
   GuideRow t;
-  t.kp = g.key.data() + p0;
-  t.kq = t.kp + off;
+  at_p_and_q(g.key.data(), t.kp, t.kq);
   const bool albedo = !g.ar.empty() && a.inv_albedo_sigma > 0.0f;
   t.arp = t.arq = t.agp = t.agq = t.abp = t.abq = nullptr;
   if (albedo) {
-    t.arp = g.ar.data() + p0;
-    t.arq = t.arp + off;
-    t.agp = g.ag.data() + p0;
-    t.agq = t.agp + off;
-    t.abp = g.ab.data() + p0;
-    t.abq = t.abp + off;
+    at_p_and_q(g.ar.data(), t.arp, t.arq);
+    at_p_and_q(g.ag.data(), t.agp, t.agq);
+    at_p_and_q(g.ab.data(), t.abp, t.abq);
   }
   t.zp = t.zq = t.zdx = t.zdy = nullptr;
   if (g.z) {
-    t.zp = g.z + p0;
-    t.zq = t.zp + off;
+    at_p_and_q(g.z, t.zp, t.zq);
     t.zdx = g.zdx.data() + p0;
     t.zdy = g.zdy.data() + p0;
   }
@@ -368,12 +368,9 @@ void add_tap(const LevelArgs& a, RowScratch& s, int y, int dx, int dy, float h, 
     const Planes& src = *a.src[k];
     ImageRow& row = s.image[size_t(k)];
     ColourRow c;
-    c.rp = src.r.data() + p0;
-    c.rq = c.rp + off;
-    c.gp = src.g.data() + p0;
-    c.gq = c.gp + off;
-    c.bp = src.b.data() + p0;
-    c.bq = c.bp + off;
+    at_p_and_q(src.r.data(), c.rp, c.rq);
+    at_p_and_q(src.g.data(), c.gp, c.gq);
+    at_p_and_q(src.b.data(), c.bp, c.bq);
     c.vq = src.var.data() + p0 + off;
     c.inv = row.inv_sigma.data();
     c.base = power;
@@ -571,34 +568,27 @@ void add_cross_error(const DenoiseInput& in, const Planes& f, std::span<const gl
 void key_box(const Guides& g, int w, int h, int radius, std::vector<float>& plane, std::vector<float>& tmp) {
   tmp.resize(plane.size());
   const float* key = g.key.data();
-  scene::parallel_for(tbb::blocked_range<int>(0, h), [&](const tbb::blocked_range<int>& rows) {
-    for (int y = rows.begin(); y != rows.end(); ++y)
-      for (int x = 0; x < w; ++x) {
-        const size_t p = size_t(y) * size_t(w) + size_t(x);
-        float sum = 0, count = 0;
-        for (int qx = std::max(x - radius, 0); qx <= std::min(x + radius, w - 1); ++qx) {
-          const size_t q = size_t(y) * size_t(w) + size_t(qx);
-          if (key[q] != key[p]) continue;
-          sum += plane[q];
-          count += 1;
+  // One direction's mean of `from` into `to`: along rows, or down columns.
+  auto pass = [&](const std::vector<float>& from, std::vector<float>& to, bool along_rows) {
+    scene::parallel_for(tbb::blocked_range<int>(0, h), [&](const tbb::blocked_range<int>& rows) {
+      for (int y = rows.begin(); y != rows.end(); ++y)
+        for (int x = 0; x < w; ++x) {
+          const size_t p = size_t(y) * size_t(w) + size_t(x);
+          const int at = along_rows ? x : y, size = along_rows ? w : h;
+          const size_t stride = along_rows ? 1 : size_t(w);
+          float sum = 0, count = 0;
+          for (int d = std::max(at - radius, 0) - at; d <= std::min(at + radius, size - 1) - at; ++d) {
+            const size_t q = p + size_t(ptrdiff_t(d) * ptrdiff_t(stride));
+            if (key[q] != key[p]) continue;
+            sum += from[q];
+            count += 1;
+          }
+          to[p] = sum / count;
         }
-        tmp[p] = sum / count;
-      }
-  });
-  scene::parallel_for(tbb::blocked_range<int>(0, h), [&](const tbb::blocked_range<int>& rows) {
-    for (int y = rows.begin(); y != rows.end(); ++y)
-      for (int x = 0; x < w; ++x) {
-        const size_t p = size_t(y) * size_t(w) + size_t(x);
-        float sum = 0, count = 0;
-        for (int qy = std::max(y - radius, 0); qy <= std::min(y + radius, h - 1); ++qy) {
-          const size_t q = size_t(qy) * size_t(w) + size_t(x);
-          if (key[q] != key[p]) continue;
-          sum += tmp[q];
-          count += 1;
-        }
-        plane[p] = sum / count;
-      }
-  });
+    });
+  };
+  pass(plane, tmp, true);
+  pass(tmp, plane, false);
 }
 
 }  // namespace
