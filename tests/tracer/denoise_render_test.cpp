@@ -375,7 +375,7 @@ TEST(DenoiseCli, TheExrKeepsTheRawColourAndTheVarianceBesideTheDenoisedBeauty) {
 
 TEST(DenoiseCli, AnEdgeSppOutOfRangeIsRefusedBeforeAnythingIsWritten) {
   TempDir dir("denoise_edge_spp");
-  for (const char* bad : {"-2", "9000000"}) {
+  for (const char* bad : {"-2", "1048577"}) {
     const test_support::RunResult r = test_support::run_skelray(
         {"render", test_support::data_file("test.skel"), "-o", dir.file("x.png"), "--denoise", "--edge-spp", bad}, dir);
     EXPECT_EQ(r.exit_code, 2) << bad;

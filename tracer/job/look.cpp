@@ -120,7 +120,8 @@ std::string make_look(const LookOptions& o, Look& out) {
   if (!(o.filter_width >= 0 && o.filter_width <= 16)) return "--filter-width must be between 0 and 16 pixels";
   look.filter_radius = float(o.filter_width);
   look.denoise = o.denoise;
-  if (o.edge_spp < -1 || o.edge_spp > 1 << 23) return "--edge-spp must be -1 (8 x --spp), 0 (none) or a sample count up to 8388608";
+  if (o.edge_spp < -1 || o.edge_spp > 1 << 20)
+    return "--edge-spp must be -1 (8 x --spp), 0 (none) or a sample count up to 1048576 (as --spp)";
   look.edge_spp = o.edge_spp;
   if (!scene::parse_color_mode(o.colors, look.colors))
     return "--colors expects side, joint, depth or single, found '" + o.colors + "'";
