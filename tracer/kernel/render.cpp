@@ -1195,7 +1195,8 @@ TileCounts render_tile(const Context& c, int tile, Film& film) {
     if (adaptive && s < spp && !mark_converged(c, b, acc)) break;  // every pixel converged
     check = std::min(spp, check * 2);
   }
-  // Edge pixels, whose samples met more than one surface, go on to edge_spp.
+  // The edge band (mark_edges: samples that met more than one surface, or
+  // another centre-ray joint ID within kEdgeRadius) goes on to edge_spp.
   if (c.edge_end > range.end && mark_edges(b, film, acc)) sample_round(range.end, c.edge_end, true);
   if (c.settings->aovs && c.edge_end == 0) trace_centres(c, b, ts, ctx.coherent, film, n);
   resolve_tile(c, b, acc, film);
