@@ -382,6 +382,15 @@ TEST(DenoiseCli, AnEdgeSppOutOfRangeIsRefusedBeforeAnythingIsWritten) {
     EXPECT_NE(r.err.find("--edge-spp must be -1 (8 x --spp), 0 (none) or a sample count"), std::string::npos) << r.err;
     EXPECT_FALSE(std::filesystem::exists(dir.file("x.png")));
   }
+  // Below twice --spp the band would take no sample more: refused, not ignored.
+  const test_support::RunResult r = test_support::run_skelray(
+      {"render", test_support::data_file("test.skel"), "-o", dir.file("x.png"), "--denoise", "--spp", "16",
+       "--edge-spp", "20"},
+      dir);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--edge-spp must be 0 (none) or at least twice --spp (32), found 20"), std::string::npos)
+      << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir.file("x.png")));
 }
 
 TEST(DenoiseCli, DenoisedPixelsAreTheSameOnAnyThreadCount) {

@@ -180,6 +180,10 @@ std::string make_render_job(const RenderOptions& o, RenderJob& job) {
   j.catcher = j.ground && o.ground == "catcher";
   if (o.png_bits != 8 && o.png_bits != 16) return "--png-bits must be 8 or 16";
   if (std::string err = make_look(o, j.look); !err.empty()) return err;
+  // A band of fewer than twice the samples would not be refined at all.
+  if (j.look.denoise && j.look.edge_spp > 0 && j.look.edge_spp < 2 * o.spp)
+    return "--edge-spp must be 0 (none) or at least twice --spp (" + std::to_string(2 * o.spp) + "), found " +
+           std::to_string(j.look.edge_spp);
   if (!(o.noise >= 0 && o.noise < 10)) return "--noise must be between 0 (off) and 10";
   if (!(o.time_limit >= 0 && o.time_limit < 1e7)) return "--time-limit must be 0 (none) or a number of seconds";
   const std::filesystem::path extension = std::filesystem::path(o.output).extension();
