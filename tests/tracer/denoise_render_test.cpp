@@ -225,7 +225,9 @@ TEST(EdgeRefinement, TheBandTakesEdgeSppAndTheRestIsTheSameBitsAsWithout) {
     for (int x = 0; x < 96; ++x) {
       const size_t i = refined.index(x, y);
       const float n = refined.samples[i];
-      if (near_joint_edge(refined, x, y)) ASSERT_EQ(n, 64.0f) << x << "," << y;
+      if (near_joint_edge(refined, x, y)) {
+        ASSERT_EQ(n, 64.0f) << x << "," << y;
+      }
       ASSERT_TRUE(n == 8.0f || n == 64.0f) << x << "," << y;
       if (n == 64.0f) {
         ++band;
@@ -318,10 +320,8 @@ TEST(DenoiseCli, TheExrKeepsTheRawColourAndTheVarianceBesideTheDenoisedBeauty) {
   ASSERT_EQ(test_support::run_skelray(with({"-o", dir.file("dn.exr"), "--denoise", "--aov", "samples,jointId"}), dir)
                 .exit_code,
             0);
-  ASSERT_EQ(
-      test_support::run_skelray(with({"-o", dir.file("flat.exr"), "--denoise", "--edge-spp", "0", "--aov", "none"}), dir)
-          .exit_code,
-      0);
+  const std::vector<std::string> flat_args = {"-o", dir.file("flat.exr"), "--denoise", "--edge-spp", "0", "--aov", "none"};
+  ASSERT_EQ(test_support::run_skelray(with(flat_args), dir).exit_code, 0);
   const test_support::Exr plain = test_support::read_exr(dir.file("plain.exr"));
   const test_support::Exr dn = test_support::read_exr(dir.file("dn.exr"));
   const test_support::Exr flat = test_support::read_exr(dir.file("flat.exr"));
@@ -343,14 +343,19 @@ TEST(DenoiseCli, TheExrKeepsTheRawColourAndTheVarianceBesideTheDenoisedBeauty) {
   for (int y = 0; y < 40; ++y)
     for (int x = 0; x < 64; ++x) {
       const float samples = dn.at(x, y, "samples.X");
-      if (near_edge(x, y)) ASSERT_EQ(samples, 64.0f) << x << "," << y;
-      else ASSERT_TRUE(samples == 8.0f || samples == 64.0f) << x << "," << y << ": " << samples;
+      if (near_edge(x, y)) {
+        ASSERT_EQ(samples, 64.0f) << x << "," << y;
+      } else {
+        ASSERT_TRUE(samples == 8.0f || samples == 64.0f) << x << "," << y << ": " << samples;
+      }
       band += samples == 64.0f;
       for (int c = 0; c < 3; ++c) {
         const std::string ch(1, "RGB"[c]);
         // The same samples as the render without --denoise, bit for bit,
         // but in the band; everywhere with --edge-spp 0.
-        if (samples == 8.0f) ASSERT_EQ(dn.at(x, y, "noisy." + ch), plain.at(x, y, ch)) << x << "," << y;
+        if (samples == 8.0f) {
+          ASSERT_EQ(dn.at(x, y, "noisy." + ch), plain.at(x, y, ch)) << x << "," << y;
+        }
         ASSERT_EQ(flat.at(x, y, "noisy." + ch), plain.at(x, y, ch)) << x << "," << y;
         changed += flat.at(x, y, ch) != plain.at(x, y, ch);
       }

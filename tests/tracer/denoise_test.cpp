@@ -337,8 +337,11 @@ TEST(Denoise, PixelsOfMoreThanTheBaseSamplesAreKeptAsTheyCame) {
   for (int y = 0; y < im.height; ++y)
     for (int x = 0; x < im.width; ++x) {
       const size_t i = im.at(x, y);
-      if (x >= 14 && x < 18) ASSERT_EQ(out[i], im.rgba[i]) << x << "," << y;
-      else filtered += out[i] != im.rgba[i];
+      if (x >= 14 && x < 18) {
+        ASSERT_EQ(out[i], im.rgba[i]) << x << "," << y;
+      } else {
+        filtered += out[i] != im.rgba[i];
+      }
     }
   EXPECT_GT(filtered, 28 * 16 * 9 / 10);
 }

@@ -106,7 +106,9 @@ TEST(sampler_sobol, AFirstBlockWrapsAsItsOwnTableAndTheRestMakeTheWholeSequence)
     std::vector<glm::vec2> all;
     for (uint32_t i = 0; i < 128; ++i) {
       const glm::vec2 p = sample_2d(table, s, i);
-      if (i < 16) ASSERT_EQ(p, sample_2d(short_table, s, i)) << "pixel " << pixel << " sample " << i;
+      if (i < 16) {
+        ASSERT_EQ(p, sample_2d(short_table, s, i)) << "pixel " << pixel << " sample " << i;
+      }
       all.push_back(p);
     }
     Scramble plain = s;

@@ -33,6 +33,12 @@ bool build_or_report(const scene::EmbreeDevice& device, const skel::Skeleton& s,
 
 auto rate = [](const RenderStats& s) { return double(s.rays()) / s.seconds; };
 
+// Log-log interpolation between two measured points: where `y` lies from
+// y0 to y1 on a log scale (0 at y0, 1 at y1), and the value a fraction `a`
+// of the way from x0 to x1 on one.
+double log_fraction(double y0, double y1, double y) { return std::log(y0 / y) / std::log(y0 / y1); }
+double log_lerp(double x0, double x1, double a) { return std::exp(std::log(x0) + a * std::log(x1 / x0)); }
+
 // Renders the view and traces the same rays with plain Embree, alternating
 // so both see the same machine state; keeps the best of each.
 void render_and_trace(const SceneView& sv, const RenderSettings& st, int repeats, RenderStats& best_render,
@@ -208,9 +214,8 @@ int run_convergence_bench(const BenchOptions& o) {
     const double target = e[1][3];
     for (int i = 0; i + 1 < 5; ++i) {
       if (e[0][i] >= target && e[0][i + 1] <= target) {
-        const double a = std::log(e[0][i] / target) / std::log(e[0][i] / e[0][i + 1]);
-        const double spp = std::exp(std::log(double(counts[i])) + a * std::log(double(counts[i + 1]) / counts[i]));
-        const double secs = std::exp(std::log(t[0][i]) + a * std::log(t[0][i + 1] / t[0][i]));
+        const double a = log_fraction(e[0][i], e[0][i + 1], target);
+        const double spp = log_lerp(counts[i], counts[i + 1], a), secs = log_lerp(t[0][i], t[0][i + 1], a);
         std::printf("    time to RMSE %.6f (random at 256 spp, %.3f s): Sobol %.0f spp, %.3f s (%.1fx faster)\n", target,
                     t[1][3], spp, secs, t[1][3] / secs);
         break;
@@ -332,14 +337,15 @@ int run_denoise_bench(const BenchOptions& o) {
           reach = counts[0];
           seconds = denoised_seconds[0];
         } else {
-          const double a = std::log(denoised[i - 1] / target) / std::log(denoised[i - 1] / denoised[i]);
-          reach = std::exp(std::log(double(counts[i - 1])) + a * std::log(2.0));
-          seconds = std::exp(std::log(denoised_seconds[i - 1]) + a * std::log(denoised_seconds[i] / denoised_seconds[i - 1]));
+          const double a = log_fraction(denoised[i - 1], denoised[i], target);
+          reach = log_lerp(counts[i - 1], counts[i], a);
+          seconds = log_lerp(denoised_seconds[i - 1], denoised_seconds[i], a);
         }
       }
       if (reach > 0)
-        std::printf("    denoised reaches the raw %d-spp RMSE %.6f at %.0f spp (%.1fx fewer), in %.3f s (raw %.3f s: %.1fx)\n",
-                    target_spp, target, reach, target_spp / reach, seconds, raw_seconds[t], raw_seconds[t] / seconds);
+        std::printf(
+            "    denoised reaches the raw %d-spp RMSE %.6f at %.0f spp (%.1fx fewer), in %.3f s (raw %.3f s: %.1fx)\n",
+            target_spp, target, reach, target_spp / reach, seconds, raw_seconds[t], raw_seconds[t] / seconds);
       else
         std::printf("    denoised does not reach the raw %d-spp RMSE %.6f within %d spp\n", target_spp, target,
                     counts[kCounts - 1]);

@@ -103,7 +103,7 @@ struct Look {
 // dragon.skel at 16 spp, 320×180, its band at 128 spp, errs 0.0056 there
 // against 0.0073 for a plain 64-spp render, for 3.3× the 16-spp time;
 // at most kDefaultEdgeMost samples, so a render of 128 spp or more gets a
-// band of 1024 (none from 512: the band would not double the samples).
+// band of 1024 (none above 512: the band would not double the samples).
 constexpr int kDefaultEdgeFactor = 8;
 constexpr int kDefaultEdgeMost = 1024;
 

@@ -42,7 +42,7 @@ constexpr uint64_t kBytesPerPixelExr = 520;
 // --denoise: the guides (the film's AOVs, ~150 B), the raw colour, the
 // squared luminance, the first half's colour and the variance kept beside
 // the result (32 B), the filter's planes (60 B), the two halves' means
-// (28 B) and the planes for choosing each pixel's level (93 B), and its
+// (28 B) and the planes for choosing each pixel's level (92 B), and its
 // output before it replaces the colour (16 B).
 constexpr uint64_t kBytesPerPixelDenoise = 400;
 constexpr uint64_t kBytesPerJoint = 1536;

@@ -29,7 +29,6 @@ constexpr float kExpCap = 80.0f;
 constexpr int kMaxNormalPower = 1 << 16;
 constexpr int kMaxSelectRadius = 16;
 
-
 // exp(-e) for e >= 0 (beyond cap as cap; kExpCap = 80 gives about 1e-35),
 // as 2^t, t = -e·log2(e), split into 2^i for the integer i nearest t and
 // a degree-6 Taylor polynomial for the rest, 2^(t - i) with |t - i| <= 1/2
@@ -102,10 +101,9 @@ struct DenoiseBuffers::Work {
   Guides guides;
   Planes ping, pong;
   // Choosing each pixel's level (DenoiseParams::select_radius): the
-  // halves' planes, the error planes, each pixel's level and its colour.
+  // halves' planes, the error planes, and each pixel's colour at its level.
   Planes fa, fb, ta, tb, chosen;
   std::vector<float> err, least, tmp;
-  std::vector<uint8_t> best;
 };
 
 namespace {
@@ -471,8 +469,9 @@ std::string denoise_error(const DenoiseInput& in, const DenoiseParams& params) {
        {size_fault("rgba", in.rgba, n, false), size_fault("variance", in.variance, n, false),
         size_fault("albedo", in.albedo, n, true), size_fault("normal", in.normal, n, true),
         size_fault("depth", in.depth, n, true), size_fault("joint_id", in.joint_id, n, true),
-        size_fault("purity", in.purity, n, true), size_fault("samples", in.samples, n, true), size_fault("half_a", in.half_a, n, true),
-        size_fault("half_b", in.half_b, n, true), size_fault("half_share", in.half_share, n, true)})
+        size_fault("purity", in.purity, n, true), size_fault("samples", in.samples, n, true),
+        size_fault("half_a", in.half_a, n, true), size_fault("half_b", in.half_b, n, true),
+        size_fault("half_share", in.half_share, n, true)})
     if (!fault.empty()) return fault;
   if (params.levels < 0 || params.levels > kMaxLevels)
     return "denoise: expected levels in 0.." + std::to_string(kMaxLevels) + ", found " +
@@ -552,7 +551,8 @@ void half_level0(const DenoiseInput& in, const Guides& g, std::span<const glm::v
 // Adds to `err` each pixel's squared error of one half filtered (`f`)
 // against the other half as it came (`other`), in colour (times the
 // divisor), over RGB.
-void add_cross_error(const DenoiseInput& in, const Planes& f, std::span<const glm::vec3> other, std::vector<float>& err) {
+void add_cross_error(const DenoiseInput& in, const Planes& f, std::span<const glm::vec3> other,
+                     std::vector<float>& err) {
   const size_t n = other.size();
   scene::parallel_for(tbb::blocked_range<size_t>(0, n), [&](const tbb::blocked_range<size_t>& r) {
     for (size_t i = r.begin(); i != r.end(); ++i) {
@@ -609,7 +609,6 @@ bool denoise(const DenoiseInput& in, const DenoiseParams& params, std::vector<gl
   // error at each level is taken against the other half as it came
   // (independent samples), smoothed, and each pixel keeps the frame's
   // colour at the level of least error.
-  std::vector<uint8_t>& best = work.best;
   std::vector<float>& err = work.err;
   std::vector<float>& least = work.least;
   Planes& chosen = work.chosen;
@@ -630,7 +629,6 @@ bool denoise(const DenoiseInput& in, const DenoiseParams& params, std::vector<gl
     tb->resize(n);
     level_error(*fa, *fb);
     least = err;
-    best.assign(n, 0);
     chosen = work.ping;
   }
   for (int level = 0; level < params.levels; ++level) {
@@ -645,7 +643,6 @@ bool denoise(const DenoiseInput& in, const DenoiseParams& params, std::vector<gl
     for (size_t i = 0; i < n; ++i) {
       if (!(err[i] < least[i])) continue;
       least[i] = err[i];
-      best[i] = uint8_t(level + 1);
       chosen.r[i] = work.ping.r[i];
       chosen.g[i] = work.ping.g[i];
       chosen.b[i] = work.ping.b[i];

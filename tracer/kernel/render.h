@@ -41,9 +41,10 @@ struct RenderSettings {
   bool variance = false;
   // Edge refinement, with AOVs (not adaptive, not a progressive pass): a
   // pixel whose first spp samples met more than one surface (joints by
-  // name, the ground, nothing) takes samples up to this many. An edge's
-  // error is mostly how its samples split between the surfaces, which no
-  // filter can see (the denoiser's). Below 2 * spp: off.
+  // name, the ground, nothing), or within 2 of a change of the centre ray's
+  // joint ID, takes samples up to this many. An edge's error is mostly how
+  // its samples split between the surfaces, which no filter can see (the
+  // denoiser's). Below 2 * spp: off.
   int edge_spp = 0;
   FilterKind filter = FilterKind::kTent;  // pixel filter, importance-sampled
   float filter_radius = 0;                // in pixels; 0: the filter's default
